@@ -1,0 +1,1 @@
+# bridge: DEM <-> FEM calibration comparison reports (later issue). Nothing to build yet.

@@ -1,0 +1,14 @@
+# dem: the DEM engine library (core data, contact models, neighbour search, walls, engine, I/O,
+# experiments). The `crushlab` CLI in ../cli links it.
+add_library(crushlab_dem
+  core/particles.cpp
+  contact/contact_model.cpp
+  contact/pair_properties.cpp
+  contact/viscous_damping.cpp
+  neighbor/neighbor_list.cpp
+  engine/energy_ledger.cpp
+  engine/simulation.cpp
+)
+target_include_directories(crushlab_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(crushlab_dem PRIVATE -O3 -march=x86-64-v2)
+target_link_libraries(crushlab_dem PUBLIC OpenMP::OpenMP_CXX)

@@ -1,0 +1,124 @@
+// ContactModel: a contact law composed of a normal, a tangential and a damping sub-model,
+// in the spirit of LAMMPS' GRANULAR `granular_model` (normal / damping / tangential slots).
+//
+// The force maths lives in small stateless functions (hertz_normal.hpp, linear_normal.hpp,
+// mindlin_tangential.hpp, viscous_damping.hpp). `evaluate_contact()` composes them for one pair;
+// the engine calls it in its inner loop (inlined, a switch on two enums, no virtual call) and
+// tests / the bridge call the very same function for a single pair.
+//
+// Conventions: body 1 and body 2; the unit normal n points from 1 to 2; the overlap U > 0 when
+// touching; the relative velocity is that of body 2's surface minus body 1's at the contact
+// point. The returned force acts on body 1 (body 2 receives its negative).
+#pragma once
+#include <cmath>
+#include <cstdint>
+#include <string>
+
+#include "contact/hertz_normal.hpp"
+#include "contact/linear_normal.hpp"
+#include "contact/mindlin_tangential.hpp"
+#include "contact/viscous_damping.hpp"
+#include "core/vec3.hpp"
+
+namespace crushlab {
+
+enum class NormalLaw : std::uint8_t { kHertz, kLinear };
+enum class TangentialLaw : std::uint8_t { kMindlin, kLinear };
+enum class DampingLaw : std::uint8_t { kNone, kViscous };
+
+struct ContactModel {
+  NormalLaw normal = NormalLaw::kHertz;
+  TangentialLaw tangential = TangentialLaw::kMindlin;
+  DampingLaw damping = DampingLaw::kNone;
+};
+
+// Effective properties of one interacting pair of materials (ball-ball or ball-wall), built once
+// at set-up (contact/pair_properties.cpp). Hertz/Mindlin in effective-modulus form:
+//   F_n = 4/3 E* sqrt(R* U) U,  k_s = 8 G* sqrt(R* U)
+// with E*, G* chosen so that this is exactly PFC3D 3.1's law (physics.md §1).
+struct PairProperties {
+  double e_star = 0.0;        // effective Young modulus E* [Pa]
+  double g_star = 0.0;        // effective shear modulus G* [Pa]
+  double friction = 0.0;      // Coulomb mu [-]
+  double beta_normal = 0.0;   // viscous damping, fraction of critical [-]
+  double beta_shear = 0.0;
+  double kn_linear = 0.0;     // linear law stiffnesses [N/m]
+  double ks_linear = 0.0;
+};
+
+// Geometry and kinematics of one contact at the current step.
+struct ContactGeometry {
+  Vec3 normal;          // unit, from body 1 to body 2
+  double overlap = 0;   // U [m], > 0 in contact
+  double r_star = 0;    // effective radius R* = R1 R2 / (R1 + R2) (R1 for a rigid wall) [m]
+  double m_star = 0;    // effective mass m1 m2 / (m1 + m2) (m1 for a wall) [kg]
+  Vec3 v_rel;           // velocity of 2's surface minus 1's at the contact point [m/s]
+  double dt = 0;        // time step [s]
+};
+
+// Per-contact history kept across steps: the elastic shear force on body 1, a global vector.
+struct ContactHistory {
+  Vec3 shear;
+};
+
+struct ContactResult {
+  Vec3 force;                  // total force on body 1 [N]
+  double fn_elastic = 0;       // elastic normal force magnitude (compression > 0) [N]
+  double fn_total = 0;         // elastic + damping normal force after the no-tension clamp [N]
+  double kn = 0, ks = 0;       // current tangent stiffnesses [N/m]
+  double strain_energy = 0;    // normal + shear elastic energy [J]
+  double slip_work = 0;        // energy dissipated by Coulomb slip this step [J]
+  double damping_work = 0;     // energy dissipated by viscous damping this step [J]
+  bool sliding = false;
+};
+
+// Evaluates the composed law for one contact and updates its history. U > 0 is required.
+inline ContactResult evaluate_contact(const ContactModel& model, const PairProperties& p,
+                                      const ContactGeometry& g, ContactHistory& h) {
+  ContactResult r;
+  const Vec3& n = g.normal;
+  const double U = g.overlap;
+
+  // --- normal sub-model --------------------------------------------------------------------
+  NormalResponse nr = (model.normal == NormalLaw::kHertz) ? hertz_normal(p.e_star, g.r_star, U)
+                                                          : linear_normal(p.kn_linear, U);
+  r.fn_elastic = nr.force;
+  r.kn = nr.stiffness;
+
+  // --- damping sub-model (normal part) -------------------------------------------------------
+  const double vn = dot(g.v_rel, n);  // > 0: bodies separating
+  double fn_damp = 0.0, cs = 0.0;
+  if (model.damping == DampingLaw::kViscous) {
+    fn_damp = -viscous_coefficient(p.beta_normal, g.m_star, nr.stiffness) * vn;
+  }
+  // The contact carries no tension: clamp elastic + damping repulsion at zero.
+  r.fn_total = std::max(0.0, nr.force + fn_damp);
+  const double fn_damp_applied = r.fn_total - nr.force;
+  r.damping_work = -fn_damp_applied * vn * g.dt;
+
+  // --- tangential sub-model --------------------------------------------------------------------
+  const Vec3 vs = g.v_rel - vn * n;
+  r.ks = (model.tangential == TangentialLaw::kMindlin) ? mindlin_shear_stiffness(p.g_star, g.r_star, U)
+                                                       : p.ks_linear;
+  TangentialResponse tr = incremental_shear(h.shear, n, vs, r.ks, g.dt, p.friction, nr.force);
+  h.shear = tr.shear;
+  r.sliding = tr.sliding;
+  r.slip_work = tr.slip_work;
+  Vec3 fs_damp;
+  if (model.damping == DampingLaw::kViscous && !tr.sliding) {
+    // PFC: shear damping is inactive while the contact slips.
+    cs = viscous_coefficient(p.beta_shear, g.m_star, r.ks);
+    fs_damp = cs * vs;
+    r.damping_work += cs * dot(vs, vs) * g.dt;
+  }
+
+  r.force = -r.fn_total * n + h.shear + fs_damp;
+  r.strain_energy = nr.energy + (r.ks > 0.0 ? dot(h.shear, h.shear) / (2.0 * r.ks) : 0.0);
+  return r;
+}
+
+const char* to_string(NormalLaw);
+const char* to_string(TangentialLaw);
+const char* to_string(DampingLaw);
+
+}  // namespace crushlab

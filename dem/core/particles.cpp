@@ -1,0 +1,35 @@
+#include "core/particles.hpp"
+
+#include <cmath>
+
+namespace crushlab {
+
+void Particles::reserve(std::size_t n) {
+  for (auto* v : {&position, &velocity, &angular_velocity, &force, &torque}) v->reserve(n);
+  for (auto* v : {&radius, &mass, &inertia, &inv_mass, &inv_inertia}) v->reserve(n);
+  material.reserve(n);
+  flags.reserve(n);
+  id.reserve(n);
+}
+
+std::size_t Particles::add_sphere(const Vec3& x, double r, double rho, std::uint16_t mat,
+                                  const Vec3& v, const Vec3& w, std::uint8_t flag) {
+  const double m = rho * 4.0 / 3.0 * M_PI * r * r * r;
+  const double I = 0.4 * m * r * r;  // solid sphere
+  position.push_back(x);
+  velocity.push_back(v);
+  angular_velocity.push_back(w);
+  force.push_back({});
+  torque.push_back({});
+  radius.push_back(r);
+  mass.push_back(m);
+  inertia.push_back(I);
+  inv_mass.push_back((flag & kFixedTranslation) ? 0.0 : 1.0 / m);
+  inv_inertia.push_back((flag & kFixedRotation) ? 0.0 : 1.0 / I);
+  material.push_back(mat);
+  flags.push_back(flag);
+  id.push_back(static_cast<std::uint32_t>(radius.size() - 1));
+  return radius.size() - 1;
+}
+
+}  // namespace crushlab

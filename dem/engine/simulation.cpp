@@ -1,0 +1,460 @@
+#include "engine/simulation.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace crushlab {
+namespace {
+
+// Fixed block size of all reductions: partial sums per block, then a serial sum over blocks,
+// so results do not depend on how OpenMP splits the loops.
+constexpr std::size_t kBlock = 2048;
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+inline double sign(double v) { return (v > 0.0) - (v < 0.0); }
+
+// Rayleigh time step for Hertz contacts (physics.md §3; e.g. Li, Xu & Thornton 2005):
+// dt_R = pi R sqrt(rho/G) / (0.1631 nu + 0.8766).
+double rayleigh_time_step(double r, const Material& m) {
+  return M_PI * r * std::sqrt(m.density / m.shear_modulus()) / (0.1631 * m.poisson_ratio + 0.8766);
+}
+
+}  // namespace
+
+std::string TimeStepEstimate::describe(const Particles& p) const {
+  std::ostringstream s;
+  s << "critical time step " << critical << " s ("
+    << (from_contacts ? "current contact stiffnesses" : "no contacts yet: Rayleigh estimate");
+  if (limiting_particle >= 0)
+    s << "; limited by particle " << p.id[limiting_particle] << " of radius " << p.radius[limiting_particle]
+      << " m";
+  s << ")";
+  return s.str();
+}
+
+void Simulation::initialize() {
+  const std::size_t n = particles.size();
+  if (materials.empty()) throw std::invalid_argument("simulation: no materials defined");
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!(particles.radius[i] > 0.0)) throw std::invalid_argument("simulation: particle radius must be > 0");
+    if (particles.material[i] >= materials.size())
+      throw std::invalid_argument("simulation: particle refers to an undefined material");
+  }
+  if (!(settings.time_step > 0.0)) throw std::invalid_argument("simulation: time step must be > 0");
+  if (!(settings.local_damping >= 0.0 && settings.local_damping < 1.0))
+    throw std::invalid_argument("simulation: local damping must be in [0, 1)");
+  if (settings.skin <= 0.0) {
+    double rmax = 0.0;
+    for (double r : particles.radius) rmax = std::max(rmax, r);
+    settings.skin = 0.1 * rmax;
+  }
+  for (Wall& w : walls) {
+    if (!(norm(w.normal) > 0.0)) throw std::invalid_argument("simulation: wall '" + w.name + "' has a zero normal");
+    w.normal = normalized(w.normal);
+    if (w.finite) {
+      w.axis_u = normalized(w.axis_u - dot(w.axis_u, w.normal) * w.normal);
+      w.axis_v = cross(w.normal, w.axis_u);
+    }
+  }
+  pair_table_ = make_pair_table(materials);
+  wall_props_.clear();
+  for (const Wall& w : walls)
+    for (const Material& m : materials) wall_props_.push_back(ball_wall_properties(m, w.friction));
+  wall_force_prev_.assign(walls.size(), Vec3{});
+  half_dt_ = 0.5 * settings.time_step;
+  time_ = 0.0;
+  steps_ = 0;
+  energy_ = EnergyLedger{};
+  rebuild_contact_lists();
+  compute_forces();
+  for (std::size_t w = 0; w < walls.size(); ++w) wall_force_prev_[w] = -walls[w].force;
+  energy_.initial = kinetic_translation() + kinetic_rotation() + energy_.strain_contacts;
+  phase_times_ = PhaseTimes{};
+  initialized_ = true;
+}
+
+void Simulation::step() {
+  if (!initialized_) throw std::logic_error("Simulation::step before initialize");
+  auto t0 = Clock::now();
+  half_kick();
+  drift();
+  phase_times_.integration += seconds_since(t0);
+
+  t0 = Clock::now();
+  if (neighbors_.needs_rebuild(particles) || walls_need_rebuild()) rebuild_contact_lists();
+  phase_times_.neighbor += seconds_since(t0);
+
+  t0 = Clock::now();
+  compute_forces();
+  // Boundary work of each wall: trapezoidal rule for F_on_particles . v_wall dt.
+  for (std::size_t w = 0; w < walls.size(); ++w) {
+    const Vec3 f_on_particles = -walls[w].force;
+    const double dw = 0.5 * dot(wall_force_prev_[w] + f_on_particles, walls[w].velocity) * settings.time_step;
+    walls[w].work += dw;
+    energy_.work_walls += dw;
+    wall_force_prev_[w] = f_on_particles;
+  }
+  phase_times_.forces += seconds_since(t0);
+
+  t0 = Clock::now();
+  half_kick();
+  phase_times_.integration += seconds_since(t0);
+  time_ += settings.time_step;
+  ++steps_;
+}
+
+void Simulation::half_kick() {
+  const std::size_t n = particles.size();
+  const std::size_t nb = (n + kBlock - 1) / kBlock;
+  block_scratch_.assign(nb, 0.0);
+  const double h = half_dt_, alpha = settings.local_damping;
+  Particles& p = particles;
+#pragma omp parallel for schedule(static)
+  for (std::size_t b = 0; b < nb; ++b) {
+    double dissipated = 0.0;
+    const std::size_t end = std::min(n, (b + 1) * kBlock);
+    for (std::size_t i = b * kBlock; i < end; ++i) {
+      const double im = p.inv_mass[i], ii = p.inv_inertia[i];
+      for (int d = 0; d < 3; ++d) {
+        if (im > 0.0) {
+          const double f = p.force[i][d], v0 = p.velocity[i][d];
+          const double fd = -alpha * std::abs(f) * sign(v0);
+          const double v1 = v0 + h * (f + fd) * im;
+          p.velocity[i][d] = v1;
+          dissipated -= h * fd * 0.5 * (v0 + v1);
+        }
+        if (ii > 0.0) {
+          const double t = p.torque[i][d], w0 = p.angular_velocity[i][d];
+          const double td = -alpha * std::abs(t) * sign(w0);
+          const double w1 = w0 + h * (t + td) * ii;
+          p.angular_velocity[i][d] = w1;
+          dissipated -= h * td * 0.5 * (w0 + w1);
+        }
+      }
+    }
+    block_scratch_[b] = dissipated;
+  }
+  for (double d : block_scratch_) energy_.dissipated_local += d;
+}
+
+void Simulation::drift() {
+  const std::size_t n = particles.size();
+  const std::size_t nb = (n + kBlock - 1) / kBlock;
+  block_scratch_.assign(nb, 0.0);
+  const double dt = settings.time_step;
+  const Vec3 g = settings.gravity;
+  Particles& p = particles;
+#pragma omp parallel for schedule(static)
+  for (std::size_t b = 0; b < nb; ++b) {
+    double work = 0.0;
+    const std::size_t end = std::min(n, (b + 1) * kBlock);
+    for (std::size_t i = b * kBlock; i < end; ++i) {
+      const Vec3 dx = dt * p.velocity[i];
+      p.position[i] += dx;
+      if (p.inv_mass[i] > 0.0) work += p.mass[i] * dot(g, dx);
+    }
+    block_scratch_[b] = work;
+  }
+  for (double w : block_scratch_) energy_.work_gravity += w;
+  for (Wall& w : walls) w.point += dt * w.velocity;
+}
+
+bool Simulation::walls_need_rebuild() const {
+  const double lim2 = 0.25 * neighbors_.skin * neighbors_.skin;
+  for (const Wall& w : walls)
+    if (norm2(w.point - w.reference_point) > lim2) return true;
+  return false;
+}
+
+void Simulation::rebuild_contact_lists() {
+  neighbors_.build(particles, settings.skin);
+  const std::size_t np = neighbors_.size();
+  pair_force_.resize(np);
+  pair_torque_dir_.resize(np);
+  pair_arm_first_.resize(np);
+  pair_arm_second_.resize(np);
+  pair_fn_.resize(np);
+  pair_kn_.resize(np);
+  pair_ks_.resize(np);
+  for (Wall& w : walls) build_wall_candidates(w);
+}
+
+void Simulation::build_wall_candidates(Wall& w) {
+  std::vector<std::uint32_t> cand;
+  const double skin = settings.skin;
+  for (std::size_t i = 0; i < particles.size(); ++i) {
+    const double s = w.distance(particles.position[i]);
+    const double r = particles.radius[i];
+    if (s < r + skin && (!w.finite || s > -r)) cand.push_back(static_cast<std::uint32_t>(i));
+  }
+  std::vector<Vec3> shear(cand.size());
+  std::size_t a = 0;
+  for (std::size_t k = 0; k < cand.size(); ++k) {  // merge: keep history of surviving contacts
+    while (a < w.candidates.size() && w.candidates[a] < cand[k]) ++a;
+    if (a < w.candidates.size() && w.candidates[a] == cand[k]) shear[k] = w.shear[a];
+  }
+  w.candidates.swap(cand);
+  w.shear.swap(shear);
+  w.reference_point = w.point;
+}
+
+void Simulation::compute_forces() {
+  Particles& p = particles;
+  const ContactModel model = settings.model;
+  const double dt = settings.time_step;
+  const std::size_t np = neighbors_.size();
+  const std::size_t nb = (np + kBlock - 1) / kBlock;
+  std::vector<double>& sums = block_scratch_;
+  sums.assign(3 * nb, 0.0);  // strain, slip, viscous per block
+  const std::uint32_t* first = neighbors_.first.data();
+  const std::uint32_t* second = neighbors_.second.data();
+  Vec3* shear = neighbors_.shear.data();
+
+  // 1. ball-ball contacts, one pair at a time (no write to particle arrays: race-free)
+#pragma omp parallel for schedule(static)
+  for (std::size_t b = 0; b < nb; ++b) {
+    double strain = 0, slip = 0, visc = 0;
+    const std::size_t end = std::min(np, (b + 1) * kBlock);
+    for (std::size_t k = b * kBlock; k < end; ++k) {
+      const std::uint32_t i = first[k], j = second[k];
+      const Vec3 d = p.position[j] - p.position[i];
+      const double ri = p.radius[i], rj = p.radius[j], rsum = ri + rj;
+      const double dist2 = norm2(d);
+      if (dist2 >= rsum * rsum) {
+        shear[k] = Vec3{};
+        pair_force_[k] = Vec3{};
+        pair_torque_dir_[k] = Vec3{};
+        pair_fn_[k] = pair_kn_[k] = pair_ks_[k] = 0.0;
+        continue;
+      }
+      const double dist = std::sqrt(dist2);
+      ContactGeometry g;
+      g.normal = d / dist;
+      g.overlap = rsum - dist;
+      const double arm_i = ri - 0.5 * g.overlap, arm_j = rj - 0.5 * g.overlap;
+      g.r_star = ri * rj / rsum;
+      const double inv_m = p.inv_mass[i] + p.inv_mass[j];
+      g.m_star = inv_m > 0.0 ? 1.0 / inv_m : p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
+      g.v_rel = p.velocity[j] - p.velocity[i] -
+                cross(arm_j * p.angular_velocity[j] + arm_i * p.angular_velocity[i], g.normal);
+      g.dt = dt;
+      ContactHistory h{shear[k]};
+      const ContactResult r = evaluate_contact(model, pair_table_(p.material[i], p.material[j]), g, h);
+      shear[k] = h.shear;
+      pair_force_[k] = r.force;
+      pair_torque_dir_[k] = cross(g.normal, r.force);
+      pair_arm_first_[k] = arm_i;
+      pair_arm_second_[k] = arm_j;
+      pair_fn_[k] = r.fn_total;
+      pair_kn_[k] = r.kn;
+      pair_ks_[k] = r.ks;
+      strain += r.strain_energy;
+      slip += r.slip_work;
+      visc += r.damping_work;
+    }
+    sums[3 * b] = strain;
+    sums[3 * b + 1] = slip;
+    sums[3 * b + 2] = visc;
+  }
+  double strain = 0;
+  for (std::size_t b = 0; b < nb; ++b) {
+    strain += sums[3 * b];
+    energy_.dissipated_slip += sums[3 * b + 1];
+    energy_.dissipated_viscous += sums[3 * b + 2];
+  }
+
+  // 2. gather per particle, in canonical pair order
+  const std::size_t n = p.size();
+  const Vec3 g = settings.gravity;
+  const std::uint32_t* row = neighbors_.row_begin.data();
+  const std::uint32_t* col = neighbors_.col_begin.data();
+  const std::uint32_t* colp = neighbors_.col_pair.data();
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    Vec3 f = p.mass[i] * g, t;
+    for (std::uint32_t k = row[i]; k < row[i + 1]; ++k) {
+      f += pair_force_[k];
+      t += pair_arm_first_[k] * pair_torque_dir_[k];
+    }
+    for (std::uint32_t c = col[i]; c < col[i + 1]; ++c) {
+      const std::uint32_t k = colp[c];
+      f -= pair_force_[k];
+      t += pair_arm_second_[k] * pair_torque_dir_[k];
+    }
+    p.force[i] = f;
+    p.torque[i] = t;
+  }
+
+  // 3. ball-wall contacts (each ball at most once per wall: walls in order, serial)
+  const std::size_t nmat = materials.size();
+  for (std::size_t wi = 0; wi < walls.size(); ++wi) {
+    Wall& w = walls[wi];
+    Vec3 wall_force;
+    int contacts = 0;
+    double fn_sum = 0.0, fn_max = 0.0;
+    for (std::size_t c = 0; c < w.candidates.size(); ++c) {
+      const std::uint32_t i = w.candidates[c];
+      const double s = w.distance(p.position[i]);
+      const double r = p.radius[i];
+      if (s >= r || !w.covers(p.position[i])) {
+        w.shear[c] = Vec3{};
+        continue;
+      }
+      ContactGeometry geo;
+      geo.normal = -w.normal;  // from the ball to the wall
+      geo.overlap = r - s;
+      geo.r_star = r;
+      geo.m_star = p.mass[i];
+      geo.v_rel = w.velocity - p.velocity[i] - cross(s * p.angular_velocity[i], geo.normal);
+      geo.dt = dt;
+      ContactHistory h{w.shear[c]};
+      const ContactResult res = evaluate_contact(model, wall_props_[wi * nmat + p.material[i]], geo, h);
+      w.shear[c] = h.shear;
+      p.force[i] += res.force;
+      p.torque[i] += s * cross(geo.normal, res.force);
+      wall_force -= res.force;
+      fn_sum += res.fn_total;
+      fn_max = std::max(fn_max, res.fn_total);
+      strain += res.strain_energy;
+      energy_.dissipated_slip += res.slip_work;
+      energy_.dissipated_viscous += res.damping_work;
+      ++contacts;
+    }
+    w.force = wall_force;
+    w.contacts = contacts;
+    w.sum_normal_force = fn_sum;
+    w.max_normal_force = fn_max;
+  }
+  energy_.strain_contacts = strain;
+}
+
+double Simulation::kinetic_translation() const {
+  double e = 0;
+  for (std::size_t i = 0; i < particles.size(); ++i)
+    if (particles.inv_mass[i] > 0.0) e += 0.5 * particles.mass[i] * norm2(particles.velocity[i]);
+  return e;
+}
+
+double Simulation::kinetic_rotation() const {
+  double e = 0;
+  for (std::size_t i = 0; i < particles.size(); ++i)
+    if (particles.inv_inertia[i] > 0.0) e += 0.5 * particles.inertia[i] * norm2(particles.angular_velocity[i]);
+  return e;
+}
+
+EnergyLedger Simulation::energy() const {
+  EnergyLedger e = energy_;
+  e.kinetic_translation = kinetic_translation();
+  e.kinetic_rotation = kinetic_rotation();
+  return e;
+}
+
+TimeStepEstimate Simulation::critical_time_step() const {
+  const Particles& p = particles;
+  const std::size_t n = p.size();
+  std::vector<double> k_trans(n, 0.0), k_rot(n, 0.0);
+  bool any = false;
+  for (std::size_t k = 0; k < neighbors_.size(); ++k) {
+    if (pair_kn_[k] <= 0.0) continue;
+    any = true;
+    const std::uint32_t i = neighbors_.first[k], j = neighbors_.second[k];
+    const double kt = pair_kn_[k] + pair_ks_[k];
+    k_trans[i] += kt;
+    k_trans[j] += kt;
+    k_rot[i] += pair_ks_[k] * pair_arm_first_[k] * pair_arm_first_[k];
+    k_rot[j] += pair_ks_[k] * pair_arm_second_[k] * pair_arm_second_[k];
+  }
+  // wall contacts: recompute stiffness from the current overlap
+  const std::size_t nmat = materials.size();
+  for (std::size_t wi = 0; wi < walls.size(); ++wi) {
+    const Wall& w = walls[wi];
+    for (std::uint32_t i : w.candidates) {
+      const double s = w.distance(p.position[i]), r = p.radius[i];
+      if (s >= r || !w.covers(p.position[i])) continue;
+      any = true;
+      const PairProperties& pp = wall_props_[wi * nmat + p.material[i]];
+      const double U = r - s;
+      const double kn = settings.model.normal == NormalLaw::kHertz ? hertz_normal(pp.e_star, r, U).stiffness : pp.kn_linear;
+      const double ks = settings.model.tangential == TangentialLaw::kMindlin ? mindlin_shear_stiffness(pp.g_star, r, U) : pp.ks_linear;
+      k_trans[i] += kn + ks;
+      k_rot[i] += ks * s * s;
+    }
+  }
+  TimeStepEstimate est;
+  est.critical = std::numeric_limits<double>::infinity();
+  est.from_contacts = any;
+  for (std::size_t i = 0; i < n; ++i) {
+    double dt_i = std::numeric_limits<double>::infinity();
+    if (any) {
+      if (k_trans[i] > 0.0 && p.inv_mass[i] > 0.0) dt_i = std::sqrt(p.mass[i] / k_trans[i]);
+      if (k_rot[i] > 0.0 && p.inv_inertia[i] > 0.0) dt_i = std::min(dt_i, std::sqrt(p.inertia[i] / k_rot[i]));
+    } else {
+      const Material& m = materials[p.material[i]];
+      if (settings.model.normal == NormalLaw::kHertz) {
+        dt_i = rayleigh_time_step(p.radius[i], m);
+      } else if (m.normal_stiffness + m.shear_stiffness > 0.0) {
+        dt_i = std::sqrt(p.mass[i] / (m.normal_stiffness + m.shear_stiffness));
+      }
+    }
+    if (dt_i < est.critical) {
+      est.critical = dt_i;
+      est.limiting_particle = static_cast<long>(i);
+    }
+  }
+  return est;
+}
+
+EquilibriumMeasures Simulation::equilibrium() const {
+  EquilibriumMeasures m;
+  const Particles& p = particles;
+  long free = 0;
+  double sum_unbal = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.inv_mass[i] <= 0.0) continue;
+    const double f = norm(p.force[i]);
+    m.max_unbalanced = std::max(m.max_unbalanced, f);
+    sum_unbal += f;
+    ++free;
+  }
+  double sum_contact = 0.0;
+  for (std::size_t k = 0; k < neighbors_.size(); ++k) {
+    if (pair_kn_[k] <= 0.0) continue;
+    m.max_contact = std::max(m.max_contact, pair_fn_[k]);
+    sum_contact += pair_fn_[k];
+    ++m.contacts;
+  }
+  for (const Wall& w : walls) {
+    m.max_contact = std::max(m.max_contact, w.max_normal_force);
+    sum_contact += w.sum_normal_force;
+    m.contacts += w.contacts;
+  }
+  if (free > 0) m.mean_unbalanced = sum_unbal / free;
+  if (m.contacts > 0) m.mean_contact = sum_contact / m.contacts;
+  return m;
+}
+
+Simulation::PairState Simulation::pair_state(std::uint32_t i, std::uint32_t j) const {
+  PairState s;
+  const long k = neighbors_.find(i, j);
+  if (k < 0 || pair_kn_[k] <= 0.0) return s;
+  s.normal_force = pair_fn_[k];
+  s.overlap = particles.radius[i] + particles.radius[j] - norm(particles.position[j] - particles.position[i]);
+  s.force_on_first = (i < j) ? pair_force_[k] : -pair_force_[k];
+  return s;
+}
+
+long Simulation::ball_ball_contacts() const {
+  long c = 0;
+  for (double k : pair_kn_) c += (k > 0.0);
+  return c;
+}
+
+}  // namespace crushlab

@@ -1,0 +1,111 @@
+// Simulation: the DEM engine — particles, walls, contacts and the time loop.
+//
+// One step (velocity Verlet = explicit central differences with synchronised velocities):
+//   1. half kick   v += dt/2 (F + F_d)/m,  w += dt/2 (T + T_d)/I   (F_d: local damping)
+//   2. drift       x += dt v; walls move with their velocity
+//   3. neighbour list rebuilt if some ball or wall moved more than skin/2
+//   4. forces      gravity + ball-ball contacts + ball-wall contacts at the new positions,
+//                  with relative velocities at mid-step (the displacement increment is v dt)
+//   5. half kick   as 1.
+// Local (Cundall) damping per degree of freedom (PFC3D; physics.md §3): F_d = -alpha |F| sign(v).
+//
+// Determinism: ball-ball forces are computed per pair into pair arrays (parallel, no races) and
+// then gathered per particle in the canonical pair order; all reductions use fixed-size blocks.
+// The numbers are bit-identical for any number of threads.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "contact/contact_model.hpp"
+#include "contact/pair_properties.hpp"
+#include "core/material.hpp"
+#include "core/particles.hpp"
+#include "engine/energy_ledger.hpp"
+#include "neighbor/neighbor_list.hpp"
+#include "walls/wall.hpp"
+
+namespace crushlab {
+
+struct SimulationSettings {
+  ContactModel model;
+  Vec3 gravity;                // [m/s^2]
+  double local_damping = 0.0;  // alpha in [0, 1)
+  double time_step = 0.0;      // [s]
+  double skin = 0.0;           // Verlet skin [m]; 0 picks 0.1 * mean radius
+};
+
+struct TimeStepEstimate {
+  double critical = 0.0;       // min over balls of sqrt(m/k_trans), sqrt(I/k_rot) [s]
+  long limiting_particle = -1; // internal index of the ball that sets it
+  bool from_contacts = false;  // false: no contact yet, Rayleigh estimate used
+  std::string describe(const Particles& p) const;
+};
+
+struct EquilibriumMeasures {
+  double max_unbalanced = 0, mean_unbalanced = 0;  // |sum of forces| per free ball [N]
+  double max_contact = 0, mean_contact = 0;        // normal contact force over contacts [N]
+  long contacts = 0;
+  double max_ratio() const { return max_contact > 0 ? max_unbalanced / max_contact : 0.0; }
+  double mean_ratio() const { return mean_contact > 0 ? mean_unbalanced / mean_contact : 0.0; }
+};
+
+class Simulation {
+ public:
+  Particles particles;
+  std::vector<Material> materials;
+  std::vector<Wall> walls;
+  SimulationSettings settings;
+
+  // Validates the set-up, builds pair tables and the neighbour list and the initial forces.
+  void initialize();
+  void step();
+  void run(long steps) { for (long s = 0; s < steps; ++s) step(); }
+
+  double time() const { return time_; }
+  long step_count() const { return steps_; }
+  // Energy ledger; kinetic energy is evaluated from the current velocities.
+  EnergyLedger energy() const;
+  const NeighborList& neighbors() const { return neighbors_; }
+
+  // Critical time step from the current tangent stiffnesses (physics.md §3).
+  TimeStepEstimate critical_time_step() const;
+  EquilibriumMeasures equilibrium() const;
+
+  // Normal force (after damping and clamp) and overlap of the ball-ball pair (i, j), 0 if apart.
+  struct PairState { double normal_force = 0, overlap = 0; Vec3 force_on_first; };
+  PairState pair_state(std::uint32_t i, std::uint32_t j) const;
+  long ball_ball_contacts() const;
+
+  // Timing of the phases since initialize() [s].
+  struct PhaseTimes { double neighbor = 0, forces = 0, integration = 0; };
+  const PhaseTimes& phase_times() const { return phase_times_; }
+
+ private:
+  void rebuild_contact_lists();
+  void build_wall_candidates(Wall& w);
+  void compute_forces();
+  void half_kick();
+  void drift();
+  double kinetic_translation() const;
+  double kinetic_rotation() const;
+  bool walls_need_rebuild() const;
+
+  PairTable pair_table_;
+  std::vector<PairProperties> wall_props_;  // [wall * nmat + material]
+  NeighborList neighbors_;
+  // per-pair results of the last force evaluation, aligned with neighbors_
+  std::vector<Vec3> pair_force_, pair_torque_dir_;  // force on first; n x force
+  std::vector<double> pair_arm_first_, pair_arm_second_;
+  std::vector<double> pair_fn_, pair_kn_, pair_ks_;  // normal force, tangent stiffnesses
+  std::vector<double> block_scratch_;               // per-block partial sums (deterministic)
+  std::vector<Vec3> wall_force_prev_;
+  double time_ = 0.0;
+  long steps_ = 0;
+  double half_dt_ = 0.0;
+  EnergyLedger energy_;
+  PhaseTimes phase_times_;
+  bool initialized_ = false;
+};
+
+}  // namespace crushlab

@@ -1,0 +1,46 @@
+// Wall: a rigid plane (infinite, or a finite rectangle) with prescribed translational velocity.
+//
+// Particles interact with the side the normal points to. Contacts use the ball's properties only
+// (the wall is perfectly rigid, report §1.3) and the wall's own friction coefficient. A finite
+// wall acts on a ball only while the ball's centre projects inside the rectangle; contacts with
+// its edges and corners are not modelled.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/vec3.hpp"
+
+namespace crushlab {
+
+struct Wall {
+  std::string name;
+  Vec3 point;           // a point on the plane (the rectangle's centre for finite walls) [m]
+  Vec3 normal;          // unit normal, pointing towards the particles
+  Vec3 velocity;        // prescribed translational velocity [m/s]
+  double friction = 0;  // Coulomb coefficient of ball-wall contacts
+  bool finite = false;
+  Vec3 axis_u, axis_v;  // in-plane unit axes of a finite wall (axis_v = normal x axis_u)
+  double half_u = 0, half_v = 0;
+
+  // --- results, updated by the engine ---
+  Vec3 force;           // force the particles exert on the wall at the current step [N]
+  double work = 0;      // cumulative work done by the wall on the particles [J]
+  int contacts = 0;     // balls touching it at the current step
+  double sum_normal_force = 0, max_normal_force = 0;  // over its contacts [N]
+
+  // --- contact candidates (balls within r + skin), sorted, with their shear history ---
+  std::vector<std::uint32_t> candidates;
+  std::vector<Vec3> shear;
+  Vec3 reference_point;  // wall position at the last candidate build
+
+  // Signed distance of a point from the plane (> 0 on the particle side).
+  double distance(const Vec3& x) const { return dot(x - point, normal); }
+  bool covers(const Vec3& x) const {
+    if (!finite) return true;
+    const Vec3 d = x - point;
+    return std::abs(dot(d, axis_u)) <= half_u && std::abs(dot(d, axis_v)) <= half_v;
+  }
+};
+
+}  // namespace crushlab
