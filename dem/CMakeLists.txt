@@ -8,6 +8,8 @@ add_library(crushlab_dem
   neighbor/neighbor_list.cpp
   engine/energy_ledger.cpp
   engine/simulation.cpp
+  io/packing_file.cpp
+  bench/contact_bench.cpp
 )
 target_include_directories(crushlab_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(crushlab_dem PRIVATE -O3 -march=x86-64-v2)
