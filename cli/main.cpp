@@ -1,11 +1,151 @@
+// crushlab — command-line interface (build/bin/crushlab).
+//
+//   crushlab run <case.toml> [--overwrite] [--threads N] [--output DIR] [--quiet]
+//   crushlab check <case.toml>             validate a case file, write nothing
+//   crushlab bench contacts [--packing FILE] [--steps N] [--warmup N] [--threads N]
+//   crushlab help | --help | version
+//
+// Exit codes: 0 success, 1 bad input (case file, packing, CLI arguments), 3 internal error.
+#include <omp.h>
+
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <string>
+#include <vector>
+
 #include "bench/contact_bench.hpp"
+#include "experiments/scene_run.hpp"
+#include "io/case_error.hpp"
+#include "io/scene_case.hpp"
+
+using namespace crushlab;
+
+namespace {
+
+const char* kUsage =
+    "crushlab 0.1.0 — a laboratory for crushable granular materials\n"
+    "\n"
+    "usage:\n"
+    "  crushlab run <case.toml> [--overwrite] [--threads N] [--output DIR] [--quiet]\n"
+    "      run a scene case; results go to [output] directory (default results/<case name>)\n"
+    "  crushlab check <case.toml>\n"
+    "      validate a case file and print what it sets up; writes nothing\n"
+    "  crushlab bench contacts [--packing FILE] [--steps N] [--warmup N] [--threads N]\n"
+    "      Hertz-Mindlin benchmark on the 25,000-sphere packing (default\n"
+    "      ../shared/bench/packing_25k.txt); prints particle-steps per second\n"
+    "  crushlab help\n"
+    "\n"
+    "Case-file keys: docs/case_files.md\n";
+
+struct Args {
+  std::vector<std::string> positional;
+  bool overwrite = false, quiet = false;
+  int threads = -1;
+  long steps = 2000, warmup = 200;
+  std::string output, packing;
+};
+
+long parse_long(const std::string& opt, const std::string& v, long lo, long hi) {
+  char* end = nullptr;
+  const long x = std::strtol(v.c_str(), &end, 10);
+  if (v.empty() || *end != '\0' || x < lo || x > hi)
+    throw CaseError("command line: " + opt + " expects an integer in [" + std::to_string(lo) + ", " +
+                    std::to_string(hi) + "], got '" + v + "'");
+  return x;
+}
+
+Args parse(int argc, char** argv, int from) {
+  Args a;
+  for (int i = from; i < argc; ++i) {
+    const std::string s = argv[i];
+    auto next = [&]() -> std::string {
+      if (i + 1 >= argc) throw CaseError("command line: " + s + " needs a value");
+      return argv[++i];
+    };
+    if (s == "--overwrite") a.overwrite = true;
+    else if (s == "--quiet") a.quiet = true;
+    else if (s == "--threads") a.threads = static_cast<int>(parse_long(s, next(), 1, 256));
+    else if (s == "--steps") a.steps = parse_long(s, next(), 1, 1'000'000'000);
+    else if (s == "--warmup") a.warmup = parse_long(s, next(), 0, 1'000'000'000);
+    else if (s == "--output") a.output = next();
+    else if (s == "--packing") a.packing = next();
+    else if (!s.empty() && s[0] == '-') throw CaseError("command line: unknown option '" + s + "' (see crushlab help)");
+    else a.positional.push_back(s);
+  }
+  return a;
+}
+
+std::string default_packing() {
+  namespace fs = std::filesystem;
+  if (const char* env = std::getenv("CRUSHLAB_BENCH_PACKING")) return env;
+  for (const char* c : {"../shared/bench/packing_25k.txt", "../../shared/bench/packing_25k.txt",
+                        "../../../shared/bench/packing_25k.txt"})
+    if (fs::exists(c)) return c;
+  return "../shared/bench/packing_25k.txt";
+}
+
+int cmd_run(const Args& a, bool check_only) {
+  if (a.positional.size() != 1) throw CaseError(std::string("command line: ") + (check_only ? "check" : "run") + " expects exactly one case file");
+  SceneCase c = read_scene_case(a.positional[0]);
+  if (check_only) {
+    std::printf("%s: valid — %zu particles, %zu walls, %zu materials, duration %g s, output %s\n", c.file.c_str(),
+                c.sim.particles.size(), c.sim.walls.size(), c.sim.materials.size(), c.duration,
+                c.output.directory.c_str());
+    return 0;
+  }
+  RunOptions o;
+  o.overwrite = a.overwrite;
+  o.threads = a.threads;
+  o.output_dir = a.output;
+  o.progress = !a.quiet;
+  run_scene(c, o);
+  return 0;
+}
+
+int cmd_bench(const Args& a) {
+  if (a.positional.size() != 1 || a.positional[0] != "contacts")
+    throw CaseError("command line: bench expects a benchmark name: contacts");
+  ContactBenchOptions o;
+  o.packing = a.packing.empty() ? default_packing() : a.packing;
+  o.steps = a.steps;
+  o.warmup = a.warmup;
+  o.threads = a.threads > 0 ? a.threads : 1;
+  try {
+    run_contact_bench(o);
+  } catch (const std::runtime_error& e) {
+    throw CaseError(e.what());
+  }
+  return 0;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
-  crushlab::ContactBenchOptions o;
-  o.packing = "../shared/bench/packing_25k.txt";
-  if (argc > 1) o.threads = std::atoi(argv[1]);
-  if (argc > 2) o.steps = std::atol(argv[2]);
-  crushlab::run_contact_bench(o);
+  if (argc < 2) {
+    std::fputs(kUsage, stderr);
+    return 1;
+  }
+  const std::string cmd = argv[1];
+  try {
+    if (cmd == "help" || cmd == "--help" || cmd == "-h") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+    if (cmd == "version" || cmd == "--version") {
+      std::puts("crushlab 0.1.0");
+      return 0;
+    }
+    const Args a = parse(argc, argv, 2);
+    if (cmd == "run") return cmd_run(a, false);
+    if (cmd == "check") return cmd_run(a, true);
+    if (cmd == "bench") return cmd_bench(a);
+    throw CaseError("command line: unknown command '" + cmd + "' (commands: run, check, bench, help)");
+  } catch (const CaseError& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "internal error: %s\n", e.what());
+    return 3;
+  }
 }

@@ -9,8 +9,14 @@ add_library(crushlab_dem
   engine/energy_ledger.cpp
   engine/simulation.cpp
   io/packing_file.cpp
+  io/checked_table.cpp
+  io/scene_case.cpp
+  io/hdf5_file.cpp
+  io/json_writer.cpp
+  io/vtk_writer.cpp
   bench/contact_bench.cpp
+  experiments/scene_run.cpp
 )
 target_include_directories(crushlab_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(crushlab_dem PRIVATE -O3 -march=x86-64-v2)
-target_link_libraries(crushlab_dem PUBLIC OpenMP::OpenMP_CXX)
+target_link_libraries(crushlab_dem PUBLIC OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus PkgConfig::HDF5)

@@ -19,6 +19,11 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
+// Below this many particles (or pairs) a parallel region costs more than it saves, and on a
+// loaded 2-core machine spinning threads can stall the run; such loops run serially.
+constexpr std::size_t kParallelMin = 8192;
+inline bool parallel_worthwhile(std::size_t items) { return items >= kParallelMin; }
+
 inline double sign(double v) { return (v > 0.0) - (v < 0.0); }
 
 // Rayleigh time step for Hertz contacts (physics.md §3; e.g. Li, Xu & Thornton 2005):
@@ -32,7 +37,7 @@ double rayleigh_time_step(double r, const Material& m) {
 std::string TimeStepEstimate::describe(const Particles& p) const {
   std::ostringstream s;
   s << "critical time step " << critical << " s ("
-    << (from_contacts ? "current contact stiffnesses" : "no contacts yet: Rayleigh estimate");
+    << (from_contacts ? "from current contact stiffnesses" : "Rayleigh bound of the Hertz law");
   if (limiting_particle >= 0)
     s << "; limited by particle " << p.id[limiting_particle] << " of radius " << p.radius[limiting_particle]
       << " m";
@@ -74,11 +79,22 @@ void Simulation::initialize() {
   steps_ = 0;
   energy_ = EnergyLedger{};
   rebuild_contact_lists();
+  // Initial forces at x0, evaluated with a zero increment (dt = 0): springs of contacts present
+  // at the start begin unstretched and nothing is booked as dissipated.
+  const double dt = settings.time_step;
+  settings.time_step = 0.0;
   compute_forces();
+  settings.time_step = dt;
   for (std::size_t w = 0; w < walls.size(); ++w) wall_force_prev_[w] = -walls[w].force;
   energy_.initial = kinetic_translation() + kinetic_rotation() + energy_.strain_contacts;
   phase_times_ = PhaseTimes{};
   initialized_ = true;
+}
+
+void Simulation::set_time_step(double dt) {
+  if (!(dt > 0.0)) throw std::invalid_argument("simulation: time step must be > 0");
+  settings.time_step = dt;
+  half_dt_ = 0.5 * dt;
 }
 
 void Simulation::step() {
@@ -117,7 +133,7 @@ void Simulation::half_kick() {
   block_scratch_.assign(nb, 0.0);
   const double h = half_dt_, alpha = settings.local_damping;
   Particles& p = particles;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (parallel_worthwhile(n))
   for (std::size_t b = 0; b < nb; ++b) {
     double dissipated = 0.0;
     const std::size_t end = std::min(n, (b + 1) * kBlock);
@@ -152,7 +168,7 @@ void Simulation::drift() {
   const double dt = settings.time_step;
   const Vec3 g = settings.gravity;
   Particles& p = particles;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (parallel_worthwhile(n))
   for (std::size_t b = 0; b < nb; ++b) {
     double work = 0.0;
     const std::size_t end = std::min(n, (b + 1) * kBlock);
@@ -219,7 +235,7 @@ void Simulation::compute_forces() {
   Vec3* shear = neighbors_.shear.data();
 
   // 1. ball-ball contacts, one pair at a time (no write to particle arrays: race-free)
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (parallel_worthwhile(np))
   for (std::size_t b = 0; b < nb; ++b) {
     double strain = 0, slip = 0, visc = 0;
     const std::size_t end = std::min(np, (b + 1) * kBlock);
@@ -277,7 +293,7 @@ void Simulation::compute_forces() {
   const std::uint32_t* row = neighbors_.row_begin.data();
   const std::uint32_t* col = neighbors_.col_begin.data();
   const std::uint32_t* colp = neighbors_.col_pair.data();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (parallel_worthwhile(n))
   for (std::size_t i = 0; i < n; ++i) {
     Vec3 f = p.mass[i] * g, t;
     for (std::uint32_t k = row[i]; k < row[i + 1]; ++k) {
@@ -388,25 +404,28 @@ TimeStepEstimate Simulation::critical_time_step() const {
       k_rot[i] += ks * s * s;
     }
   }
+  // Per ball: sqrt(m / k_trans) and sqrt(I / k_rot) from its current contacts; for Hertz
+  // materials also the Rayleigh step, which bounds the stiffness an impact can reach (a ball
+  // resting under a small load has a tiny Hertz stiffness that says nothing about the next
+  // collision). Linear law without contacts: its springs.
   TimeStepEstimate est;
   est.critical = std::numeric_limits<double>::infinity();
-  est.from_contacts = any;
+  est.from_contacts = false;
+  const bool hertz = settings.model.normal == NormalLaw::kHertz;
   for (std::size_t i = 0; i < n; ++i) {
-    double dt_i = std::numeric_limits<double>::infinity();
-    if (any) {
-      if (k_trans[i] > 0.0 && p.inv_mass[i] > 0.0) dt_i = std::sqrt(p.mass[i] / k_trans[i]);
-      if (k_rot[i] > 0.0 && p.inv_inertia[i] > 0.0) dt_i = std::min(dt_i, std::sqrt(p.inertia[i] / k_rot[i]));
-    } else {
-      const Material& m = materials[p.material[i]];
-      if (settings.model.normal == NormalLaw::kHertz) {
-        dt_i = rayleigh_time_step(p.radius[i], m);
-      } else if (m.normal_stiffness + m.shear_stiffness > 0.0) {
-        dt_i = std::sqrt(p.mass[i] / (m.normal_stiffness + m.shear_stiffness));
-      }
-    }
+    const Material& m = materials[p.material[i]];
+    double dt_contacts = std::numeric_limits<double>::infinity();
+    if (k_trans[i] > 0.0 && p.inv_mass[i] > 0.0) dt_contacts = std::sqrt(p.mass[i] / k_trans[i]);
+    if (k_rot[i] > 0.0 && p.inv_inertia[i] > 0.0) dt_contacts = std::min(dt_contacts, std::sqrt(p.inertia[i] / k_rot[i]));
+    double dt_bound = std::numeric_limits<double>::infinity();
+    if (hertz) dt_bound = rayleigh_time_step(p.radius[i], m);
+    else if (!any && m.normal_stiffness + m.shear_stiffness > 0.0)
+      dt_bound = std::sqrt(p.mass[i] / (m.normal_stiffness + m.shear_stiffness));
+    const double dt_i = std::min(dt_contacts, dt_bound);
     if (dt_i < est.critical) {
       est.critical = dt_i;
       est.limiting_particle = static_cast<long>(i);
+      est.from_contacts = dt_contacts <= dt_bound;
     }
   }
   return est;

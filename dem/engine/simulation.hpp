@@ -36,9 +36,11 @@ struct SimulationSettings {
 };
 
 struct TimeStepEstimate {
-  double critical = 0.0;       // min over balls of sqrt(m/k_trans), sqrt(I/k_rot) [s]
+  // min over balls of sqrt(m/k_trans), sqrt(I/k_rot) and, for Hertz, the Rayleigh step
+  // pi R sqrt(rho/G)/(0.1631 nu + 0.8766) [s]
+  double critical = 0.0;
   long limiting_particle = -1; // internal index of the ball that sets it
-  bool from_contacts = false;  // false: no contact yet, Rayleigh estimate used
+  bool from_contacts = false;  // true: set by contact stiffnesses, false: by the Rayleigh bound
   std::string describe(const Particles& p) const;
 };
 
@@ -60,6 +62,8 @@ class Simulation {
   // Validates the set-up, builds pair tables and the neighbour list and the initial forces.
   void initialize();
   void step();
+  // Changes the time step between steps (automatic mode re-estimates it as stiffnesses grow).
+  void set_time_step(double dt);
   void run(long steps) { for (long s = 0; s < steps; ++s) step(); }
 
   double time() const { return time_; }

@@ -14,7 +14,7 @@ bool NeighborList::needs_rebuild(const Particles& p) const {
 double NeighborList::max_displacement2(const Particles& p) const {
   double m = 0.0;
   const std::size_t n = p.size();
-#pragma omp parallel for reduction(max : m) schedule(static)
+#pragma omp parallel for reduction(max : m) schedule(static) if (n >= 8192)
   for (std::size_t i = 0; i < n; ++i) m = std::max(m, norm2(p.position[i] - reference_position_[i]));
   return m;
 }

@@ -1,0 +1,266 @@
+#include "experiments/scene_run.hpp"
+
+#include <omp.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include "io/case_error.hpp"
+#include "io/hdf5_file.hpp"
+#include "io/json_writer.hpp"
+#include "io/vtk_writer.hpp"
+
+namespace crushlab {
+namespace fs = std::filesystem;
+namespace {
+
+// Column store of the sampled time series.
+struct Series {
+  std::vector<std::string> names;
+  std::vector<std::string> units;
+  std::vector<std::vector<double>> columns;
+  std::map<std::string, std::size_t> index;
+  void add(const std::string& name, double v, const char* unit) {
+    auto it = index.find(name);
+    if (it == index.end()) {
+      it = index.emplace(name, names.size()).first;
+      names.push_back(name);
+      units.push_back(unit);
+      columns.emplace_back();
+    }
+    columns[it->second].push_back(v);
+  }
+};
+
+void sample(const SceneCase& c, const Simulation& s, double dt, Series& out) {
+  out.add("time", s.time(), "s");
+  out.add("step", static_cast<double>(s.step_count()), "-");
+  out.add("time_step", dt, "s");
+  out.add("contacts/ball_ball", static_cast<double>(s.ball_ball_contacts()), "-");
+  if (c.output.energy) {
+    const EnergyLedger e = s.energy();
+    out.add("energy/kinetic_translation", e.kinetic_translation, "J");
+    out.add("energy/kinetic_rotation", e.kinetic_rotation, "J");
+    out.add("energy/strain_contacts", e.strain_contacts, "J");
+    out.add("energy/dissipated_local", e.dissipated_local, "J");
+    out.add("energy/dissipated_viscous", e.dissipated_viscous, "J");
+    out.add("energy/dissipated_slip", e.dissipated_slip, "J");
+    out.add("energy/work_gravity", e.work_gravity, "J");
+    out.add("energy/work_walls", e.work_walls, "J");
+    out.add("energy/residual", e.residual(), "J");
+  }
+  if (c.output.walls) {
+    for (const Wall& w : s.walls) {
+      const std::string p = "walls/" + w.name + "/";
+      out.add(p + "force_x", w.force.x, "N");
+      out.add(p + "force_y", w.force.y, "N");
+      out.add(p + "force_z", w.force.z, "N");
+      out.add(p + "work", w.work, "J");
+      out.add(p + "position", dot(w.point, w.normal), "m");
+      out.add(p + "contacts", w.contacts, "-");
+    }
+  }
+  if (c.output.equilibrium) {
+    const EquilibriumMeasures q = s.equilibrium();
+    out.add("equilibrium/max_unbalanced_over_max_contact", q.max_ratio(), "-");
+    out.add("equilibrium/mean_unbalanced_over_mean_contact", q.mean_ratio(), "-");
+  }
+  for (auto [i, j] : c.output.pairs) {
+    const auto st = s.pair_state(i, j);
+    const std::string p = "pairs/" + std::to_string(i) + "_" + std::to_string(j) + "/";
+    out.add(p + "normal_force", st.normal_force, "N");
+    out.add(p + "overlap", st.overlap, "m");
+  }
+}
+
+std::string fmt_time(double s) {
+  char b[32];
+  if (s < 120) std::snprintf(b, sizeof b, "%.0f s", s);
+  else if (s < 7200) std::snprintf(b, sizeof b, "%.1f min", s / 60);
+  else std::snprintf(b, sizeof b, "%.1f h", s / 3600);
+  return b;
+}
+
+void write_results(const std::string& dir, const SceneCase& c, const Simulation& s, const Series& series,
+                   const TimeStepEstimate& est, double wall_seconds, const std::string& stop_reason) {
+  {
+    Hdf5File h5(dir + "/results.h5");
+    h5.attribute("/", "crushlab_case", c.text);
+    h5.attribute("/", "case_file", c.file);
+    for (std::size_t k = 0; k < series.names.size(); ++k)
+      h5.write("/series/" + series.names[k], series.columns[k], 1, series.units[k]);
+    const Particles& p = s.particles;
+    h5.write("/final/position", p.position, "m");
+    h5.write("/final/velocity", p.velocity, "m/s");
+    h5.write("/final/angular_velocity", p.angular_velocity, "rad/s");
+    h5.write("/final/force", p.force, "N");
+    h5.write("/final/radius", p.radius, 1, "m");
+    std::vector<std::int64_t> id(p.id.begin(), p.id.end()), mat(p.material.begin(), p.material.end());
+    h5.write("/final/id", id);
+    h5.write("/final/material", mat);
+  }
+  write_particles_vtp(dir + "/particles_final.vtp", s.particles);
+
+  const EnergyLedger e = s.energy();
+  const EquilibriumMeasures q = s.equilibrium();
+  JsonWriter j;
+  j.begin_object();
+  j.value("crushlab_version", "0.1.0");
+  j.value("case", c.name);
+  j.value("case_file", c.file);
+  j.value("seed", c.seed);
+  j.value("status", "completed");
+  j.value("stop_reason", stop_reason);
+  j.value("particles", static_cast<long>(s.particles.size()));
+  j.value("steps", s.step_count());
+  j.value("simulated_time_s", s.time());
+  j.value("time_step_s", s.settings.time_step);
+  j.value("time_step_mode", c.auto_time_step ? "auto" : "fixed");
+  j.value("critical_time_step_s", est.critical);
+  j.value("critical_time_step_limited_by_particle", est.limiting_particle >= 0 ? static_cast<long>(s.particles.id[est.limiting_particle]) : -1L);
+  j.value("contact_model", std::string(to_string(s.settings.model.normal)) + "/" + to_string(s.settings.model.tangential) + "/" + to_string(s.settings.model.damping));
+  j.begin_object("energy_J");
+  j.value("kinetic_translation", e.kinetic_translation).value("kinetic_rotation", e.kinetic_rotation);
+  j.value("strain_contacts", e.strain_contacts).value("dissipated_local", e.dissipated_local);
+  j.value("dissipated_viscous", e.dissipated_viscous).value("dissipated_slip", e.dissipated_slip);
+  j.value("work_gravity", e.work_gravity).value("work_walls", e.work_walls).value("initial", e.initial);
+  j.value("residual", e.residual()).value("relative_error", e.relative_error());
+  j.end_object();
+  j.begin_array("walls");
+  for (const Wall& w : s.walls) {
+    j.begin_object().value("name", w.name).value("force_N", std::vector<double>{w.force.x, w.force.y, w.force.z});
+    j.value("work_J", w.work).value("contacts", w.contacts).end_object();
+  }
+  j.end_array();
+  j.begin_object("equilibrium");
+  j.value("max_unbalanced_over_max_contact", q.max_ratio()).value("mean_unbalanced_over_mean_contact", q.mean_ratio());
+  j.value("contacts", q.contacts).end_object();
+  j.begin_object("performance");
+  j.value("wall_time_s", wall_seconds).value("threads", omp_get_max_threads());
+  j.value("particle_steps_per_s", wall_seconds > 0 ? s.particles.size() * double(s.step_count()) / wall_seconds : 0.0);
+  j.end_object();
+  j.begin_array("outputs");
+  for (const char* f : {"results.h5", "summary.json", "particles_final.vtp"}) j.begin_object().value("file", f).end_object();
+  j.end_array();
+  j.end_object();
+  std::ofstream(dir + "/summary.json") << j.str();
+}
+
+void print_balance(const Simulation& s) {
+  const EnergyLedger e = s.energy();
+  std::printf("energy balance [J]\n");
+  std::printf("  kinetic (translation + rotation) %12.5e\n", e.kinetic());
+  std::printf("  strain energy in contacts        %12.5e\n", e.strain_contacts);
+  std::printf("  dissipated: local damping        %12.5e\n", e.dissipated_local);
+  std::printf("              viscous damping      %12.5e\n", e.dissipated_viscous);
+  std::printf("              friction slip        %12.5e\n", e.dissipated_slip);
+  std::printf("  initial (kinetic + strain)       %12.5e\n", e.initial);
+  std::printf("  work of gravity                  %12.5e\n", e.work_gravity);
+  for (const Wall& w : s.walls) std::printf("  work of wall %-19s %12.5e\n", w.name.c_str(), w.work);
+  std::printf("  residual (stored + dissipated - input) %.3e  = %.3f %% of the input\n", e.residual(),
+              100 * e.relative_error());
+}
+
+}  // namespace
+
+std::string run_scene(SceneCase& c, const RunOptions& o) {
+  const std::string dir = o.output_dir.empty() ? c.output.directory : o.output_dir;
+  if (fs::exists(dir) && !o.overwrite)
+    throw CaseError(dir + ": results folder exists already; pass --overwrite to replace it, or set [output] directory");
+  const int threads = o.threads > 0 ? o.threads : (c.threads > 0 ? c.threads : omp_get_num_procs());
+  omp_set_num_threads(threads);
+
+  Simulation& s = c.sim;
+  if (c.auto_time_step) s.settings.time_step = 1.0;  // replaced below, once contacts are known
+  try {
+    s.initialize();
+  } catch (const std::invalid_argument& e) {
+    throw CaseError(c.file + ": " + e.what());
+  }
+  TimeStepEstimate est = s.critical_time_step();
+  auto check_time_step = [&]() {
+    est = s.critical_time_step();
+    if (!std::isfinite(est.critical)) return;
+    if (c.auto_time_step) {
+      s.set_time_step(c.time_step_safety * est.critical);
+    } else if (s.settings.time_step > est.critical && !c.force_time_step) {
+      char b[160];
+      std::snprintf(b, sizeof b, ": simulation.time_step = %g s exceeds the ", s.settings.time_step);
+      throw CaseError(c.file + b + est.describe(s.particles) + " at t = " + std::to_string(s.time()) +
+                      " s; lower it, use time_step = \"auto\", or set force_time_step = true");
+    }
+  };
+  check_time_step();
+  if (!std::isfinite(est.critical) && c.auto_time_step)
+    throw CaseError(c.file + ": simulation.time_step = \"auto\" needs contact stiffnesses; give a time step");
+  std::printf("case %s: %zu particles, %zu walls, %zu materials, contact %s/%s/%s, %d thread(s)\n", c.name.c_str(),
+              s.particles.size(), s.walls.size(), s.materials.size(), to_string(s.settings.model.normal),
+              to_string(s.settings.model.tangential), to_string(s.settings.model.damping), threads);
+  std::printf("time step %g s (%s); %s\n", s.settings.time_step, c.auto_time_step ? "auto" : "fixed",
+              est.describe(s.particles).c_str());
+  std::fflush(stdout);
+
+  Series series;
+  sample(c, s, s.settings.time_step, series);
+  const auto t0 = std::chrono::steady_clock::now();
+  auto last_print = t0;
+  std::string stop_reason = "duration reached";
+  while (s.time() < c.duration - 0.5 * s.settings.time_step) {
+    s.step();
+    const long n = s.step_count();
+    if (n % c.time_step_check_interval == 0) check_time_step();
+    if (n % c.output.interval == 0) {
+      sample(c, s, s.settings.time_step, series);
+      if (c.stop_at_equilibrium > 0) {
+        const EquilibriumMeasures q = s.equilibrium();
+        if (q.contacts > 0 && (q.max_ratio() < c.stop_at_equilibrium || q.mean_ratio() < c.stop_at_equilibrium)) {
+          stop_reason = "equilibrium reached";
+          break;
+        }
+      }
+    }
+    const auto now = std::chrono::steady_clock::now();
+    if (o.progress && std::chrono::duration<double>(now - last_print).count() > 5.0) {
+      last_print = now;
+      const double elapsed = std::chrono::duration<double>(now - t0).count();
+      const double frac = s.time() / c.duration;
+      std::fprintf(stderr, "[%5.1f%%] step %ld  t = %.4e s  elapsed %s  ETA %s\n", 100 * frac, n, s.time(),
+                   fmt_time(elapsed).c_str(), fmt_time(elapsed * (1 - frac) / std::max(frac, 1e-9)).c_str());
+    }
+  }
+  if (s.step_count() % c.output.interval != 0) sample(c, s, s.settings.time_step, series);
+  const double wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  std::printf("finished: %s after %ld steps, t = %.5e s, %.2f s wall, %.3e particle-steps/s\n", stop_reason.c_str(),
+              s.step_count(), s.time(), wall_seconds, s.particles.size() * double(s.step_count()) / std::max(wall_seconds, 1e-9));
+  const EquilibriumMeasures q = s.equilibrium();
+  std::printf("equilibrium: max unbalanced / max contact force %.3e, mean unbalanced / mean contact force %.3e\n",
+              q.max_ratio(), q.mean_ratio());
+  for (const Wall& w : s.walls)
+    std::printf("wall %-10s force (%.5e, %.5e, %.5e) N, %d contacts\n", w.name.c_str(), w.force.x, w.force.y, w.force.z, w.contacts);
+  print_balance(s);
+
+  // Write everything into a temporary folder, then move it into place.
+  const fs::path target(dir);
+  if (target.has_parent_path()) fs::create_directories(target.parent_path());
+  const std::string tmp = dir + ".partial-" + std::to_string(::getpid());
+  fs::remove_all(tmp);
+  fs::create_directories(tmp);
+  try {
+    write_results(tmp, c, s, series, est, wall_seconds, stop_reason);
+    if (fs::exists(target)) fs::remove_all(target);  // only reached with --overwrite
+    fs::rename(tmp, target);
+  } catch (...) {
+    fs::remove_all(tmp);
+    throw;
+  }
+  std::printf("results: %s/{results.h5, summary.json, particles_final.vtp}\n", dir.c_str());
+  return dir;
+}
+
+}  // namespace crushlab

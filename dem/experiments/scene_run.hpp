@@ -1,0 +1,21 @@
+// scene_run: runs a generic scene case (`crushlab run <case.toml>`): chooses or checks the time
+// step, steps the engine with progress/ETA, samples time series, and writes the results
+// atomically: results.h5 (series and final state), summary.json, particles_final.vtp.
+#pragma once
+#include <string>
+
+#include "io/scene_case.hpp"
+
+namespace crushlab {
+
+struct RunOptions {
+  bool overwrite = false;    // replace an existing results folder
+  int threads = -1;          // > 0 overrides the case's threads
+  std::string output_dir;    // non-empty overrides [output] directory
+  bool progress = true;      // progress and ETA on stderr
+};
+
+// Returns the results folder. Throws CaseError for problems of the user's making.
+std::string run_scene(SceneCase& c, const RunOptions& o);
+
+}  // namespace crushlab

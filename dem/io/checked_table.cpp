@@ -1,0 +1,192 @@
+#include "io/checked_table.hpp"
+
+#include <cmath>
+#include <sstream>
+
+namespace crushlab {
+namespace {
+std::string type_name(const toml::node& n) {
+  switch (n.type()) {
+    case toml::node_type::string: return "a string";
+    case toml::node_type::integer: return "an integer";
+    case toml::node_type::floating_point: return "a number";
+    case toml::node_type::boolean: return "a boolean";
+    case toml::node_type::array: return "an array";
+    case toml::node_type::table: return "a table";
+    default: return "a date/time";
+  }
+}
+}  // namespace
+
+std::string Range::describe() const {
+  auto fmt = [](double v) {
+    if (v >= 1e299) return std::string("inf");
+    std::ostringstream s;
+    s << v;
+    return s.str();
+  };
+  return (lo_open ? "(" : "[") + fmt(lo) + ", " + fmt(hi) + (hi_open || hi >= 1e299 ? ")" : "]");
+}
+
+bool Range::contains(double v) const {
+  if (!std::isfinite(v)) return false;
+  if (lo_open ? !(v > lo) : !(v >= lo)) return false;
+  if (hi_open ? !(v < hi) : !(v <= hi)) return false;
+  return true;
+}
+
+CheckedTable::CheckedTable(const toml::table& t, std::string file, std::string path)
+    : table_(&t), file_(std::move(file)), path_(std::move(path)) {}
+
+std::string CheckedTable::key_path(const std::string& key) const {
+  return path_.empty() ? key : path_ + "." + key;
+}
+
+std::string CheckedTable::where(const toml::node* n) const {
+  std::string s = file_;
+  const auto& src = n ? n->source() : table_->source();
+  if (src.begin.line > 0) s += ":" + std::to_string(src.begin.line);
+  return s;
+}
+
+void CheckedTable::fail(const std::string& key, const std::string& problem) const {
+  const toml::node* n = key.empty() ? nullptr : table_->get(key);
+  throw CaseError(where(n) + ": " + (key.empty() ? path_ : key_path(key)) + ": " + problem);
+}
+
+bool CheckedTable::has(const std::string& key) const { return table_->contains(key); }
+
+const toml::node* CheckedTable::get(const std::string& key, bool required) {
+  known_.insert(key);
+  const toml::node* n = table_->get(key);
+  if (!n && required) fail("", "missing required key '" + key_path(key) + "'");
+  return n;
+}
+
+const toml::node* CheckedTable::raw(const std::string& key) { return get(key, false); }
+
+double CheckedTable::number(const std::string& key, Range r, std::optional<double> def) {
+  const toml::node* n = get(key, !def.has_value());
+  double v;
+  if (!n) {
+    v = *def;
+  } else if (auto d = n->value<double>(); d && (n->is_floating_point() || n->is_integer())) {
+    v = *d;
+  } else {
+    fail(key, "expected a number, got " + type_name(*n) +
+                  " (allowed: " + r.describe() + ")");
+  }
+  if (!r.contains(v)) {
+    std::ostringstream s;
+    s << "value " << v << " is out of range (allowed: " << r.describe() << ")";
+    fail(key, s.str());
+  }
+  return v;
+}
+
+long CheckedTable::integer(const std::string& key, long lo, long hi, std::optional<long> def) {
+  const toml::node* n = get(key, !def.has_value());
+  long v;
+  if (!n) {
+    v = *def;
+  } else if (n->is_integer()) {
+    v = static_cast<long>(*n->value<int64_t>());
+  } else {
+    fail(key, "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  }
+  if (v < lo || v > hi)
+    fail(key, "value " + std::to_string(v) + " is out of range (allowed: [" + std::to_string(lo) + ", " +
+                  std::to_string(hi) + "])");
+  return v;
+}
+
+bool CheckedTable::boolean(const std::string& key, std::optional<bool> def) {
+  const toml::node* n = get(key, !def.has_value());
+  if (!n) return *def;
+  if (!n->is_boolean()) fail(key, "expected true or false");
+  return *n->value<bool>();
+}
+
+std::string CheckedTable::string(const std::string& key, std::optional<std::string> def,
+                                 const std::vector<std::string>& allowed) {
+  const toml::node* n = get(key, !def.has_value());
+  std::string v;
+  auto allowed_text = [&] {
+    std::string a;
+    for (const auto& s : allowed) a += (a.empty() ? "\"" : ", \"") + s + "\"";
+    return a;
+  };
+  if (!n) {
+    v = *def;
+  } else if (n->is_string()) {
+    v = *n->value<std::string>();
+  } else {
+    fail(key, "expected a string" + (allowed.empty() ? std::string() : " (allowed: " + allowed_text() + ")"));
+  }
+  if (!allowed.empty()) {
+    bool ok = false;
+    for (const auto& a : allowed) ok = ok || a == v;
+    if (!ok) fail(key, "unknown value \"" + v + "\" (allowed: " + allowed_text() + ")");
+  }
+  return v;
+}
+
+std::vector<double> CheckedTable::numbers(const std::string& key, std::size_t count, Range r) {
+  const toml::node* n = get(key, true);
+  const toml::array* a = n->as_array();
+  if (!a || a->size() != count)
+    fail(key, "expected an array of " + std::to_string(count) + " numbers (allowed: " + r.describe() + ")");
+  std::vector<double> out;
+  for (const auto& e : *a) {
+    auto d = e.value<double>();
+    if (!d || !(e.is_floating_point() || e.is_integer()))
+      fail(key, "expected an array of " + std::to_string(count) + " numbers");
+    if (!r.contains(*d)) {
+      std::ostringstream s;
+      s << "element " << *d << " is out of range (allowed: " << r.describe() << ")";
+      fail(key, s.str());
+    }
+    out.push_back(*d);
+  }
+  return out;
+}
+
+Vec3 CheckedTable::vec3(const std::string& key, std::optional<Vec3> def) {
+  if (def && !table_->contains(key)) {
+    known_.insert(key);
+    return *def;
+  }
+  const auto v = numbers(key, 3, {-1e300, 1e300, false, false});
+  return {v[0], v[1], v[2]};
+}
+
+std::optional<CheckedTable> CheckedTable::table(const std::string& key) {
+  const toml::node* n = get(key, false);
+  if (!n) return std::nullopt;
+  if (!n->is_table()) fail(key, "expected a table [" + key_path(key) + "]");
+  return CheckedTable(*n->as_table(), file_, key_path(key));
+}
+
+std::vector<CheckedTable> CheckedTable::array_of_tables(const std::string& key) {
+  std::vector<CheckedTable> out;
+  const toml::node* n = get(key, false);
+  if (!n) return out;
+  const toml::array* a = n->as_array();
+  if (!a || !a->is_array_of_tables()) fail(key, "expected an array of tables [[" + key_path(key) + "]]");
+  for (std::size_t i = 0; i < a->size(); ++i)
+    out.emplace_back(*(*a)[i].as_table(), file_, key_path(key) + "[" + std::to_string(i) + "]");
+  return out;
+}
+
+void CheckedTable::finish() const {
+  for (const auto& [k, v] : *table_) {
+    const std::string key(k.str());
+    if (!known_.count(key)) {
+      std::string allowed;
+      for (const auto& a : known_) allowed += (allowed.empty() ? "" : ", ") + a;
+      throw CaseError(where(&v) + ": " + key_path(key) + ": unknown key (allowed here: " + allowed + ")");
+    }
+  }
+}
+
+}  // namespace crushlab

@@ -1,0 +1,64 @@
+// CheckedTable: typed, range-checked reading of one TOML table, in the spirit of deal.II's
+// ParameterHandler. Every getter records the key as known; finish() rejects any key that was
+// not asked for. Messages read "<file>:<line>: <key path>: <problem> (allowed: ...)".
+#pragma once
+#include <toml++/toml.h>
+
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "core/vec3.hpp"
+#include "io/case_error.hpp"
+
+namespace crushlab {
+
+struct Range {
+  double lo, hi;
+  bool lo_open, hi_open;
+  std::string describe() const;
+  bool contains(double v) const;
+};
+// Helpers for common ranges.
+inline Range positive() { return {0, 1e300, true, false}; }
+inline Range non_negative() { return {0, 1e300, false, false}; }
+inline Range closed(double a, double b) { return {a, b, false, false}; }
+inline Range open(double a, double b) { return {a, b, true, true}; }
+inline Range left_closed(double a, double b) { return {a, b, false, true}; }
+inline Range right_closed(double a, double b) { return {a, b, true, false}; }
+
+class CheckedTable {
+ public:
+  CheckedTable(const toml::table& t, std::string file, std::string path);
+
+  bool has(const std::string& key) const;
+  double number(const std::string& key, Range r, std::optional<double> def = std::nullopt);
+  long integer(const std::string& key, long lo, long hi, std::optional<long> def = std::nullopt);
+  bool boolean(const std::string& key, std::optional<bool> def = std::nullopt);
+  std::string string(const std::string& key, std::optional<std::string> def = std::nullopt,
+                     const std::vector<std::string>& allowed = {});
+  Vec3 vec3(const std::string& key, std::optional<Vec3> def = std::nullopt);
+  std::vector<double> numbers(const std::string& key, std::size_t count, Range r);
+  // A sub-table or array of tables; empty when absent.
+  std::optional<CheckedTable> table(const std::string& key);
+  std::vector<CheckedTable> array_of_tables(const std::string& key);
+  const toml::node* raw(const std::string& key);  // marks the key as known
+
+  // Rejects unknown keys.
+  void finish() const;
+
+  [[noreturn]] void fail(const std::string& key, const std::string& problem) const;
+  std::string key_path(const std::string& key) const;
+  const std::string& file() const { return file_; }
+
+ private:
+  const toml::node* get(const std::string& key, bool required);
+  std::string where(const toml::node* n) const;
+
+  const toml::table* table_;
+  std::string file_, path_;
+  std::set<std::string> known_;
+};
+
+}  // namespace crushlab

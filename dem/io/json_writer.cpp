@@ -1,0 +1,98 @@
+#include "io/json_writer.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+namespace crushlab {
+
+std::string JsonWriter::escape(const std::string& s) {
+  std::string o = "\"";
+  for (char c : s) {
+    switch (c) {
+      case '"': o += "\\\""; break;
+      case '\\': o += "\\\\"; break;
+      case '\n': o += "\\n"; break;
+      case '\t': o += "\\t"; break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20) {
+          char buf[8];
+          std::snprintf(buf, sizeof buf, "\\u%04x", c);
+          o += buf;
+        } else {
+          o += c;
+        }
+    }
+  }
+  return o + "\"";
+}
+
+void JsonWriter::key(const std::string& k) {
+  if (!first_.empty()) {
+    if (!first_.back()) out_ << ",";
+    first_.back() = false;
+    out_ << "\n" << std::string(2 * first_.size(), ' ');
+  }
+  if (!k.empty()) out_ << escape(k) << ": ";
+}
+
+JsonWriter& JsonWriter::begin_object(const std::string& k) {
+  key(k);
+  out_ << "{";
+  first_.push_back(true);
+  return *this;
+}
+JsonWriter& JsonWriter::end_object() {
+  first_.pop_back();
+  out_ << "\n" << std::string(2 * first_.size(), ' ') << "}";
+  return *this;
+}
+JsonWriter& JsonWriter::begin_array(const std::string& k) {
+  key(k);
+  out_ << "[";
+  first_.push_back(true);
+  return *this;
+}
+JsonWriter& JsonWriter::end_array() {
+  first_.pop_back();
+  out_ << "\n" << std::string(2 * first_.size(), ' ') << "]";
+  return *this;
+}
+JsonWriter& JsonWriter::value(const std::string& k, double v) {
+  key(k);
+  if (std::isfinite(v)) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.10g", v);
+    out_ << buf;
+  } else {
+    out_ << "null";
+  }
+  return *this;
+}
+JsonWriter& JsonWriter::value(const std::string& k, long v) {
+  key(k);
+  out_ << v;
+  return *this;
+}
+JsonWriter& JsonWriter::value(const std::string& k, bool v) {
+  key(k);
+  out_ << (v ? "true" : "false");
+  return *this;
+}
+JsonWriter& JsonWriter::value(const std::string& k, const std::string& v) {
+  key(k);
+  out_ << escape(v);
+  return *this;
+}
+JsonWriter& JsonWriter::value(const std::string& k, const std::vector<double>& v) {
+  key(k);
+  out_ << "[";
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%s%.10g", i ? ", " : "", v[i]);
+    out_ << buf;
+  }
+  out_ << "]";
+  return *this;
+}
+
+}  // namespace crushlab

@@ -1,0 +1,249 @@
+#include "io/scene_case.hpp"
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <random>
+#include <sstream>
+
+#include "contact/viscous_damping.hpp"
+#include "io/checked_table.hpp"
+#include "io/packing_file.hpp"
+
+namespace crushlab {
+namespace {
+
+Material read_material(CheckedTable& t, const ContactModel& model) {
+  Material m;
+  m.name = t.string("name");
+  m.young_modulus = t.number("young_modulus", positive());
+  m.poisson_ratio = t.number("poisson_ratio", open(-1.0, 0.5));
+  m.density = t.number("density", positive());
+  m.friction = t.number("friction", non_negative(), 0.0);
+  const bool has_ratio = t.has("damping_ratio"), has_e = t.has("restitution");
+  if (has_ratio && has_e) t.fail("restitution", "give either damping_ratio or restitution, not both");
+  if ((has_ratio || has_e) && model.damping == DampingLaw::kNone)
+    t.fail(has_e ? "restitution" : "damping_ratio", "viscous damping needs [contact] damping = \"viscous\"");
+  if (has_ratio) m.damping_ratio = t.number("damping_ratio", closed(0.0, 1.0));
+  if (has_e) {
+    const double e = t.number("restitution", right_closed(0.0, 1.0));
+    m.damping_ratio = damping_ratio_from_restitution(e, model.normal == NormalLaw::kHertz ? 1.5 : 1.0);
+  }
+  const bool linear = model.normal == NormalLaw::kLinear || model.tangential == TangentialLaw::kLinear;
+  if (linear) {
+    if (model.normal == NormalLaw::kLinear) m.normal_stiffness = t.number("normal_stiffness", positive());
+    if (model.tangential == TangentialLaw::kLinear) m.shear_stiffness = t.number("shear_stiffness", positive());
+  }
+  t.finish();
+  return m;
+}
+
+std::uint16_t material_index(CheckedTable& t, const std::map<std::string, int>& mats) {
+  const std::string name = t.string("material");
+  auto it = mats.find(name);
+  if (it == mats.end()) {
+    std::string known;
+    for (const auto& [k, v] : mats) known += (known.empty() ? "\"" : ", \"") + k + "\"";
+    t.fail("material", "undefined material \"" + name + "\" (defined: " + known + ")");
+  }
+  return static_cast<std::uint16_t>(it->second);
+}
+
+// Random sequential addition of non-overlapping spheres in a box (reproducible from the seed).
+void fill_box(CheckedTable& t, SceneCase& c, std::uint16_t mat, std::mt19937_64& rng) {
+  const Vec3 lo = t.vec3("box_min"), hi = t.vec3("box_max");
+  const long count = t.integer("count", 1, 10'000'000);
+  const double rmin = t.number("radius_min", positive());
+  const double rmax = t.number("radius_max", positive(), rmin);
+  if (rmax < rmin) t.fail("radius_max", "must be >= radius_min");
+  for (int d = 0; d < 3; ++d)
+    if (!(hi[d] - lo[d] > 2 * rmax)) t.fail("box_max", "box must be larger than 2 radius_max in every direction");
+  const Vec3 v = t.vec3("velocity", Vec3{});
+  t.finish();
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  // grid of cells of edge 2 rmax for the overlap check
+  const double cell = 2 * rmax;
+  const long nx = static_cast<long>((hi.x - lo.x) / cell) + 1, ny = static_cast<long>((hi.y - lo.y) / cell) + 1,
+             nz = static_cast<long>((hi.z - lo.z) / cell) + 1;
+  std::vector<std::vector<std::pair<Vec3, double>>> grid(nx * ny * nz);
+  auto idx = [&](long x, long y, long z) { return (z * ny + y) * nx + x; };
+  long placed = 0, tries = 0;
+  const long max_tries = 1000 * count + 100000;
+  const double rho = c.sim.materials[mat].density;
+  while (placed < count) {
+    if (++tries > max_tries)
+      t.fail("count", "could place only " + std::to_string(placed) + " of " + std::to_string(count) +
+                          " spheres without overlap: enlarge the box or lower the count");
+    const double r = rmin + (rmax - rmin) * u(rng);
+    const Vec3 x{lo.x + r + (hi.x - lo.x - 2 * r) * u(rng), lo.y + r + (hi.y - lo.y - 2 * r) * u(rng),
+                 lo.z + r + (hi.z - lo.z - 2 * r) * u(rng)};
+    const long cx = static_cast<long>((x.x - lo.x) / cell), cy = static_cast<long>((x.y - lo.y) / cell),
+               cz = static_cast<long>((x.z - lo.z) / cell);
+    bool ok = true;
+    for (long z = std::max(0L, cz - 1); ok && z <= std::min(nz - 1, cz + 1); ++z)
+      for (long y = std::max(0L, cy - 1); ok && y <= std::min(ny - 1, cy + 1); ++y)
+        for (long xx = std::max(0L, cx - 1); ok && xx <= std::min(nx - 1, cx + 1); ++xx)
+          for (const auto& [q, rq] : grid[idx(xx, y, z)])
+            if (norm2(q - x) < (r + rq) * (r + rq)) { ok = false; break; }
+    if (!ok) continue;
+    grid[idx(cx, cy, cz)].push_back({x, r});
+    c.sim.particles.add_sphere(x, r, rho, mat, v);
+    ++placed;
+  }
+}
+
+}  // namespace
+
+SceneCase read_scene_case(const std::string& path) {
+  SceneCase c;
+  c.file = path;
+  {
+    std::ifstream in(path);
+    if (!in) throw CaseError(path + ": cannot open case file");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    c.text = ss.str();
+  }
+  toml::table root;
+  try {
+    root = toml::parse(c.text, path);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream s;
+    s << path << ":" << e.source().begin.line << ": TOML syntax error: " << e.description();
+    throw CaseError(s.str());
+  }
+  CheckedTable top(root, path, "");
+  c.name = top.string("name", std::filesystem::path(path).stem().string());
+
+  // [contact]
+  ContactModel& model = c.sim.settings.model;
+  if (auto ct = top.table("contact")) {
+    const std::string n = ct->string("normal", "hertz", {"hertz", "linear"});
+    const std::string t = ct->string("tangential", n == "hertz" ? "mindlin" : "linear", {"mindlin", "linear"});
+    const std::string d = ct->string("damping", "none", {"none", "viscous"});
+    model.normal = n == "hertz" ? NormalLaw::kHertz : NormalLaw::kLinear;
+    model.tangential = t == "mindlin" ? TangentialLaw::kMindlin : TangentialLaw::kLinear;
+    model.damping = d == "none" ? DampingLaw::kNone : DampingLaw::kViscous;
+    ct->finish();
+  }
+
+  // [simulation]
+  auto st = top.table("simulation");
+  if (!st) top.fail("", "missing required table [simulation]");
+  c.duration = st->number("duration", positive());
+  if (const toml::node* n = st->raw("time_step"); n && !(n->is_string() && *n->value<std::string>() == "auto")) {
+    c.auto_time_step = false;
+    c.sim.settings.time_step = st->number("time_step", positive());
+  }
+  c.time_step_safety = st->number("time_step_safety", right_closed(0.0, 1.0), 0.5);
+  c.force_time_step = st->boolean("force_time_step", false);
+  c.time_step_check_interval = st->integer("time_step_check_interval", 1, 1'000'000'000, 1000);
+  c.sim.settings.gravity = st->vec3("gravity", Vec3{0, 0, -9.81});
+  c.sim.settings.local_damping = st->number("local_damping", left_closed(0.0, 1.0), 0.0);
+  // Optional keys without a default value: absent means "engine default" / "off".
+  c.sim.settings.skin = st->has("skin") ? st->number("skin", positive()) : 0.0;  // 0: 0.1 r_max
+  c.stop_at_equilibrium =
+      st->has("stop_at_equilibrium") ? st->number("stop_at_equilibrium", right_closed(0.0, 1.0)) : 0.0;
+  c.seed = st->integer("seed", 0, (1L << 62), 1);
+  c.threads = static_cast<int>(st->integer("threads", 0, 256, 0));
+  st->finish();
+
+  // [[material]]
+  std::map<std::string, int> mats;
+  for (CheckedTable& mt : top.array_of_tables("material")) {
+    Material m = read_material(mt, model);
+    if (mats.count(m.name)) mt.fail("name", "material \"" + m.name + "\" defined twice");
+    mats[m.name] = static_cast<int>(c.sim.materials.size());
+    c.sim.materials.push_back(m);
+  }
+  if (c.sim.materials.empty()) top.fail("", "no [[material]] defined (at least one is required)");
+
+  // particles: [[particle]], [[particle_file]], [[particle_fill]]
+  std::mt19937_64 rng(static_cast<std::uint64_t>(c.seed));
+  for (CheckedTable& pt : top.array_of_tables("particle")) {
+    const std::uint16_t mat = material_index(pt, mats);
+    const Vec3 x = pt.vec3("position");
+    const double r = pt.number("radius", positive());
+    const Vec3 v = pt.vec3("velocity", Vec3{}), w = pt.vec3("angular_velocity", Vec3{});
+    const bool fixed = pt.boolean("fixed", false);
+    pt.finish();
+    c.sim.particles.add_sphere(x, r, c.sim.materials[mat].density, mat, v, w,
+                               fixed ? (kFixedTranslation | kFixedRotation) : 0);
+  }
+  for (CheckedTable& pf : top.array_of_tables("particle_file")) {
+    const std::uint16_t mat = material_index(pf, mats);
+    std::filesystem::path f = pf.string("path");
+    if (f.is_relative()) f = std::filesystem::path(path).parent_path() / f;
+    const Vec3 shift = pf.vec3("offset", Vec3{});
+    pf.finish();
+    PackingFile pk;
+    try {
+      pk = read_packing_file(f.string());
+    } catch (const std::runtime_error& e) {
+      pf.fail("path", e.what());
+    }
+    for (std::size_t i = 0; i < pk.radii.size(); ++i)
+      c.sim.particles.add_sphere(pk.centres[i] + shift, pk.radii[i], c.sim.materials[mat].density, mat);
+  }
+  for (CheckedTable& fb : top.array_of_tables("particle_fill")) fill_box(fb, c, material_index(fb, mats), rng);
+  if (c.sim.particles.size() == 0)
+    top.fail("", "no particles: add [[particle]], [[particle_file]] or [[particle_fill]]");
+
+  // [[wall]]
+  std::map<std::string, int> wall_names;
+  for (CheckedTable& wt : top.array_of_tables("wall")) {
+    Wall w;
+    w.name = wt.string("name", "wall" + std::to_string(c.sim.walls.size()));
+    if (wall_names.count(w.name)) wt.fail("name", "wall \"" + w.name + "\" defined twice");
+    wall_names[w.name] = 1;
+    w.point = wt.vec3("point");
+    w.normal = wt.vec3("normal");
+    if (!(norm(w.normal) > 0.0)) wt.fail("normal", "must be a non-zero vector");
+    w.normal = normalized(w.normal);
+    w.velocity = wt.vec3("velocity", Vec3{});
+    w.friction = wt.number("friction", non_negative(), 0.0);
+    if (wt.has("size")) {
+      const auto size = wt.numbers("size", 2, positive());
+      w.finite = true;
+      w.half_u = 0.5 * size[0];
+      w.half_v = 0.5 * size[1];
+      w.axis_u = wt.vec3("axis_u");
+      const Vec3 in_plane = w.axis_u - dot(w.axis_u, w.normal) * w.normal;
+      if (!(norm(in_plane) > 1e-12 * norm(w.axis_u))) wt.fail("axis_u", "must not be parallel to the normal");
+    } else if (wt.has("axis_u")) {
+      wt.fail("axis_u", "only for finite walls (give size = [length_u, length_v] too)");
+    }
+    wt.finish();
+    c.sim.walls.push_back(w);
+  }
+
+  // [output]
+  c.output.directory = "results/" + c.name;
+  if (auto ot = top.table("output")) {
+    c.output.directory = ot->string("directory", c.output.directory);
+    c.output.interval = ot->integer("interval", 1, 1'000'000'000, 100);
+    c.output.energy = ot->boolean("energy", true);
+    c.output.walls = ot->boolean("walls", true);
+    c.output.equilibrium = ot->boolean("equilibrium", true);
+    if (const toml::node* n = ot->raw("pairs")) {
+      const toml::array* a = n->as_array();
+      if (!a) ot->fail("pairs", "expected an array of [i, j] particle index pairs");
+      for (const auto& e : *a) {
+        const toml::array* pr = e.as_array();
+        if (!pr || pr->size() != 2 || !(*pr)[0].is_integer() || !(*pr)[1].is_integer())
+          ot->fail("pairs", "expected an array of [i, j] particle index pairs");
+        const long i = *(*pr)[0].value<int64_t>(), j = *(*pr)[1].value<int64_t>();
+        const long n_p = static_cast<long>(c.sim.particles.size());
+        if (i < 0 || j < 0 || i >= n_p || j >= n_p || i == j)
+          ot->fail("pairs", "pair [" + std::to_string(i) + ", " + std::to_string(j) +
+                                "] must name two different particles in [0, " + std::to_string(n_p - 1) + "]");
+        c.output.pairs.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j)});
+      }
+    }
+    ot->finish();
+  }
+  top.finish();
+  return c;
+}
+
+}  // namespace crushlab

@@ -1,0 +1,39 @@
+// SceneCase: a generic DEM scene read from a TOML case file (`crushlab run <case.toml>`).
+// Every key is documented in docs/case_files.md; reading validates all of them before anything
+// is computed or written.
+#pragma once
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "engine/simulation.hpp"
+
+namespace crushlab {
+
+struct OutputSpec {
+  std::string directory;          // results folder (created atomically)
+  long interval = 100;            // steps between samples of the time series
+  bool energy = true, walls = true, equilibrium = true;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;  // ball-ball pairs to record
+};
+
+struct SceneCase {
+  std::string file;               // path of the case file
+  std::string name;               // case name (file stem unless given)
+  std::string text;               // the case file's text, stored with the results
+  Simulation sim;                 // materials, particles, walls, settings (time step set later)
+  bool auto_time_step = true;
+  double time_step_safety = 0.5;  // auto: dt = safety * critical estimate
+  bool force_time_step = false;   // allow a user dt above the critical estimate
+  long time_step_check_interval = 1000;
+  double duration = 0.0;          // simulated time [s]
+  double stop_at_equilibrium = 0.0;  // > 0: stop when max or mean unbalanced/contact ratio below it
+  long seed = 1;
+  int threads = 0;                // 0: all cores
+  OutputSpec output;
+};
+
+// Reads and validates a case file; throws CaseError naming file, key and allowed range.
+SceneCase read_scene_case(const std::string& path);
+
+}  // namespace crushlab
