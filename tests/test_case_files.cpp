@@ -1,0 +1,180 @@
+// Case-file validation: every malformed case in tests/cases_bad/ must be rejected with a message
+// naming the file, the key and the allowed range (its first line "# expect: ..." gives the
+// expected text), and the CLI must exit non-zero without writing results.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "io/case_error.hpp"
+#include "io/scene_case.hpp"
+
+namespace fs = std::filesystem;
+using namespace crushlab;
+
+namespace {
+
+std::string first_line(const fs::path& p) {
+  std::ifstream in(p);
+  std::string l;
+  std::getline(in, l);
+  return l;
+}
+
+int run_cli(const std::string& args, const std::string& log) {
+  const std::string cmd = std::string(CRUSHLAB_BINARY) + " " + args + " > " + log + " 2>&1";
+  const int st = std::system(cmd.c_str());
+  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+std::string slurp(const std::string& p) {
+  std::ifstream in(p);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+fs::path scratch(const std::string& name) {
+  fs::path d = fs::temp_directory_path() / ("crushlab_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+const char* kValidCase = R"(
+[simulation]
+duration = 2e-6
+time_step = "auto"
+[[material]]
+name = "quartz"
+young_modulus = 90e9
+poisson_ratio = 0.08
+density = 2650.0
+[[particle]]
+material = "quartz"
+position = [0.0, 0.0, 0.5e-3]
+radius = 0.5e-3
+velocity = [0.0, 0.0, -0.1]
+[[wall]]
+name = "base"
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+)";
+
+}  // namespace
+
+TEST(CaseFiles, CorpusOfMalformedCasesIsRejectedWithTheRightMessage) {
+  const fs::path dir = fs::path(CRUSHLAB_SOURCE_DIR) / "tests" / "cases_bad";
+  int count = 0;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    if (entry.path().extension() != ".toml") continue;
+    ++count;
+    const std::string header = first_line(entry.path());
+    ASSERT_EQ(header.rfind("# expect: ", 0), 0u) << entry.path() << " lacks its '# expect: ' line";
+    const std::string expect = header.substr(10);
+    try {
+      read_scene_case(entry.path().string());
+      ADD_FAILURE() << entry.path() << " was accepted";
+    } catch (const CaseError& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find(entry.path().string()), std::string::npos) << "message does not name the file: " << msg;
+      EXPECT_NE(msg.find(expect), std::string::npos) << entry.path().filename() << ": got '" << msg << "'";
+    }
+  }
+  EXPECT_GE(count, 10);
+}
+
+TEST(CaseFiles, ErrorsCarryTheLineNumber) {
+  const fs::path f = fs::path(CRUSHLAB_SOURCE_DIR) / "tests" / "cases_bad" / "poisson_out_of_range.toml";
+  int line = 0, n = 0;  // the line of the offending key, found independently
+  std::ifstream in(f);
+  for (std::string l; std::getline(in, l);)
+    if (++n && l.rfind("poisson_ratio", 0) == 0) line = n;
+  ASSERT_GT(line, 0);
+  try {
+    read_scene_case(f.string());
+    FAIL();
+  } catch (const CaseError& e) {
+    EXPECT_NE(std::string(e.what()).find(f.string() + ":" + std::to_string(line) + ":"), std::string::npos) << e.what();
+  }
+}
+
+TEST(CaseFiles, DefaultCaseIsValid) {
+  const SceneCase c = read_scene_case(std::string(CRUSHLAB_SOURCE_DIR) + "/cases/settling_pack.toml");
+  EXPECT_EQ(c.sim.particles.size(), 300u);
+  EXPECT_EQ(c.sim.walls.size(), 5u);
+  EXPECT_TRUE(c.auto_time_step);
+  EXPECT_DOUBLE_EQ(c.sim.settings.local_damping, 0.7);
+  // every filled sphere lies inside the fill box and none overlap (random sequential addition)
+  const auto& p = c.sim.particles;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    EXPECT_GE(p.position[i].z - p.radius[i], 0.0);
+    for (std::size_t j = i + 1; j < p.size(); ++j)
+      EXPECT_GE(norm(p.position[i] - p.position[j]), p.radius[i] + p.radius[j]);
+  }
+}
+
+TEST(CaseFiles, SameSeedSameParticlesOtherSeedOtherParticles) {
+  const std::string f = std::string(CRUSHLAB_SOURCE_DIR) + "/cases/settling_pack.toml";
+  const SceneCase a = read_scene_case(f), b = read_scene_case(f);
+  EXPECT_EQ(a.sim.particles.position, b.sim.particles.position);
+  const fs::path d = scratch("seed");
+  std::string text = slurp(f);
+  text.replace(text.find("seed = 42"), 9, "seed = 43");
+  std::ofstream(d / "c.toml") << text;
+  const SceneCase c = read_scene_case((d / "c.toml").string());
+  EXPECT_NE(a.sim.particles.position, c.sim.particles.position);
+  fs::remove_all(d);
+}
+
+TEST(Cli, BadCaseExitsNonZeroAndWritesNothing) {
+  const fs::path d = scratch("cli_bad");
+  const fs::path bad = fs::path(CRUSHLAB_SOURCE_DIR) / "tests" / "cases_bad" / "negative_radius.toml";
+  const int rc = run_cli("run " + bad.string() + " --output " + (d / "out").string(), (d / "log").string());
+  EXPECT_EQ(rc, 1);
+  EXPECT_FALSE(fs::exists(d / "out"));
+  EXPECT_NE(slurp((d / "log").string()).find("particle[0].radius"), std::string::npos);
+  EXPECT_EQ(run_cli("run", (d / "log").string()), 1);
+  EXPECT_EQ(run_cli("bench contacts --steps -5", (d / "log").string()), 1);
+  EXPECT_NE(slurp((d / "log").string()).find("--steps expects an integer"), std::string::npos);
+  EXPECT_EQ(run_cli("frobnicate", (d / "log").string()), 1);
+  fs::remove_all(d);
+}
+
+TEST(Cli, TimeStepAboveTheCriticalEstimateIsRejectedUnlessForced) {
+  const fs::path d = scratch("cli_dt");
+  std::string text = kValidCase;
+  text.replace(text.find("time_step = \"auto\""), 18, "time_step = 1e-5");
+  std::ofstream(d / "c.toml") << text;
+  EXPECT_EQ(run_cli("run " + (d / "c.toml").string() + " --output " + (d / "out").string(), (d / "log").string()), 1);
+  const std::string log = slurp((d / "log").string());
+  EXPECT_NE(log.find("exceeds the critical time step"), std::string::npos) << log;
+  EXPECT_NE(log.find("limited by particle 0"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(d / "out"));
+  text.replace(text.find("time_step = 1e-5"), 16, "time_step = 1e-5\nforce_time_step = true");
+  std::ofstream(d / "c.toml") << text;
+  EXPECT_EQ(run_cli("run " + (d / "c.toml").string() + " --output " + (d / "out").string() + " --quiet", (d / "log").string()), 0)
+      << slurp((d / "log").string());
+  fs::remove_all(d);
+}
+
+TEST(Cli, RunWritesResultsAndNeverOverwritesSilently) {
+  const fs::path d = scratch("cli_run");
+  std::ofstream(d / "c.toml") << kValidCase;
+  const std::string run = "run " + (d / "c.toml").string() + " --output " + (d / "out").string() + " --quiet";
+  ASSERT_EQ(run_cli(run, (d / "log").string()), 0) << slurp((d / "log").string());
+  EXPECT_TRUE(fs::exists(d / "out" / "results.h5"));
+  EXPECT_TRUE(fs::exists(d / "out" / "particles_final.vtp"));
+  const std::string summary = slurp((d / "out" / "summary.json").string());
+  EXPECT_NE(summary.find("\"relative_error\""), std::string::npos);
+  EXPECT_NE(summary.find("\"status\": \"completed\""), std::string::npos);
+  // a second run into the same folder is refused ...
+  EXPECT_EQ(run_cli(run, (d / "log").string()), 1);
+  EXPECT_NE(slurp((d / "log").string()).find("exists already"), std::string::npos);
+  // ... unless asked for
+  EXPECT_EQ(run_cli(run + " --overwrite", (d / "log").string()), 0);
+  for (const auto& e : fs::directory_iterator(d))
+    EXPECT_EQ(e.path().filename().string().find(".partial-"), std::string::npos) << "left-over temporary folder";
+  fs::remove_all(d);
+}
