@@ -48,6 +48,7 @@ double run_contact_bench(const ContactBenchOptions& o) {
   sim.settings.time_step = 5e-8;
   sim.settings.skin = 5e-5;
   sim.settings.local_damping = 0.0;
+  sim.sort_spatially();
   sim.initialize();
   sim.run(o.warmup);
   const auto t_ph0 = sim.phase_times();

@@ -32,4 +32,27 @@ std::size_t Particles::add_sphere(const Vec3& x, double r, double rho, std::uint
   return radius.size() - 1;
 }
 
+namespace {
+template <class T>
+void apply(std::vector<T>& v, const std::vector<std::uint32_t>& order) {
+  std::vector<T> out(v.size());
+  for (std::size_t k = 0; k < order.size(); ++k) out[k] = v[order[k]];
+  v.swap(out);
+}
+}  // namespace
+
+void Particles::permute(const std::vector<std::uint32_t>& order) {
+  for (auto* v : {&position, &velocity, &angular_velocity, &force, &torque}) apply(*v, order);
+  for (auto* v : {&radius, &mass, &inertia, &inv_mass, &inv_inertia}) apply(*v, order);
+  apply(material, order);
+  apply(flags, order);
+  apply(id, order);
+}
+
+std::vector<std::uint32_t> Particles::index_of_id() const {
+  std::vector<std::uint32_t> inv(id.size());
+  for (std::size_t i = 0; i < id.size(); ++i) inv[id[i]] = static_cast<std::uint32_t>(i);
+  return inv;
+}
+
 }  // namespace crushlab

@@ -32,6 +32,10 @@ struct Particles {
   std::size_t add_sphere(const Vec3& x, double r, double rho, std::uint16_t mat, const Vec3& v = {},
                          const Vec3& w = {}, std::uint8_t flag = 0);
   void reserve(std::size_t n);
+  // Reorders all arrays so that particle order[k] becomes particle k (id travels along).
+  void permute(const std::vector<std::uint32_t>& order);
+  // Internal index of each user id: inverse of `id`.
+  std::vector<std::uint32_t> index_of_id() const;
 };
 
 }  // namespace crushlab

@@ -45,6 +45,43 @@ std::string TimeStepEstimate::describe(const Particles& p) const {
   return s.str();
 }
 
+void Simulation::sort_spatially() {
+  Particles& p = particles;
+  const std::size_t n = p.size();
+  if (n < 2) return;
+  Vec3 lo = p.position[0], hi = p.position[0];
+  double rmax = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int d = 0; d < 3; ++d) {
+      lo[d] = std::min(lo[d], p.position[i][d]);
+      hi[d] = std::max(hi[d], p.position[i][d]);
+    }
+    rmax = std::max(rmax, p.radius[i]);
+  }
+  // Morton (Z-order) key of cells of edge 2 r_max; ties keep the input order (stable sort).
+  const double cell = 2.0 * rmax;
+  auto spread = [](std::uint64_t v) {  // 21 bits -> every third bit
+    v &= 0x1fffff;
+    v = (v | v << 32) & 0x1f00000000ffffULL;
+    v = (v | v << 16) & 0x1f0000ff0000ffULL;
+    v = (v | v << 8) & 0x100f00f00f00f00fULL;
+    v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+    v = (v | v << 2) & 0x1249249249249249ULL;
+    return v;
+  };
+  std::vector<std::uint64_t> key(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint64_t c[3];
+    for (int d = 0; d < 3; ++d)
+      c[d] = static_cast<std::uint64_t>(std::min(2097151.0, std::floor((p.position[i][d] - lo[d]) / cell)));
+    key[i] = spread(c[0]) | spread(c[1]) << 1 | spread(c[2]) << 2;
+  }
+  std::vector<std::uint32_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<std::uint32_t>(i);
+  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return key[a] < key[b]; });
+  p.permute(order);
+}
+
 void Simulation::initialize() {
   const std::size_t n = particles.size();
   if (materials.empty()) throw std::invalid_argument("simulation: no materials defined");
@@ -133,27 +170,29 @@ void Simulation::half_kick() {
   block_scratch_.assign(nb, 0.0);
   const double h = half_dt_, alpha = settings.local_damping;
   Particles& p = particles;
+  // Flat views of the Vec3 arrays (three packed doubles each): component loops vectorise.
+  double* vel = &p.velocity[0].x;
+  double* omg = &p.angular_velocity[0].x;
+  const double* frc = &p.force[0].x;
+  const double* trq = &p.torque[0].x;
 #pragma omp parallel for schedule(static) if (parallel_worthwhile(n))
   for (std::size_t b = 0; b < nb; ++b) {
     double dissipated = 0.0;
     const std::size_t end = std::min(n, (b + 1) * kBlock);
     for (std::size_t i = b * kBlock; i < end; ++i) {
-      const double im = p.inv_mass[i], ii = p.inv_inertia[i];
+      const double hm = h * p.inv_mass[i], hi = h * p.inv_inertia[i];
       for (int d = 0; d < 3; ++d) {
-        if (im > 0.0) {
-          const double f = p.force[i][d], v0 = p.velocity[i][d];
-          const double fd = -alpha * std::abs(f) * sign(v0);
-          const double v1 = v0 + h * (f + fd) * im;
-          p.velocity[i][d] = v1;
-          dissipated -= h * fd * 0.5 * (v0 + v1);
-        }
-        if (ii > 0.0) {
-          const double t = p.torque[i][d], w0 = p.angular_velocity[i][d];
-          const double td = -alpha * std::abs(t) * sign(w0);
-          const double w1 = w0 + h * (t + td) * ii;
-          p.angular_velocity[i][d] = w1;
-          dissipated -= h * td * 0.5 * (w0 + w1);
-        }
+        const std::size_t k = 3 * i + d;
+        const double f = frc[k], v0 = vel[k];
+        const double fd = -alpha * std::abs(f) * sign(v0);
+        const double v1 = v0 + (f + fd) * hm;
+        vel[k] = v1;
+        dissipated -= (hm > 0.0 ? h : 0.0) * fd * 0.5 * (v0 + v1);
+        const double t = trq[k], w0 = omg[k];
+        const double td = -alpha * std::abs(t) * sign(w0);
+        const double w1 = w0 + (t + td) * hi;
+        omg[k] = w1;
+        dissipated -= (hi > 0.0 ? h : 0.0) * td * 0.5 * (w0 + w1);
       }
     }
     block_scratch_[b] = dissipated;

@@ -59,6 +59,9 @@ class Simulation {
   std::vector<Wall> walls;
   SimulationSettings settings;
 
+  // Reorders the particles along a space-filling order of cells (before initialize()), so that
+  // neighbours are close in memory. Particles::id keeps the original index.
+  void sort_spatially();
   // Validates the set-up, builds pair tables and the neighbour list and the initial forces.
   void initialize();
   void step();

@@ -70,8 +70,10 @@ void sample(const SceneCase& c, const Simulation& s, double dt, Series& out) {
     out.add("equilibrium/max_unbalanced_over_max_contact", q.max_ratio(), "-");
     out.add("equilibrium/mean_unbalanced_over_mean_contact", q.mean_ratio(), "-");
   }
+  if (c.output.pairs.empty()) return;
+  const std::vector<std::uint32_t> internal = s.particles.index_of_id();  // user index -> internal
   for (auto [i, j] : c.output.pairs) {
-    const auto st = s.pair_state(i, j);
+    const auto st = s.pair_state(internal[i], internal[j]);
     const std::string p = "pairs/" + std::to_string(i) + "_" + std::to_string(j) + "/";
     out.add(p + "normal_force", st.normal_force, "N");
     out.add(p + "overlap", st.overlap, "m");
@@ -94,7 +96,10 @@ void write_results(const std::string& dir, const SceneCase& c, const Simulation&
     h5.attribute("/", "case_file", c.file);
     for (std::size_t k = 0; k < series.names.size(); ++k)
       h5.write("/series/" + series.names[k], series.columns[k], 1, series.units[k]);
-    const Particles& p = s.particles;
+    // Final state in the user's particle order (the engine may have sorted them spatially).
+    Particles p = s.particles;
+    std::vector<std::uint32_t> order = p.index_of_id();
+    p.permute(order);
     h5.write("/final/position", p.position, "m");
     h5.write("/final/velocity", p.velocity, "m/s");
     h5.write("/final/angular_velocity", p.angular_velocity, "rad/s");
@@ -176,6 +181,7 @@ std::string run_scene(SceneCase& c, const RunOptions& o) {
   omp_set_num_threads(threads);
 
   Simulation& s = c.sim;
+  s.sort_spatially();  // memory locality; Particles::id keeps the user's numbering
   if (c.auto_time_step) s.settings.time_step = 1.0;  // replaced below, once contacts are known
   try {
     s.initialize();
