@@ -18,5 +18,7 @@ add_library(crushlab_dem
   experiments/scene_run.cpp
 )
 target_include_directories(crushlab_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_options(crushlab_dem PRIVATE -O3 -march=x86-64-v2)
+# The engine's hot loops gain from FMA/AVX on the build machine; switch off for portable binaries.
+option(CRUSHLAB_NATIVE "Optimise the engine for the build machine's CPU (-march=native)" ON)
+target_compile_options(crushlab_dem PRIVATE -O3 $<IF:$<BOOL:${CRUSHLAB_NATIVE}>,-march=native,-march=x86-64-v2>)
 target_link_libraries(crushlab_dem PUBLIC OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus PkgConfig::HDF5)

@@ -175,6 +175,17 @@ void Simulation::half_kick() {
   double* omg = &p.angular_velocity[0].x;
   const double* frc = &p.force[0].x;
   const double* trq = &p.torque[0].x;
+  if (alpha == 0.0) {  // no local damping: plain kick
+#pragma omp parallel for schedule(static) if (parallel_worthwhile(n))
+    for (std::size_t i = 0; i < n; ++i) {
+      const double hm = h * p.inv_mass[i], hi = h * p.inv_inertia[i];
+      for (int d = 0; d < 3; ++d) {
+        vel[3 * i + d] += frc[3 * i + d] * hm;
+        omg[3 * i + d] += trq[3 * i + d] * hi;
+      }
+    }
+    return;
+  }
 #pragma omp parallel for schedule(static) if (parallel_worthwhile(n))
   for (std::size_t b = 0; b < nb; ++b) {
     double dissipated = 0.0;
