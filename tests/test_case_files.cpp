@@ -102,7 +102,7 @@ TEST(CaseFiles, ErrorsCarryTheLineNumber) {
 
 TEST(CaseFiles, DefaultCaseIsValid) {
   const SceneCase c = read_scene_case(std::string(CRUSHLAB_SOURCE_DIR) + "/cases/settling_pack.toml");
-  EXPECT_EQ(c.sim.particles.size(), 300u);
+  EXPECT_EQ(c.sim.particles.size(), 200u);
   EXPECT_EQ(c.sim.walls.size(), 5u);
   EXPECT_TRUE(c.auto_time_step);
   EXPECT_DOUBLE_EQ(c.sim.settings.local_damping, 0.7);

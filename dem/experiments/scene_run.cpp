@@ -235,8 +235,10 @@ std::string run_scene(SceneCase& c, const RunOptions& o) {
       last_print = now;
       const double elapsed = std::chrono::duration<double>(now - t0).count();
       const double frac = s.time() / c.duration;
-      std::fprintf(stderr, "[%5.1f%%] step %ld  t = %.4e s  elapsed %s  ETA %s\n", 100 * frac, n, s.time(),
-                   fmt_time(elapsed).c_str(), fmt_time(elapsed * (1 - frac) / std::max(frac, 1e-9)).c_str());
+      const EquilibriumMeasures q = s.equilibrium();
+      std::fprintf(stderr, "[%5.1f%%] step %ld  t = %.4e s  unbalanced/contact max %.2e mean %.2e  elapsed %s  ETA %s\n",
+                   100 * frac, n, s.time(), q.max_ratio(), q.mean_ratio(), fmt_time(elapsed).c_str(),
+                   fmt_time(elapsed * (1 - frac) / std::max(frac, 1e-9)).c_str());
     }
   }
   if (s.step_count() % c.output.interval != 0) sample(c, s, s.settings.time_step, series);
