@@ -10,5 +10,16 @@ function(crushlab_test name)
 endfunction()
 
 # --- engine physics (contact kernels, impacts, restitution, friction, energy, settling) ---
+crushlab_test(test_contact_kernels)
+crushlab_test(test_hertz_impact)
+crushlab_test(test_restitution)
+crushlab_test(test_sliding_sphere)
+crushlab_test(test_energy_conservation)
+crushlab_test(test_settling)
 # --- neighbour search ---
+crushlab_test(test_neighbor_search)
+crushlab_test(test_determinism)
 # --- case files ---
+crushlab_test(test_case_files)
+target_compile_definitions(test_case_files PRIVATE CRUSHLAB_BINARY="$<TARGET_FILE:crushlab>")
+add_dependencies(test_case_files crushlab)

@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <string>
 
+#include "contact/contact_history.hpp"
 #include "contact/hertz_normal.hpp"
 #include "contact/linear_normal.hpp"
 #include "contact/mindlin_tangential.hpp"
@@ -23,7 +24,10 @@
 namespace crushlab {
 
 enum class NormalLaw : std::uint8_t { kHertz, kLinear };
-enum class TangentialLaw : std::uint8_t { kMindlin, kLinear };
+// kMindlin: PFC3D 3.1 (the stored shear force is kept when k_s changes);
+// kMindlinRescale: LAMMPS' `mindlin_rescale` (when the contact unloads, k_s drops and the stored
+// shear force is scaled by k_s,new / k_s,old, so a closed load cycle creates no energy).
+enum class TangentialLaw : std::uint8_t { kMindlin, kMindlinRescale, kLinear };
 enum class DampingLaw : std::uint8_t { kNone, kViscous };
 
 struct ContactModel {
@@ -56,11 +60,6 @@ struct ContactGeometry {
   double dt = 0;        // time step [s]
 };
 
-// Per-contact history kept across steps: the elastic shear force on body 1, a global vector.
-struct ContactHistory {
-  Vec3 shear;
-};
-
 struct ContactResult {
   Vec3 force;                  // total force on body 1 [N]
   double fn_elastic = 0;       // elastic normal force magnitude (compression > 0) [N]
@@ -69,6 +68,10 @@ struct ContactResult {
   double strain_energy = 0;    // normal + shear elastic energy [J]
   double slip_work = 0;        // energy dissipated by Coulomb slip this step [J]
   double damping_work = 0;     // energy dissipated by viscous damping this step [J]
+  // Change of the stored shear energy |F_s|^2/(2 k_s) caused by the change of k_s alone this
+  // step (> 0: energy created). Not a physical source: PFC's incremental Mindlin law keeps F_s
+  // while k_s follows the overlap; the ledger books it so the balance closes.
+  double stiffness_work = 0;
   bool sliding = false;
 };
 
@@ -98,8 +101,17 @@ inline ContactResult evaluate_contact(const ContactModel& model, const PairPrope
 
   // --- tangential sub-model --------------------------------------------------------------------
   const Vec3 vs = g.v_rel - vn * n;
-  r.ks = (model.tangential == TangentialLaw::kMindlin) ? mindlin_shear_stiffness(p.g_star, g.r_star, U)
-                                                       : p.ks_linear;
+  r.ks = (model.tangential == TangentialLaw::kLinear) ? p.ks_linear
+                                                       : mindlin_shear_stiffness(p.g_star, g.r_star, U);
+  const double ks_old = h.shear_stiffness;
+  if (ks_old > 0.0 && r.ks != ks_old) {
+    const double f2 = dot(h.shear, h.shear);
+    double scale = 1.0;
+    if (model.tangential == TangentialLaw::kMindlinRescale && r.ks < ks_old) scale = r.ks / ks_old;
+    r.stiffness_work = 0.5 * f2 * (scale * scale / r.ks - 1.0 / ks_old);
+    h.shear *= scale;
+  }
+  h.shear_stiffness = r.ks;
   TangentialResponse tr = incremental_shear(h.shear, n, vs, r.ks, g.dt, p.friction, nr.force);
   h.shear = tr.shear;
   r.sliding = tr.sliding;

@@ -1,7 +1,8 @@
 // EnergyLedger: the energy bookkeeping of a run (all in J).
 //
 // Balance (closes up to the time-discretisation error):
-//   E_kin + E_strain + D_local + D_viscous + D_slip  =  E_kin(0) + E_strain(0) + W_gravity + sum W_wall
+//   E_kin + E_strain + D_local + D_viscous + D_slip
+//       =  E_kin(0) + E_strain(0) + W_gravity + sum W_wall + W_shear_stiffness
 // Stored terms are evaluated from the current state; dissipations and works are accumulated
 // step by step: local damping exactly per half kick (F_d . mean velocity), viscous damping and
 // slip per contact, gravity as m g . dx, walls as the trapezoidal F . v_wall dt.
@@ -17,12 +18,15 @@ struct EnergyLedger {
   double dissipated_slip = 0;
   double work_gravity = 0;
   double work_walls = 0;        // sum over walls (per-wall values live in Wall::work)
+  // Stored shear energy created (> 0) or removed by changes of the Mindlin tangent stiffness
+  // at fixed shear force (ContactResult::stiffness_work): an artefact of the incremental law.
+  double work_shear_stiffness = 0;
   double initial = 0;           // E_kin + E_strain at the start of the run
 
   double kinetic() const { return kinetic_translation + kinetic_rotation; }
   double stored() const { return kinetic() + strain_contacts; }
   double dissipated() const { return dissipated_local + dissipated_viscous + dissipated_slip; }
-  double input() const { return initial + work_gravity + work_walls; }
+  double input() const { return initial + work_gravity + work_walls + work_shear_stiffness; }
   double residual() const { return stored() + dissipated() - input(); }
   // Residual relative to the energy that entered the system (initial + |works|).
   double relative_error() const;

@@ -166,6 +166,7 @@ void Simulation::step() {
 
 void Simulation::half_kick() {
   const std::size_t n = particles.size();
+  if (n == 0) return;
   const std::size_t nb = (n + kBlock - 1) / kBlock;
   block_scratch_.assign(nb, 0.0);
   const double h = half_dt_, alpha = settings.local_damping;
@@ -261,14 +262,14 @@ void Simulation::build_wall_candidates(Wall& w) {
     const double r = particles.radius[i];
     if (s < r + skin && (!w.finite || s > -r)) cand.push_back(static_cast<std::uint32_t>(i));
   }
-  std::vector<Vec3> shear(cand.size());
+  std::vector<ContactHistory> history(cand.size());
   std::size_t a = 0;
   for (std::size_t k = 0; k < cand.size(); ++k) {  // merge: keep history of surviving contacts
     while (a < w.candidates.size() && w.candidates[a] < cand[k]) ++a;
-    if (a < w.candidates.size() && w.candidates[a] == cand[k]) shear[k] = w.shear[a];
+    if (a < w.candidates.size() && w.candidates[a] == cand[k]) history[k] = w.history[a];
   }
   w.candidates.swap(cand);
-  w.shear.swap(shear);
+  w.history.swap(history);
   w.reference_point = w.point;
 }
 
@@ -279,15 +280,15 @@ void Simulation::compute_forces() {
   const std::size_t np = neighbors_.size();
   const std::size_t nb = (np + kBlock - 1) / kBlock;
   std::vector<double>& sums = block_scratch_;
-  sums.assign(3 * nb, 0.0);  // strain, slip, viscous per block
+  sums.assign(4 * nb, 0.0);  // strain, slip, viscous, stiffness change per block
   const std::uint32_t* first = neighbors_.first.data();
   const std::uint32_t* second = neighbors_.second.data();
-  Vec3* shear = neighbors_.shear.data();
+  ContactHistory* history = neighbors_.history.data();
 
   // 1. ball-ball contacts, one pair at a time (no write to particle arrays: race-free)
 #pragma omp parallel for schedule(static) if (parallel_worthwhile(np))
   for (std::size_t b = 0; b < nb; ++b) {
-    double strain = 0, slip = 0, visc = 0;
+    double strain = 0, slip = 0, visc = 0, stiff = 0;
     const std::size_t end = std::min(np, (b + 1) * kBlock);
     for (std::size_t k = b * kBlock; k < end; ++k) {
       const std::uint32_t i = first[k], j = second[k];
@@ -295,7 +296,7 @@ void Simulation::compute_forces() {
       const double ri = p.radius[i], rj = p.radius[j], rsum = ri + rj;
       const double dist2 = norm2(d);
       if (dist2 >= rsum * rsum) {
-        shear[k] = Vec3{};
+        history[k] = ContactHistory{};
         pair_force_[k] = Vec3{};
         pair_torque_dir_[k] = Vec3{};
         pair_fn_[k] = pair_kn_[k] = pair_ks_[k] = 0.0;
@@ -312,9 +313,9 @@ void Simulation::compute_forces() {
       g.v_rel = p.velocity[j] - p.velocity[i] -
                 cross(arm_j * p.angular_velocity[j] + arm_i * p.angular_velocity[i], g.normal);
       g.dt = dt;
-      ContactHistory h{shear[k]};
+      ContactHistory h = history[k];
       const ContactResult r = evaluate_contact(model, pair_table_(p.material[i], p.material[j]), g, h);
-      shear[k] = h.shear;
+      history[k] = h;
       pair_force_[k] = r.force;
       pair_torque_dir_[k] = cross(g.normal, r.force);
       pair_arm_first_[k] = arm_i;
@@ -325,16 +326,19 @@ void Simulation::compute_forces() {
       strain += r.strain_energy;
       slip += r.slip_work;
       visc += r.damping_work;
+      stiff += r.stiffness_work;
     }
-    sums[3 * b] = strain;
-    sums[3 * b + 1] = slip;
-    sums[3 * b + 2] = visc;
+    sums[4 * b] = strain;
+    sums[4 * b + 1] = slip;
+    sums[4 * b + 2] = visc;
+    sums[4 * b + 3] = stiff;
   }
   double strain = 0;
   for (std::size_t b = 0; b < nb; ++b) {
-    strain += sums[3 * b];
-    energy_.dissipated_slip += sums[3 * b + 1];
-    energy_.dissipated_viscous += sums[3 * b + 2];
+    strain += sums[4 * b];
+    energy_.dissipated_slip += sums[4 * b + 1];
+    energy_.dissipated_viscous += sums[4 * b + 2];
+    energy_.work_shear_stiffness += sums[4 * b + 3];
   }
 
   // 2. gather per particle, in canonical pair order
@@ -371,7 +375,7 @@ void Simulation::compute_forces() {
       const double s = w.distance(p.position[i]);
       const double r = p.radius[i];
       if (s >= r || !w.covers(p.position[i])) {
-        w.shear[c] = Vec3{};
+        w.history[c] = ContactHistory{};
         continue;
       }
       ContactGeometry geo;
@@ -381,9 +385,9 @@ void Simulation::compute_forces() {
       geo.m_star = p.mass[i];
       geo.v_rel = w.velocity - p.velocity[i] - cross(s * p.angular_velocity[i], geo.normal);
       geo.dt = dt;
-      ContactHistory h{w.shear[c]};
+      ContactHistory h = w.history[c];
       const ContactResult res = evaluate_contact(model, wall_props_[wi * nmat + p.material[i]], geo, h);
-      w.shear[c] = h.shear;
+      w.history[c] = h;
       p.force[i] += res.force;
       p.torque[i] += s * cross(geo.normal, res.force);
       wall_force -= res.force;
@@ -392,6 +396,7 @@ void Simulation::compute_forces() {
       strain += res.strain_energy;
       energy_.dissipated_slip += res.slip_work;
       energy_.dissipated_viscous += res.damping_work;
+      energy_.work_shear_stiffness += res.stiffness_work;
       ++contacts;
     }
     w.force = wall_force;
@@ -449,7 +454,7 @@ TimeStepEstimate Simulation::critical_time_step() const {
       const PairProperties& pp = wall_props_[wi * nmat + p.material[i]];
       const double U = r - s;
       const double kn = settings.model.normal == NormalLaw::kHertz ? hertz_normal(pp.e_star, r, U).stiffness : pp.kn_linear;
-      const double ks = settings.model.tangential == TangentialLaw::kMindlin ? mindlin_shear_stiffness(pp.g_star, r, U) : pp.ks_linear;
+      const double ks = settings.model.tangential == TangentialLaw::kLinear ? pp.ks_linear : mindlin_shear_stiffness(pp.g_star, r, U);
       k_trans[i] += kn + ks;
       k_rot[i] += ks * s * s;
     }

@@ -32,7 +32,7 @@ struct SimulationSettings {
   Vec3 gravity;                // [m/s^2]
   double local_damping = 0.0;  // alpha in [0, 1)
   double time_step = 0.0;      // [s]
-  double skin = 0.0;           // Verlet skin [m]; 0 picks 0.1 * mean radius
+  double skin = 0.0;           // Verlet skin [m]; 0 picks 0.1 * largest radius
 };
 
 struct TimeStepEstimate {

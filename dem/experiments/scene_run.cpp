@@ -52,6 +52,7 @@ void sample(const SceneCase& c, const Simulation& s, double dt, Series& out) {
     out.add("energy/dissipated_slip", e.dissipated_slip, "J");
     out.add("energy/work_gravity", e.work_gravity, "J");
     out.add("energy/work_walls", e.work_walls, "J");
+    out.add("energy/work_shear_stiffness", e.work_shear_stiffness, "J");
     out.add("energy/residual", e.residual(), "J");
   }
   if (c.output.walls) {
@@ -134,6 +135,7 @@ void write_results(const std::string& dir, const SceneCase& c, const Simulation&
   j.value("strain_contacts", e.strain_contacts).value("dissipated_local", e.dissipated_local);
   j.value("dissipated_viscous", e.dissipated_viscous).value("dissipated_slip", e.dissipated_slip);
   j.value("work_gravity", e.work_gravity).value("work_walls", e.work_walls).value("initial", e.initial);
+  j.value("work_shear_stiffness", e.work_shear_stiffness);
   j.value("residual", e.residual()).value("relative_error", e.relative_error());
   j.end_object();
   j.begin_array("walls");
@@ -167,6 +169,7 @@ void print_balance(const Simulation& s) {
   std::printf("  initial (kinetic + strain)       %12.5e\n", e.initial);
   std::printf("  work of gravity                  %12.5e\n", e.work_gravity);
   for (const Wall& w : s.walls) std::printf("  work of wall %-19s %12.5e\n", w.name.c_str(), w.work);
+  std::printf("  shear stiffness change (Mindlin) %12.5e\n", e.work_shear_stiffness);
   std::printf("  residual (stored + dissipated - input) %.3e  = %.3f %% of the input\n", e.residual(),
               100 * e.relative_error());
 }

@@ -119,10 +119,13 @@ SceneCase read_scene_case(const std::string& path) {
   ContactModel& model = c.sim.settings.model;
   if (auto ct = top.table("contact")) {
     const std::string n = ct->string("normal", "hertz", {"hertz", "linear"});
-    const std::string t = ct->string("tangential", n == "hertz" ? "mindlin" : "linear", {"mindlin", "linear"});
+    const std::string t =
+        ct->string("tangential", n == "hertz" ? "mindlin" : "linear", {"mindlin", "mindlin_rescale", "linear"});
     const std::string d = ct->string("damping", "none", {"none", "viscous"});
     model.normal = n == "hertz" ? NormalLaw::kHertz : NormalLaw::kLinear;
-    model.tangential = t == "mindlin" ? TangentialLaw::kMindlin : TangentialLaw::kLinear;
+    model.tangential = t == "mindlin"           ? TangentialLaw::kMindlin
+                       : t == "mindlin_rescale" ? TangentialLaw::kMindlinRescale
+                                                : TangentialLaw::kLinear;
     model.damping = d == "none" ? DampingLaw::kNone : DampingLaw::kViscous;
     ct->finish();
   }

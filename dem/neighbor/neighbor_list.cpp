@@ -102,19 +102,19 @@ void NeighborList::build(const Particles& p, double skin_) {
   }
 
   // Carry the history of surviving pairs over (merge of two sorted lists).
-  std::vector<Vec3> new_shear(new_first.size());
+  std::vector<ContactHistory> new_history(new_first.size());
   {
     std::size_t a = 0;
     for (std::size_t k = 0; k < new_first.size() && a < first.size(); ++k) {
       const auto key = [](std::uint32_t i, std::uint32_t j) { return (std::uint64_t(i) << 32) | j; };
       const std::uint64_t want = key(new_first[k], new_second[k]);
       while (a < first.size() && key(first[a], second[a]) < want) ++a;
-      if (a < first.size() && key(first[a], second[a]) == want) new_shear[k] = shear[a];
+      if (a < first.size() && key(first[a], second[a]) == want) new_history[k] = history[a];
     }
   }
   first.swap(new_first);
   second.swap(new_second);
-  shear.swap(new_shear);
+  history.swap(new_history);
 
   // Row and column indices.
   row_begin.assign(n + 1, 0);

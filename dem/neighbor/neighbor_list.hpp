@@ -5,12 +5,13 @@
 // missed). Building is O(N): particles are binned into cubic cells of edge >= 2 r_max + skin and
 // only the 27 surrounding cells are searched. Pairs are stored sorted by (i, j): the order, and
 // with it every floating-point sum in the engine, is independent of the cell layout and of the
-// number of threads. Per-pair history (the shear force) is carried over across rebuilds by a
+// number of threads. Per-pair history (the shear force and stiffness) is carried over across rebuilds by a
 // merge of the old and new sorted lists, and is zeroed by the engine when a pair separates.
 #pragma once
 #include <cstdint>
 #include <vector>
 
+#include "contact/contact_history.hpp"
 #include "core/particles.hpp"
 
 namespace crushlab {
@@ -29,7 +30,7 @@ class NeighborList {
 
   // --- pair data, one entry per listed pair, sorted by (first, second) ---
   std::vector<std::uint32_t> first, second;
-  std::vector<Vec3> shear;  // contact history: elastic shear force on `first` [N]
+  std::vector<ContactHistory> history;  // per-pair contact history (shear force on `first`)
   // Pairs whose first index is i occupy [row_begin[i], row_begin[i+1]).
   std::vector<std::uint32_t> row_begin;
   // Pairs whose second index is j: col_pair[col_begin[j] .. col_begin[j+1]).

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "contact/contact_history.hpp"
 #include "core/vec3.hpp"
 
 namespace crushlab {
@@ -31,7 +32,7 @@ struct Wall {
 
   // --- contact candidates (balls within r + skin), sorted, with their shear history ---
   std::vector<std::uint32_t> candidates;
-  std::vector<Vec3> shear;
+  std::vector<ContactHistory> history;
   Vec3 reference_point;  // wall position at the last candidate build
 
   // Signed distance of a point from the plane (> 0 on the particle side).
