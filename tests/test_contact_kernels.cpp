@@ -178,7 +178,8 @@ TEST(EvaluateContact, ShearRotationKeepsMagnitudeRemovesNormalPart) {
   c.geo.v_rel = {};  // no increment: only the rotation acts
   const Vec3 old_shear{0, 2.0e-3, 1.0e-3};  // in the old plane (normal +x), below the limit
   ASSERT_LT(norm(old_shear), c.props.friction * c.fn());
-  ContactHistory h{old_shear};
+  ContactHistory h;
+  h.shear = old_shear;
   const ContactResult r = evaluate_contact(c.model, c.props, c.geo, h);
   EXPECT_FALSE(r.sliding);
   EXPECT_LT(std::abs(dot(h.shear, c.geo.normal)), kIdentityTol * norm(old_shear));
@@ -199,14 +200,20 @@ TEST(EvaluateContact, ViscousDampingAndNoTensionClamp) {
   c.geo.v_rel = {-0.05, 0, 0};
   ContactResult r = evaluate_contact(c.model, c.props, c.geo, h);
   EXPECT_LT(rel_err(r.fn_total, c.fn() + cn * 0.05), kIdentityTol);
+  // A damping force acts over two half steps; a fresh contact books the first half now and
+  // the second with the next evaluation (history.damping_force).
+  EXPECT_LT(rel_err(r.damping_work, 0.5 * cn * 0.05 * 0.05 * c.geo.dt), kIdentityTol);
+  ContactHistory h2 = h;
+  r = evaluate_contact(c.model, c.props, c.geo, h2);  // same state again: both halves
   EXPECT_LT(rel_err(r.damping_work, cn * 0.05 * 0.05 * c.geo.dt), kIdentityTol);
   // separating so fast that elastic - damping < 0: no tension, clamped at zero
   const double v_sep = 2.0 * c.fn() / cn;
   c.geo.v_rel = {v_sep, 0, 0};
+  h = {};
   r = evaluate_contact(c.model, c.props, c.geo, h);
   EXPECT_EQ(r.fn_total, 0.0);
   EXPECT_EQ(r.force.x, 0.0);
-  EXPECT_LT(rel_err(r.damping_work, c.fn() * v_sep * c.geo.dt), kIdentityTol);  // only what was applied
+  EXPECT_LT(rel_err(r.damping_work, 0.5 * c.fn() * v_sep * c.geo.dt), kIdentityTol);  // only what was applied
   // shear damping c_s v_s, c_s = 2 beta sqrt(m* k_s), while sticking
   c.geo.v_rel = {0, 1e-4, 0};
   h = {};

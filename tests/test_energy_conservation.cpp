@@ -145,11 +145,11 @@ TEST(EnergyConservation, LedgerClosesWithFrictionViscousLocalDampingAndGravity) 
   sim.settings.local_damping = 0.3;
   sim.settings.time_step = 1.0;
   sim.initialize();
-  // Half of the usual 0.1 x critical: the ledger books viscous and slip dissipation with the
-  // mid-step velocity while the forces act on the end-of-step one, an O(dt) error (measured on
-  // this pack, viscous damping alone: 1.35% / 0.65% / 0.32% at 0.1 / 0.05 / 0.025 x critical;
-  // all mechanisms together: 0.84% / 0.25% / 0.08%).
-  sim.set_time_step(0.05 * sim.critical_time_step().critical);
+  // The usual 0.1 x critical. Viscous work is booked over both half kicks a damping force acts
+  // in (matching the integrator); slip is still booked with the mid-step estimate, an O(dt)
+  // error (measured on this pack, all mechanisms together: 0.33% at 0.1 x critical, 0.17% at
+  // 0.05 x; before the viscous booking was made two-sided: 0.84% / 0.25%).
+  sim.set_time_step(0.1 * sim.critical_time_step().critical);
 
   double worst = 0;
   const long steps = 80000;

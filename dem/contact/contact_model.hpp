@@ -97,7 +97,6 @@ inline ContactResult evaluate_contact(const ContactModel& model, const PairPrope
   // The contact carries no tension: clamp elastic + damping repulsion at zero.
   r.fn_total = std::max(0.0, nr.force + fn_damp);
   const double fn_damp_applied = r.fn_total - nr.force;
-  r.damping_work = -fn_damp_applied * vn * g.dt;
 
   // --- tangential sub-model --------------------------------------------------------------------
   const Vec3 vs = g.v_rel - vn * n;
@@ -121,8 +120,14 @@ inline ContactResult evaluate_contact(const ContactModel& model, const PairPrope
     // PFC: shear damping is inactive while the contact slips.
     cs = viscous_coefficient(p.beta_shear, g.m_star, r.ks);
     fs_damp = cs * vs;
-    r.damping_work += cs * dot(vs, vs) * g.dt;
   }
+  // Dissipation by the damping force F_d (on body 1): rate F_d . v_rel. F_d acts in the second
+  // half kick of this step and the first of the next, i.e. on dt/2 (v_rel(n+1/2) + v_rel(n+3/2)):
+  // book the first half now and the second half (with the stored F_d) at the next step. This
+  // matches the integrator's kinetic-energy change exactly.
+  const Vec3 f_damp = -fn_damp_applied * n + fs_damp;
+  r.damping_work = 0.5 * g.dt * dot(f_damp + h.damping_force, g.v_rel);
+  h.damping_force = f_damp;
 
   r.force = -r.fn_total * n + h.shear + fs_damp;
   r.strain_energy = nr.energy + (r.ks > 0.0 ? dot(h.shear, h.shear) / (2.0 * r.ks) : 0.0);

@@ -296,6 +296,11 @@ void Simulation::compute_forces() {
       const double ri = p.radius[i], rj = p.radius[j], rsum = ri + rj;
       const double dist2 = norm2(d);
       if (dist2 >= rsum * rsum) {
+        if (!(history[k].damping_force == Vec3{})) {  // just separated: second half of its damping work
+          const Vec3 n = d / std::sqrt(dist2);
+          const Vec3 v_rel = p.velocity[j] - p.velocity[i] - cross(rj * p.angular_velocity[j] + ri * p.angular_velocity[i], n);
+          visc += 0.5 * dt * dot(history[k].damping_force, v_rel);
+        }
         history[k] = ContactHistory{};
         pair_force_[k] = Vec3{};
         pair_torque_dir_[k] = Vec3{};
@@ -375,6 +380,10 @@ void Simulation::compute_forces() {
       const double s = w.distance(p.position[i]);
       const double r = p.radius[i];
       if (s >= r || !w.covers(p.position[i])) {
+        if (!(w.history[c].damping_force == Vec3{})) {  // just separated: second half of its damping work
+          const Vec3 v_rel = w.velocity - p.velocity[i] - cross(s * p.angular_velocity[i], -w.normal);
+          energy_.dissipated_viscous += 0.5 * dt * dot(w.history[c].damping_force, v_rel);
+        }
         w.history[c] = ContactHistory{};
         continue;
       }
