@@ -37,11 +37,12 @@ find_package(tomlplusplus REQUIRED)
 message(STATUS "deal.II ${DEAL_II_PACKAGE_VERSION}, PETSc ${PETSC_VERSION}, HDF5 ${HDF5_VERSION}, gmsh ${GMSH_LIBRARY}")
 
 add_compile_options(-Wall -Wextra)
+enable_testing()
+include(GoogleTest)
 
 add_subdirectory(dem)
 add_subdirectory(cli)
 add_subdirectory(fem_check)
 add_subdirectory(bridge)
 
-enable_testing()
 add_subdirectory(tests)
