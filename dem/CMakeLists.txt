@@ -2,6 +2,7 @@
 # experiments). The `crushlab` CLI in ../cli links it.
 add_library(crushlab_dem
   core/particles.cpp
+  bonds/bond_store.cpp
   contact/contact_model.cpp
   contact/pair_properties.cpp
   contact/viscous_damping.cpp

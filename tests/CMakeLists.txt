@@ -19,6 +19,8 @@ crushlab_test(test_settling)
 # --- neighbour search ---
 crushlab_test(test_neighbor_search)
 crushlab_test(test_determinism)
+# --- parallel bonds ---
+crushlab_test(test_parallel_bond)
 # --- case files ---
 crushlab_test(test_case_files)
 target_compile_definitions(test_case_files PRIVATE CRUSHLAB_BINARY="$<TARGET_FILE:crushlab>")

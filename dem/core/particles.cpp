@@ -5,7 +5,7 @@
 namespace crushlab {
 
 void Particles::reserve(std::size_t n) {
-  for (auto* v : {&position, &velocity, &angular_velocity, &force, &torque}) v->reserve(n);
+  for (auto* v : {&position, &velocity, &angular_velocity, &force, &torque, &applied_force}) v->reserve(n);
   for (auto* v : {&radius, &mass, &inertia, &inv_mass, &inv_inertia}) v->reserve(n);
   material.reserve(n);
   flags.reserve(n);
@@ -21,6 +21,7 @@ std::size_t Particles::add_sphere(const Vec3& x, double r, double rho, std::uint
   angular_velocity.push_back(w);
   force.push_back({});
   torque.push_back({});
+  applied_force.push_back({});
   radius.push_back(r);
   mass.push_back(m);
   inertia.push_back(I);
@@ -42,7 +43,7 @@ void apply(std::vector<T>& v, const std::vector<std::uint32_t>& order) {
 }  // namespace
 
 void Particles::permute(const std::vector<std::uint32_t>& order) {
-  for (auto* v : {&position, &velocity, &angular_velocity, &force, &torque}) apply(*v, order);
+  for (auto* v : {&position, &velocity, &angular_velocity, &force, &torque, &applied_force}) apply(*v, order);
   for (auto* v : {&radius, &mass, &inertia, &inv_mass, &inv_inertia}) apply(*v, order);
   apply(material, order);
   apply(flags, order);

@@ -20,6 +20,7 @@ enum ParticleFlag : std::uint8_t {
 struct Particles {
   std::vector<Vec3> position, velocity, angular_velocity;
   std::vector<Vec3> force, torque;  // accumulated each step (contacts + walls + gravity)
+  std::vector<Vec3> applied_force;  // prescribed external force, added every step [N]
   std::vector<double> radius, mass, inertia;  // sphere: I = 2/5 m r^2
   std::vector<double> inv_mass, inv_inertia;  // 0 for fixed degrees of freedom
   std::vector<std::uint16_t> material;

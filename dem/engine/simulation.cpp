@@ -106,6 +106,13 @@ void Simulation::initialize() {
       w.axis_v = cross(w.normal, w.axis_u);
     }
   }
+  for (std::size_t b = 0; b < bonds.size(); ++b)
+    if (bonds.first[b] >= n || bonds.second[b] >= n) throw std::invalid_argument("simulation: bond refers to a missing particle");
+  bonds.index(n);
+  bond_force_.assign(bonds.size(), Vec3{});
+  bond_torque_first_.assign(bonds.size(), Vec3{});
+  bond_torque_second_.assign(bonds.size(), Vec3{});
+  bond_break_energy_.assign(bonds.size(), 0.0);
   pair_table_ = make_pair_table(materials);
   wall_props_.clear();
   for (const Wall& w : walls)
@@ -123,7 +130,7 @@ void Simulation::initialize() {
   compute_forces();
   settings.time_step = dt;
   for (std::size_t w = 0; w < walls.size(); ++w) wall_force_prev_[w] = -walls[w].force;
-  energy_.initial = kinetic_translation() + kinetic_rotation() + energy_.strain_contacts;
+  energy_.initial = kinetic_translation() + kinetic_rotation() + energy_.strain_contacts + energy_.strain_bonds;
   phase_times_ = PhaseTimes{};
   initialized_ = true;
 }
@@ -215,22 +222,29 @@ void Simulation::half_kick() {
 void Simulation::drift() {
   const std::size_t n = particles.size();
   const std::size_t nb = (n + kBlock - 1) / kBlock;
-  block_scratch_.assign(nb, 0.0);
+  block_scratch_.assign(2 * nb, 0.0);
   const double dt = settings.time_step;
   const Vec3 g = settings.gravity;
   Particles& p = particles;
 #pragma omp parallel for schedule(static) if (parallel_worthwhile(n))
   for (std::size_t b = 0; b < nb; ++b) {
-    double work = 0.0;
+    double work_g = 0.0, work_a = 0.0;
     const std::size_t end = std::min(n, (b + 1) * kBlock);
     for (std::size_t i = b * kBlock; i < end; ++i) {
       const Vec3 dx = dt * p.velocity[i];
       p.position[i] += dx;
-      if (p.inv_mass[i] > 0.0) work += p.mass[i] * dot(g, dx);
+      if (p.inv_mass[i] > 0.0) {
+        work_g += p.mass[i] * dot(g, dx);
+        work_a += dot(p.applied_force[i], dx);
+      }
     }
-    block_scratch_[b] = work;
+    block_scratch_[2 * b] = work_g;
+    block_scratch_[2 * b + 1] = work_a;
   }
-  for (double w : block_scratch_) energy_.work_gravity += w;
+  for (std::size_t b = 0; b < nb; ++b) {
+    energy_.work_gravity += block_scratch_[2 * b];
+    energy_.work_applied += block_scratch_[2 * b + 1];
+  }
   for (Wall& w : walls) w.point += dt * w.velocity;
 }
 
@@ -354,7 +368,7 @@ void Simulation::compute_forces() {
   const std::uint32_t* colp = neighbors_.col_pair.data();
 #pragma omp parallel for schedule(static) if (parallel_worthwhile(n))
   for (std::size_t i = 0; i < n; ++i) {
-    Vec3 f = p.mass[i] * g, t;
+    Vec3 f = p.mass[i] * g + p.applied_force[i], t;
     for (std::uint32_t k = row[i]; k < row[i + 1]; ++k) {
       f += pair_force_[k];
       t += pair_arm_first_[k] * pair_torque_dir_[k];
@@ -368,7 +382,10 @@ void Simulation::compute_forces() {
     p.torque[i] = t;
   }
 
-  // 3. ball-wall contacts (each ball at most once per wall: walls in order, serial)
+  // 3. parallel bonds
+  if (bonds.size() > 0) compute_bond_forces(energy_.strain_bonds);
+
+  // 4. ball-wall contacts (each ball at most once per wall: walls in order, serial)
   const std::size_t nmat = materials.size();
   for (std::size_t wi = 0; wi < walls.size(); ++wi) {
     Wall& w = walls[wi];
@@ -416,6 +433,89 @@ void Simulation::compute_forces() {
   energy_.strain_contacts = strain;
 }
 
+void Simulation::compute_bond_forces(double& strain_total) {
+  Particles& p = particles;
+  const double dt = settings.time_step;
+  const std::size_t nbond = bonds.size();
+  const std::size_t nb = (nbond + kBlock - 1) / kBlock;
+  std::vector<double>& sums = block_scratch_;
+  sums.assign(nb, 0.0);
+#pragma omp parallel for schedule(static) if (parallel_worthwhile(nbond))
+  for (std::size_t blk = 0; blk < nb; ++blk) {
+    double strain = 0.0;
+    const std::size_t end = std::min(nbond, (blk + 1) * kBlock);
+    for (std::size_t b = blk * kBlock; b < end; ++b) {
+      bond_break_energy_[b] = -1.0;  // >= 0 when the bond breaks in this step
+      if (bonds.failure[b] != BondFailure::kIntact) {
+        bond_force_[b] = bond_torque_first_[b] = bond_torque_second_[b] = Vec3{};
+        continue;
+      }
+      const std::uint32_t i = bonds.first[b], j = bonds.second[b];
+      const Vec3 d = p.position[j] - p.position[i];
+      const double dist = norm(d);
+      const Vec3 n = d / dist;
+      const double U = p.radius[i] + p.radius[j] - dist;  // < 0 for a gap
+      const double arm_i = p.radius[i] - 0.5 * U, arm_j = p.radius[j] - 0.5 * U;
+      // kinematics at mid-step, consistent with the velocities of this step
+      const Vec3 n_mid = normalized(d - (0.5 * dt) * (p.velocity[j] - p.velocity[i]));
+      const Vec3 v_rel = p.velocity[j] - p.velocity[i] -
+                         cross(arm_j * p.angular_velocity[j] + arm_i * p.angular_velocity[i], n_mid);
+      const Vec3 w_rel = p.angular_velocity[j] - p.angular_velocity[i];
+      const BondSection sec = bond_section(bonds.radius[b]);
+      BondState& st = bonds.state[b];
+      bond_increment(st, sec, bonds.kn[b], bonds.ks[b], n, n_mid, v_rel, w_rel, dt);
+      // Failure (PFC: tension first, then shear); the stored energy is released.
+      BondFailure mode = BondFailure::kIntact;
+      if (bond_max_tension(st, sec) >= bonds.sigma_c[b]) mode = BondFailure::kTension;
+      else if (bond_max_shear(st, sec) >= bonds.tau_c[b]) mode = BondFailure::kShear;
+      if (mode != BondFailure::kIntact) {
+        bond_break_energy_[b] = bond_energy(st, sec, bonds.kn[b], bonds.ks[b]);
+        bonds.failure[b] = mode;
+        st = BondState{};
+        bond_force_[b] = bond_torque_first_[b] = bond_torque_second_[b] = Vec3{};
+        continue;
+      }
+      const Vec3 f = -st.normal_force * n + st.shear_force;  // on ball i
+      const Vec3 moment = st.twist * n + st.bending;
+      const Vec3 nxf = cross(n, f);
+      bond_force_[b] = f;
+      bond_torque_first_[b] = moment + arm_i * nxf;
+      bond_torque_second_[b] = -moment + arm_j * nxf;
+      strain += bond_energy(st, sec, bonds.kn[b], bonds.ks[b]);
+    }
+    sums[blk] = strain;
+  }
+  double strain = 0.0;
+  for (double e : sums) strain += e;
+  strain_total = strain;
+  // breakage record, in bond order (deterministic)
+  for (std::size_t b = 0; b < nbond; ++b) {
+    if (bond_break_energy_[b] < 0.0) continue;
+    const std::uint32_t i = bonds.first[b], j = bonds.second[b];
+    const Vec3 centre = p.position[i] + (p.radius[i] / (p.radius[i] + p.radius[j])) * (p.position[j] - p.position[i]);
+    bonds.breaks.push_back({static_cast<std::uint32_t>(b), bonds.failure[b], time_ + dt, centre, bond_break_energy_[b]});
+    energy_.released_bonds += bond_break_energy_[b];
+  }
+  // gather per particle
+  const std::size_t n = p.size();
+#pragma omp parallel for schedule(static) if (parallel_worthwhile(n))
+  for (std::size_t i = 0; i < n; ++i) {
+    Vec3 f, t;
+    for (std::uint32_t k = bonds.begin[i]; k < bonds.begin[i + 1]; ++k) {
+      const std::uint32_t b = bonds.pair_of[k];
+      if (bonds.first[b] == i) {
+        f += bond_force_[b];
+        t += bond_torque_first_[b];
+      } else {
+        f -= bond_force_[b];
+        t += bond_torque_second_[b];
+      }
+    }
+    p.force[i] += f;
+    p.torque[i] += t;
+  }
+}
+
 double Simulation::kinetic_translation() const {
   double e = 0;
   for (std::size_t i = 0; i < particles.size(); ++i)
@@ -442,6 +542,19 @@ TimeStepEstimate Simulation::critical_time_step() const {
   const std::size_t n = p.size();
   std::vector<double> k_trans(n, 0.0), k_rot(n, 0.0);
   bool any = false;
+  // intact parallel bonds: k_n A + k_s A in translation, k_s J + k_n I (+ the shear spring's lever
+  // arm) in rotation (physics.md §3)
+  for (std::size_t b = 0; b < bonds.size(); ++b) {
+    if (bonds.failure[b] != BondFailure::kIntact) continue;
+    const BondSection sec = bond_section(bonds.radius[b]);
+    const double kt = (bonds.kn[b] + bonds.ks[b]) * sec.area;
+    const double kr = bonds.ks[b] * sec.polar + bonds.kn[b] * sec.inertia;
+    const std::uint32_t i = bonds.first[b], j = bonds.second[b];
+    k_trans[i] += kt;
+    k_trans[j] += kt;
+    k_rot[i] += kr + bonds.ks[b] * sec.area * p.radius[i] * p.radius[i];
+    k_rot[j] += kr + bonds.ks[b] * sec.area * p.radius[j] * p.radius[j];
+  }
   for (std::size_t k = 0; k < neighbors_.size(); ++k) {
     if (pair_kn_[k] <= 0.0) continue;
     any = true;

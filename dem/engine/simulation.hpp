@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "bonds/bond_store.hpp"
 #include "contact/contact_model.hpp"
 #include "contact/pair_properties.hpp"
 #include "core/material.hpp"
@@ -57,6 +58,7 @@ class Simulation {
   Particles particles;
   std::vector<Material> materials;
   std::vector<Wall> walls;
+  BondStore bonds;  // parallel bonds (may be empty)
   SimulationSettings settings;
 
   // Reorders the particles along a space-filling order of cells (before initialize()), so that
@@ -92,6 +94,7 @@ class Simulation {
   void rebuild_contact_lists();
   void build_wall_candidates(Wall& w);
   void compute_forces();
+  void compute_bond_forces(double& strain);
   void half_kick();
   void drift();
   double kinetic_translation() const;
@@ -106,6 +109,9 @@ class Simulation {
   std::vector<double> pair_arm_first_, pair_arm_second_;
   std::vector<double> pair_fn_, pair_kn_, pair_ks_;  // normal force, tangent stiffnesses
   std::vector<double> block_scratch_;               // per-block partial sums (deterministic)
+  // per-bond results: force on first, torques on first and second
+  std::vector<Vec3> bond_force_, bond_torque_first_, bond_torque_second_;
+  std::vector<double> bond_break_energy_;  // >= 0: the bond broke in this step, energy released
   std::vector<Vec3> wall_force_prev_;
   double time_ = 0.0;
   long steps_ = 0;

@@ -1,0 +1,60 @@
+#include "bonds/bond_store.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "neighbor/neighbor_list.hpp"
+
+namespace crushlab {
+
+std::size_t BondStore::add(const Particles& p, std::uint32_t i, std::uint32_t j, const BondProperties& b) {
+  if (i == j || i >= p.size() || j >= p.size()) throw std::invalid_argument("bond: invalid particle pair");
+  if (i > j) std::swap(i, j);
+  first.push_back(i);
+  second.push_back(j);
+  radius.push_back(b.radius_multiplier * std::min(p.radius[i], p.radius[j]));
+  kn.push_back(b.normal_stiffness);
+  ks.push_back(b.shear_stiffness);
+  sigma_c.push_back(b.tensile_strength);
+  tau_c.push_back(b.shear_strength);
+  state.push_back({});
+  failure.push_back(BondFailure::kIntact);
+  return first.size() - 1;
+}
+
+std::size_t BondStore::install_at_contacts(const Particles& p, double gap, const BondProperties& props) {
+  NeighborList nl;
+  nl.build(p, gap);
+  std::size_t added = 0;
+  for (std::size_t k = 0; k < nl.size(); ++k) {
+    const std::uint32_t i = nl.first[k], j = nl.second[k];
+    if (norm(p.position[j] - p.position[i]) < p.radius[i] + p.radius[j] + gap) {
+      add(p, i, j, props);
+      ++added;
+    }
+  }
+  return added;
+}
+
+long BondStore::intact() const {
+  return std::count(failure.begin(), failure.end(), BondFailure::kIntact);
+}
+
+long BondStore::broken(BondFailure mode) const { return std::count(failure.begin(), failure.end(), mode); }
+
+void BondStore::index(std::size_t n) {
+  begin.assign(n + 1, 0);
+  for (std::size_t b = 0; b < size(); ++b) {
+    ++begin[first[b] + 1];
+    ++begin[second[b] + 1];
+  }
+  for (std::size_t i = 0; i < n; ++i) begin[i + 1] += begin[i];
+  pair_of.resize(2 * size());
+  std::vector<std::uint32_t> fill(begin.begin(), begin.end() - 1);
+  for (std::size_t b = 0; b < size(); ++b) {  // bonds in index order within each particle
+    pair_of[fill[first[b]]++] = static_cast<std::uint32_t>(b);
+    pair_of[fill[second[b]]++] = static_cast<std::uint32_t>(b);
+  }
+}
+
+}  // namespace crushlab

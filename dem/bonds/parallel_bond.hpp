@@ -1,0 +1,88 @@
+// Parallel bond (Potyondy & Cundall 2004, Int. J. Rock Mech. Min. Sci. 41:1329; PFC3D 3.1,
+// Itasca 2003; report §1.3; physics.md §2). A cylinder of cement of radius R = alpha_rad min(R_A, R_B)
+// between two balls, acting in parallel with their contact law; installed stress-free.
+//
+//   A = pi R^2, I = pi R^4 / 4, J = pi R^4 / 2
+//   dF_n = -k_n A dU_n          dF_s = -k_s A dU_s     (forces, incremental)
+//   dM_n = -k_s J dtheta_n      dM_s = -k_n I dtheta_s (twisting and bending moments)
+//   sigma_max = -F_n / A + |M_s| R / I      tau_max = |F_s| / A + |M_n| R / J
+// The bond breaks in tension when sigma_max >= sigma_c, else in shear when tau_max >= tau_c
+// (PFC checks tension first; the failure surface is a rectangle in sigma-tau space).
+//
+// Conventions here (as in contact_model.hpp): n from ball 1 to ball 2; F_n > 0 is compression;
+// dU_n = v_n dt with v_n the normal relative velocity (> 0 opening), so opening builds tension;
+// the shear force, the twisting and the bending moment are stored as acting ON BALL 1 and grow
+// with the motion of ball 2 relative to ball 1 (ball 1 is dragged / twisted / bent along):
+//   F_s += k_s A v_s dt,  M_n += k_s J (dtheta . n) n,  M_s += k_n I (dtheta - (dtheta . n) n),
+//   dtheta = (w_2 - w_1) dt.  Ball 2 receives -F and -M (plus the lever arms of the force).
+// Shear force and moments are rotated onto the new bond plane each step like the contact shear.
+#pragma once
+#include <cmath>
+
+#include "core/vec3.hpp"
+
+namespace crushlab {
+
+struct BondSection {
+  double radius = 0, area = 0, inertia = 0, polar = 0;  // R, A, I, J
+};
+
+inline BondSection bond_section(double radius) {
+  BondSection s;
+  s.radius = radius;
+  s.area = M_PI * radius * radius;
+  s.inertia = 0.25 * M_PI * radius * radius * radius * radius;
+  s.polar = 2.0 * s.inertia;
+  return s;
+}
+
+struct BondState {
+  double normal_force = 0;  // F_n, compression > 0 [N]
+  Vec3 shear_force;         // on ball 1 [N]
+  double twist = 0;         // M_n . n on ball 1 [N m]
+  Vec3 bending;             // M_s on ball 1 [N m]
+};
+
+// Peripheral stresses of the beam (tension positive).
+inline double bond_max_tension(const BondState& b, const BondSection& s) {
+  return -b.normal_force / s.area + norm(b.bending) * s.radius / s.inertia;
+}
+inline double bond_max_shear(const BondState& b, const BondSection& s) {
+  return norm(b.shear_force) / s.area + std::abs(b.twist) * s.radius / s.polar;
+}
+
+// Strain energy stored in the bond [J].
+inline double bond_energy(const BondState& b, const BondSection& s, double kn, double ks) {
+  return b.normal_force * b.normal_force / (2 * kn * s.area) + dot(b.shear_force, b.shear_force) / (2 * ks * s.area) +
+         b.twist * b.twist / (2 * ks * s.polar) + dot(b.bending, b.bending) / (2 * kn * s.inertia);
+}
+
+// Removes the normal component of a stored vector and keeps its magnitude.
+inline Vec3 onto_plane(const Vec3& v, const Vec3& n) {
+  const double m2 = dot(v, v);
+  if (m2 == 0.0) return v;
+  Vec3 w = v - dot(v, n) * n;
+  const double w2 = dot(w, w);
+  return w2 > 0.0 ? w * std::sqrt(m2 / w2) : Vec3{};
+}
+
+// One increment of the bond forces. n: bond axis at the end of the step (the stored vectors are
+// rotated onto its plane); n_mid: the axis at mid-step, along which the increment is split
+// (splitting along the end-of-step axis would make a rigid rotation stretch the bond, an error
+// first order in w dt); v_rel: velocity of ball 2's surface minus ball 1's at the bond centre;
+// w_rel = w_2 - w_1; kn, ks per unit area [Pa/m].
+inline void bond_increment(BondState& b, const BondSection& s, double kn, double ks, const Vec3& n,
+                           const Vec3& n_mid, const Vec3& v_rel, const Vec3& w_rel, double dt) {
+  b.shear_force = onto_plane(b.shear_force, n);
+  b.bending = onto_plane(b.bending, n);
+  const double vn = dot(v_rel, n_mid);
+  const Vec3 vs = v_rel - vn * n_mid;
+  const double wn = dot(w_rel, n_mid);
+  const Vec3 ws = w_rel - wn * n_mid;
+  b.normal_force -= kn * s.area * vn * dt;
+  b.shear_force += (ks * s.area * dt) * vs;
+  b.twist += ks * s.polar * wn * dt;
+  b.bending += (kn * s.inertia * dt) * ws;
+}
+
+}  // namespace crushlab

@@ -1,0 +1,233 @@
+// Parallel bonds against beam theory (Potyondy & Cundall 2004; physics.md §2):
+//  - prescribed pure tension, shear, bending and twisting of a two-ball bond give k_n A d,
+//    k_s A d, k_n I theta, k_s J theta (relative 1e-9: the increments are summed exactly up to
+//    round-off of ~1e3 additions);
+//  - the bond breaks in the first step at which sigma_max or tau_max reaches its strength,
+//    with the right mode, releasing the energy it stored;
+//  - a rigid rotation of the bonded pair creates no bond force, and rotates a stored shear force
+//    with the bond plane;
+//  - a cantilever chain of bonded balls under a tip load deflects as the discrete beam of
+//    rotational and shear springs predicts (independent static sum), within 1e-3.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "engine/simulation.hpp"
+
+namespace crushlab {
+namespace {
+
+constexpr double kExact = 1e-9;
+const double R = 0.25e-3, rho = 2650.0;
+const double kn = 4.75e14, ks = 4.75e14 / 2.5;  // per unit area [Pa/m]
+
+Material quartz() {
+  Material m;
+  m.name = "q";
+  m.young_modulus = 90e9;
+  m.poisson_ratio = 0.08;
+  m.density = rho;
+  m.friction = 0.0;
+  return m;
+}
+
+BondProperties strong_bond() {
+  BondProperties b;
+  b.radius_multiplier = 0.5;
+  b.normal_stiffness = kn;
+  b.shear_stiffness = ks;
+  b.tensile_strength = b.shear_strength = 1e30;
+  return b;
+}
+
+// Ball 0 fixed at the origin, ball 1 at +x touching it; both kinematically prescribed.
+struct TwoBalls {
+  Simulation sim;
+  BondSection sec;
+  explicit TwoBalls(const BondProperties& b, double dt = 1e-8) {
+    sim.materials = {quartz()};
+    const std::uint8_t fixed = kFixedTranslation | kFixedRotation;
+    sim.particles.add_sphere({0, 0, 0}, R, rho, 0, {}, {}, fixed);
+    sim.particles.add_sphere({2 * R, 0, 0}, R, rho, 0, {}, {}, fixed);
+    sim.bonds.add(sim.particles, 0, 1, b);
+    sim.settings.gravity = {};
+    sim.settings.time_step = dt;
+    sim.initialize();
+    sec = bond_section(0.5 * R);
+  }
+  void move(const Vec3& v, const Vec3& w, long steps) {
+    sim.particles.velocity[1] = v;
+    sim.particles.angular_velocity[1] = w;
+    sim.run(steps);
+    sim.particles.velocity[1] = {};
+    sim.particles.angular_velocity[1] = {};
+  }
+  const BondState& state() const { return sim.bonds.state[0]; }
+};
+
+double rel(double a, double b) { return std::abs(a - b) / std::abs(b); }
+
+TEST(ParallelBond, PureTension) {
+  TwoBalls t(strong_bond());
+  const double v = 1e-3, dt = t.sim.settings.time_step;
+  const long n = 1000;
+  t.move({v, 0, 0}, {}, n);
+  const double d = v * dt * n;
+  EXPECT_LT(rel(-t.state().normal_force, kn * t.sec.area * d), kExact);
+  // the ball feels it: ball 0 is pulled towards +x
+  EXPECT_LT(rel(t.sim.particles.force[0].x, kn * t.sec.area * d), kExact);
+  EXPECT_LT(rel(t.sim.particles.force[1].x, -kn * t.sec.area * d), kExact);
+  EXPECT_LT(rel(t.sim.energy().strain_bonds, std::pow(kn * t.sec.area * d, 2) / (2 * kn * t.sec.area)), kExact);
+}
+
+TEST(ParallelBond, PureShear) {
+  TwoBalls t(strong_bond());
+  const double v = 1e-4, dt = t.sim.settings.time_step;
+  const long n = 1000;
+  t.move({0, v, 0}, {}, n);
+  const double d = v * dt * n;  // 1e-9 m: the bond axis turns by d / 2R = 2e-6 rad
+  EXPECT_LT(rel(norm(t.state().shear_force), ks * t.sec.area * d), kExact);
+  EXPECT_GT(t.state().shear_force.y, 0.0);  // ball 0 dragged along +y
+}
+
+TEST(ParallelBond, PureBending) {
+  TwoBalls t(strong_bond());
+  const double w = 0.1, dt = t.sim.settings.time_step;
+  const long n = 1000;
+  t.move({}, {0, 0, w}, n);
+  const double theta = w * dt * n;
+  EXPECT_LT(rel(t.state().bending.z, t.sec.inertia * kn * theta), kExact);
+  EXPECT_NEAR(t.state().twist, 0.0, 1e-30);
+}
+
+TEST(ParallelBond, PureTwist) {
+  TwoBalls t(strong_bond());
+  const double w = 0.1, dt = t.sim.settings.time_step;
+  const long n = 1000;
+  t.move({}, {w, 0, 0}, n);
+  const double theta = w * dt * n;
+  EXPECT_LT(rel(t.state().twist, ks * t.sec.polar * theta), kExact);
+  EXPECT_NEAR(norm(t.state().shear_force), 0.0, 1e-30);
+  EXPECT_NEAR(norm(t.state().bending), 0.0, 1e-30);
+  // torque on ball 0 is the twisting moment
+  EXPECT_LT(rel(t.sim.particles.torque[0].x, ks * t.sec.polar * theta), kExact);
+}
+
+// Steps until sigma = k * rate * dt * steps reaches the strength.
+long steps_to(double strength, double k, double rate, double dt) { return static_cast<long>(std::ceil(strength / (k * rate * dt))); }
+
+TEST(ParallelBond, BreaksInTensionExactlyAtTheStrength) {
+  BondProperties b = strong_bond();
+  b.tensile_strength = 465e6;
+  TwoBalls t(b);
+  const double v = 1e-3, dt = t.sim.settings.time_step;
+  const long expected = steps_to(b.tensile_strength, kn, v, dt);  // sigma = k_n d
+  t.move({v, 0, 0}, {}, expected - 1);
+  EXPECT_EQ(t.sim.bonds.failure[0], BondFailure::kIntact);
+  const double energy = std::pow(kn * t.sec.area * v * dt * expected, 2) / (2 * kn * t.sec.area);
+  t.move({v, 0, 0}, {}, 1);
+  ASSERT_EQ(t.sim.bonds.failure[0], BondFailure::kTension);
+  ASSERT_EQ(t.sim.bonds.breaks.size(), 1u);
+  EXPECT_LT(rel(t.sim.bonds.breaks[0].energy, energy), 1e-9);
+  EXPECT_LT(rel(t.sim.energy().released_bonds, energy), 1e-9);
+  EXPECT_NEAR(t.sim.bonds.breaks[0].position.x, R + 0.5 * v * dt * expected, 1e-12);
+  EXPECT_EQ(t.sim.particles.force[0], Vec3{});  // broken and apart: nothing left
+}
+
+TEST(ParallelBond, BreaksInShearExactlyAtTheStrength) {
+  BondProperties b = strong_bond();
+  b.shear_strength = 1e6;  // small: the bond axis turns by only 1e-5 rad until it breaks
+  TwoBalls t(b);
+  const double v = 1e-3, dt = t.sim.settings.time_step;
+  const long expected = steps_to(b.shear_strength, ks, v, dt);  // tau = k_s d
+  t.move({0, v, 0}, {}, expected - 1);
+  EXPECT_EQ(t.sim.bonds.failure[0], BondFailure::kIntact);
+  t.move({0, v, 0}, {}, 1);
+  EXPECT_EQ(t.sim.bonds.failure[0], BondFailure::kShear);
+}
+
+TEST(ParallelBond, BendingBreaksInTension) {
+  BondProperties b = strong_bond();
+  b.tensile_strength = 465e6;
+  TwoBalls t(b);
+  const double w = 10.0, dt = t.sim.settings.time_step;
+  // sigma_max = |M_s| R_b / I = k_n theta R_b; ball 1 spins about z around its own centre, which
+  // also shears the bond (its surface moves), but the shear strength is infinite here.
+  const long expected = steps_to(b.tensile_strength, kn * t.sec.radius, w, dt);
+  t.move({}, {0, 0, w}, expected - 1);
+  EXPECT_EQ(t.sim.bonds.failure[0], BondFailure::kIntact);
+  t.move({}, {0, 0, w}, 1);
+  EXPECT_EQ(t.sim.bonds.failure[0], BondFailure::kTension);
+}
+
+TEST(ParallelBond, RigidRotationCreatesNoForceAndCarriesTheShearAlong) {
+  TwoBalls t(strong_bond());
+  // preload: shear along +y
+  const double v = 1e-4, dt = t.sim.settings.time_step;
+  t.move({0, v, 0}, {}, 100);
+  const double fs0 = norm(t.state().shear_force);
+  const double fn0 = t.state().normal_force;
+  // rigid rotation of the pair about z through ball 0's centre by 90 degrees, prescribed each
+  // step: the (chord) velocity carries every centre exactly onto its rotated position
+  const double omega = 2e3;  // rad/s
+  const long n = static_cast<long>(std::lround(0.5 * M_PI / (omega * dt)));
+  const double c = std::cos(omega * dt), s_ = std::sin(omega * dt);
+  Particles& p = t.sim.particles;
+  for (long s = 0; s < n; ++s) {
+    for (int i = 0; i < 2; ++i) {
+      const Vec3 r = p.position[i] - p.position[0];
+      const Vec3 rotated{c * r.x - s_ * r.y, s_ * r.x + c * r.y, r.z};
+      p.velocity[i] = (rotated - r) / dt;
+      // spin matching the chord speed |v| = 2 |r| sin(w dt / 2) / dt of the centres
+      p.angular_velocity[i] = {0, 0, 2.0 * std::sin(0.5 * omega * dt) / dt};
+    }
+    t.sim.step();
+  }
+  const Vec3 axis = normalized(p.position[1] - p.position[0]);
+  EXPECT_NEAR(axis.y, 1.0, 1e-6);  // turned by 90 degrees
+  // No new force. The positions are rotated numerically, so the arm length drifts by at most
+  // n eps relative (c^2 + s^2 = 1 to round-off each step), which a bond of axial stiffness k A
+  // turns into k A d n eps: that bounds the change of each force.
+  const double drift = 2 * R * n * 2.2e-16;
+  EXPECT_LT(std::abs(norm(t.state().shear_force) - fs0), ks * t.sec.area * drift);
+  EXPECT_LT(std::abs(t.state().normal_force - fn0), kn * t.sec.area * drift);
+  EXPECT_LT(norm(t.state().bending), kn * t.sec.inertia * drift / R);
+  // and the shear force turned with the bond: it was +y, now it lies along -x (perpendicular to the axis)
+  EXPECT_LT(std::abs(dot(t.state().shear_force, axis)), 1e-6 * fs0);
+  EXPECT_LT(t.state().shear_force.x, -0.999 * fs0);
+}
+
+TEST(ParallelBond, CantileverChainDeflectsAsTheDiscreteBeam) {
+  const int N = 8;  // balls along x, ball 0 clamped
+  Simulation sim;
+  sim.materials = {quartz()};
+  for (int k = 0; k < N; ++k)
+    sim.particles.add_sphere({2 * R * k, 0, 0}, R, rho, 0, {}, {}, k == 0 ? (kFixedTranslation | kFixedRotation) : 0);
+  for (int k = 0; k + 1 < N; ++k) sim.bonds.add(sim.particles, k, k + 1, strong_bond());
+  const double F = 1e-4;  // N, tip load along -z
+  sim.particles.applied_force[N - 1] = {0, 0, -F};
+  sim.settings.gravity = {};
+  sim.settings.local_damping = 0.7;
+  sim.settings.time_step = 1.0;
+  sim.initialize();
+  sim.set_time_step(0.5 * sim.critical_time_step().critical);
+  for (int it = 0; it < 400; ++it) {
+    sim.run(1000);
+    if (it > 10 && sim.equilibrium().max_unbalanced < 1e-12 * F) break;
+  }
+  // Discrete beam: rigid balls joined at the bond centres x_k = (2k+1)R by rotational springs
+  // k_n I and shear springs k_s A. Moment at joint k: F s_k, s_k = x_tip - x_k.
+  const BondSection sec = bond_section(0.5 * R);
+  const double x_tip = 2 * R * (N - 1);
+  double sum_s2 = 0.0;
+  for (int k = 0; k + 1 < N; ++k) sum_s2 += std::pow(x_tip - (2 * k + 1) * R, 2);
+  const double deflection = F * sum_s2 / (kn * sec.inertia) + (N - 1) * F / (ks * sec.area);
+  const double measured = -sim.particles.position[N - 1].z;
+  std::printf("cantilever: tip deflection %.6e m, discrete beam %.6e m (%.2e relative)\n", measured, deflection,
+              rel(measured, deflection));
+  EXPECT_LT(rel(measured, deflection), 1e-3);
+  EXPECT_LT(deflection, 1e-3 * R);  // small-deflection regime
+}
+
+}  // namespace
+}  // namespace crushlab
