@@ -17,6 +17,7 @@ add_library(crushlab_dem
   io/vtk_writer.cpp
   bench/contact_bench.cpp
   experiments/scene_run.cpp
+  experiments/servo_box.cpp
 )
 target_include_directories(crushlab_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # The engine's hot loops gain from FMA/AVX on the build machine; switch off for portable binaries.

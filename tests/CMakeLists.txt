@@ -19,6 +19,8 @@ crushlab_test(test_settling)
 # --- neighbour search ---
 crushlab_test(test_neighbor_search)
 crushlab_test(test_determinism)
+# --- servo walls ---
+crushlab_test(test_servo_walls)
 # --- parallel bonds ---
 crushlab_test(test_parallel_bond)
 # --- case files ---

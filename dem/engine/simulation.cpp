@@ -141,8 +141,22 @@ void Simulation::set_time_step(double dt) {
   half_dt_ = 0.5 * dt;
 }
 
+void Simulation::update_servo_walls() {
+  for (Wall& w : walls) {
+    if (!w.servo) continue;
+    const double error = w.target_stress - w.stress();
+    double v = w.max_speed * (error > 0 ? 1.0 : -1.0);
+    if (w.stiffness_sum > 0.0) {
+      const double gain = w.relaxation * w.area / (w.stiffness_sum * settings.time_step);
+      v = std::max(-w.max_speed, std::min(w.max_speed, gain * error));
+    }
+    w.velocity = v * w.normal;
+  }
+}
+
 void Simulation::step() {
   if (!initialized_) throw std::logic_error("Simulation::step before initialize");
+  update_servo_walls();
   auto t0 = Clock::now();
   half_kick();
   drift();
@@ -391,7 +405,7 @@ void Simulation::compute_forces() {
     Wall& w = walls[wi];
     Vec3 wall_force;
     int contacts = 0;
-    double fn_sum = 0.0, fn_max = 0.0;
+    double fn_sum = 0.0, fn_max = 0.0, k_sum = 0.0;
     for (std::size_t c = 0; c < w.candidates.size(); ++c) {
       const std::uint32_t i = w.candidates[c];
       const double s = w.distance(p.position[i]);
@@ -419,6 +433,7 @@ void Simulation::compute_forces() {
       wall_force -= res.force;
       fn_sum += res.fn_total;
       fn_max = std::max(fn_max, res.fn_total);
+      k_sum += res.kn;
       strain += res.strain_energy;
       energy_.dissipated_slip += res.slip_work;
       energy_.dissipated_viscous += res.damping_work;
@@ -429,6 +444,7 @@ void Simulation::compute_forces() {
     w.contacts = contacts;
     w.sum_normal_force = fn_sum;
     w.max_normal_force = fn_max;
+    w.stiffness_sum = k_sum;
   }
   energy_.strain_contacts = strain;
 }

@@ -94,6 +94,7 @@ class Simulation {
   void rebuild_contact_lists();
   void build_wall_candidates(Wall& w);
   void compute_forces();
+  void update_servo_walls();
   void compute_bond_forces(double& strain);
   void half_kick();
   void drift();

@@ -24,11 +24,24 @@ struct Wall {
   Vec3 axis_u, axis_v;  // in-plane unit axes of a finite wall (axis_v = normal x axis_u)
   double half_u = 0, half_v = 0;
 
+  // --- optional servo control (PFC-style): each step the wall's normal velocity is set to
+  //   v = G (sigma_target - sigma),   G = relaxation * area / (k_sum * dt)
+  // where sigma = (force of the particles on the wall, along -normal) / area and k_sum is the sum
+  // of the normal tangent stiffnesses of its contacts: with relaxation < 1 a step corrects at most
+  // that fraction of the stress error, which keeps the servo stable. |v| <= max_speed.
+  bool servo = false;
+  double target_stress = 0;   // [Pa], compression > 0
+  double area = 0;            // loaded area used for the stress [m^2] (set by the experiment)
+  double relaxation = 0.5;    // (0, 1)
+  double max_speed = 0;       // [m/s]
+
   // --- results, updated by the engine ---
   Vec3 force;           // force the particles exert on the wall at the current step [N]
   double work = 0;      // cumulative work done by the wall on the particles [J]
   int contacts = 0;     // balls touching it at the current step
   double sum_normal_force = 0, max_normal_force = 0;  // over its contacts [N]
+  double stiffness_sum = 0;   // sum of the normal tangent stiffnesses of its contacts [N/m]
+  double stress() const { return area > 0 ? -dot(force, normal) / area : 0.0; }
 
   // --- contact candidates (balls within r + skin), sorted, with their shear history ---
   std::vector<std::uint32_t> candidates;
