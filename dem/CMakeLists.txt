@@ -3,6 +3,7 @@
 add_library(crushlab_dem
   core/particles.cpp
   bonds/bond_store.cpp
+  bonds/bond_modifiers.cpp
   contact/contact_model.cpp
   contact/pair_properties.cpp
   contact/viscous_damping.cpp

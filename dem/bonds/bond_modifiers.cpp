@@ -1,0 +1,67 @@
+#include "bonds/bond_modifiers.hpp"
+
+#include <random>
+
+namespace crushlab {
+
+void randomize_strength_normal(BondStore& b, double cv, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  for (std::size_t k = 0; k < b.size(); ++k) {
+    const double z = normal(rng);  // drawn for every bond, so bond k's value depends only on seed
+    const double factor = std::max(0.05, 1.0 + cv * z);
+    b.sigma_c[k] *= factor;
+    b.tau_c[k] *= factor;
+  }
+}
+
+long deplete(BondStore& b, double fraction, std::uint64_t seed, bool stiffness_too, std::vector<std::uint8_t>* flags) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  long count = 0;
+  if (flags) flags->assign(b.size(), 0);
+  for (std::size_t k = 0; k < b.size(); ++k) {
+    if (u(rng) >= fraction) continue;
+    b.sigma_c[k] *= 0.01;
+    b.tau_c[k] *= 0.01;
+    if (stiffness_too) {
+      b.kn[k] *= 0.01;
+      b.ks[k] *= 0.01;
+    }
+    if (flags) (*flags)[k] = 1;
+    ++count;
+  }
+  return count;
+}
+
+long deplete_then_randomize(BondStore& b, double fraction, std::uint64_t seed, bool stiffness_too) {
+  std::vector<std::uint8_t> depleted;
+  const long n = deplete(b, fraction, seed, stiffness_too, &depleted);
+  std::mt19937_64 rng(seed ^ 0x9e3779b97f4a7c15ULL);
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  for (std::size_t k = 0; k < b.size(); ++k) {
+    const double x = u(rng);
+    if (depleted[k]) continue;
+    b.sigma_c[k] *= 1.0 + x;
+    b.tau_c[k] *= 1.0 + x;
+  }
+  return n;
+}
+
+void scale_strength(BondStore& b, double f) {
+  for (std::size_t k = 0; k < b.size(); ++k) {
+    b.sigma_c[k] *= f;
+    b.tau_c[k] *= f;
+  }
+}
+
+void scale_stiffness(BondStore& b, double f) {
+  for (std::size_t k = 0; k < b.size(); ++k) {
+    b.kn[k] *= f;
+    b.ks[k] *= f;
+  }
+}
+
+double stiffness_from_fracture_energy(double strength, double gamma) { return strength * strength / (4.0 * gamma); }
+
+}  // namespace crushlab

@@ -1,0 +1,145 @@
+// Bond property modifiers (report §3.4): statistics of the modified strengths against the
+// requested distributions, with tolerances from the sampling error of 200,000 bonds, and
+// reproducibility from the seed. The fracture-energy stiffness is checked by the energy balance
+// it is defined by (a bond pulled to failure stores Gamma x 2A).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "bonds/bond_modifiers.hpp"
+#include "engine/simulation.hpp"
+
+namespace crushlab {
+namespace {
+
+constexpr std::size_t kBonds = 200000;
+constexpr double kMean = 465e6;
+
+BondStore make_store() {
+  Particles p;
+  for (int i = 0; i < 2; ++i) p.add_sphere({2e-3 * i, 0, 0}, 1e-3, 2650, 0);
+  BondProperties props;
+  props.normal_stiffness = props.shear_stiffness = 4.75e14;
+  props.tensile_strength = props.shear_strength = kMean;
+  BondStore b;
+  for (std::size_t k = 0; k < kBonds; ++k) b.add(p, 0, 1, props);
+  return b;
+}
+
+struct Stats {
+  double mean = 0, sd = 0, min = 1e300;
+};
+Stats stats(const std::vector<double>& v) {
+  Stats s;
+  for (double x : v) s.mean += x, s.min = std::min(s.min, x);
+  s.mean /= v.size();
+  for (double x : v) s.sd += (x - s.mean) * (x - s.mean);
+  s.sd = std::sqrt(s.sd / (v.size() - 1));
+  return s;
+}
+
+TEST(BondModifiers, NormalDistributionWithLowerCut) {
+  for (double cv : {0.10, 0.25, 0.50}) {
+    BondStore b = make_store();
+    randomize_strength_normal(b, cv, 11);
+    const Stats s = stats(b.sigma_c);
+    // the cut at 0.05 mean only matters for v = 0.5 (P(z < -1.9) = 2.9%): compare with the
+    // moments of the censored normal, computed by quadrature
+    double m1 = 0, m2 = 0;
+    const int nq = 200000;
+    for (int q = 0; q < nq; ++q) {
+      const double z = -8.0 + 16.0 * (q + 0.5) / nq, w = std::exp(-0.5 * z * z) / std::sqrt(2 * M_PI) * 16.0 / nq;
+      const double f = std::max(0.05, 1.0 + cv * z);
+      m1 += w * f;
+      m2 += w * f * f;
+    }
+    const double mean = kMean * m1, sd = kMean * std::sqrt(m2 - m1 * m1);
+    const double se = sd / std::sqrt(double(kBonds));
+    EXPECT_NEAR(s.mean, mean, 5 * se) << "v = " << cv;
+    EXPECT_NEAR(s.sd, sd, 0.01 * sd) << "v = " << cv;  // s.e. of s ~ sd/sqrt(2n) = 0.16%
+    EXPECT_GE(s.min, 0.05 * kMean * (1 - 1e-12));
+    EXPECT_EQ(b.sigma_c, b.tau_c);
+  }
+}
+
+TEST(BondModifiers, DepletionFractionAndLevel) {
+  for (double f : {0.1, 0.2}) {
+    BondStore b = make_store();
+    const long n = deplete(b, f, 5, false);
+    // binomial: s.d. sqrt(n f (1-f)) ~ 134 (f = 0.1)
+    EXPECT_NEAR(double(n), f * kBonds, 5 * std::sqrt(kBonds * f * (1 - f)));
+    long low = 0;
+    for (std::size_t k = 0; k < b.size(); ++k) {
+      if (b.sigma_c[k] < kMean) {
+        ++low;
+        EXPECT_DOUBLE_EQ(b.sigma_c[k], 0.01 * kMean);
+      }
+      EXPECT_DOUBLE_EQ(b.kn[k], 4.75e14);  // strength only
+    }
+    EXPECT_EQ(low, n);
+  }
+  BondStore b = make_store();
+  deplete(b, 0.1, 5, true);
+  long soft = 0;
+  for (std::size_t k = 0; k < b.size(); ++k) soft += b.kn[k] < 4.75e14;
+  EXPECT_GT(soft, 0);
+}
+
+TEST(BondModifiers, DepletionThenUniformRandomisation) {
+  BondStore b = make_store();
+  const long n = deplete_then_randomize(b, 0.2, 9, false);
+  std::vector<double> rest;
+  for (double s : b.sigma_c)
+    if (s > 0.02 * kMean) rest.push_back(s);
+  EXPECT_EQ(long(kBonds - rest.size()), n);
+  const Stats s = stats(rest);
+  const double sd = kMean / std::sqrt(12.0);  // uniform on mean +- 0.5 mean
+  EXPECT_NEAR(s.mean, kMean, 5 * sd / std::sqrt(double(rest.size())));
+  EXPECT_NEAR(s.sd, sd, 0.01 * sd);
+  EXPECT_GE(s.min, 0.5 * kMean);
+  for (double x : rest) EXPECT_LE(x, 1.5 * kMean);
+}
+
+TEST(BondModifiers, ReproducibleFromTheSeed) {
+  BondStore a = make_store(), b = make_store(), c = make_store();
+  deplete_then_randomize(a, 0.1, 42, true);
+  deplete_then_randomize(b, 0.1, 42, true);
+  deplete_then_randomize(c, 0.1, 43, true);
+  EXPECT_EQ(a.sigma_c, b.sigma_c);
+  EXPECT_EQ(a.kn, b.kn);
+  EXPECT_NE(a.sigma_c, c.sigma_c);
+}
+
+TEST(BondModifiers, StiffnessFromFractureEnergyStoresGammaTimesNewSurface) {
+  const double sigma = 465e6, gamma = 50.0;
+  const double k = stiffness_from_fracture_energy(sigma, gamma);
+  // pull a bond of this stiffness to failure and compare the released energy with Gamma 2A
+  Simulation sim;
+  Material m;
+  m.young_modulus = 90e9;
+  m.poisson_ratio = 0.08;
+  m.density = 2650;
+  sim.materials = {m};
+  const std::uint8_t fixed = kFixedTranslation | kFixedRotation;
+  const double R = 0.25e-3;
+  sim.particles.add_sphere({0, 0, 0}, R, 2650, 0, {}, {}, fixed);
+  sim.particles.add_sphere({2 * R, 0, 0}, R, 2650, 0, {0.1, 0, 0}, {}, fixed);
+  BondProperties props;
+  props.normal_stiffness = props.shear_stiffness = k;
+  props.tensile_strength = sigma;
+  props.shear_strength = 1e30;
+  sim.bonds.add(sim.particles, 0, 1, props);
+  sim.settings.gravity = {};
+  sim.settings.time_step = 1e-9;
+  sim.initialize();
+  while (sim.bonds.breaks.empty() && sim.step_count() < 10'000'000) sim.step();
+  ASSERT_EQ(sim.bonds.breaks.size(), 1u);
+  const BondSection sec = bond_section(0.5 * R);
+  // released energy = sigma_at_break^2 A / (2k); sigma overshoots by at most one step's increment
+  const double step_rel = k * 0.1 * 1e-9 / sigma;
+  EXPECT_NEAR(sim.bonds.breaks[0].energy, gamma * 2 * sec.area, 3 * step_rel * gamma * 2 * sec.area);
+  EXPECT_NEAR(k, 1.08e15, 0.01e15);  // [Pa/m] = 1081 GPa/mm
+}
+
+}  // namespace
+}  // namespace crushlab
