@@ -2,19 +2,27 @@
 //
 //   crushlab run <case.toml> [--overwrite] [--threads N] [--output DIR] [--quiet]
 //   crushlab check <case.toml>             validate a case file, write nothing
+//   crushlab generate <grain.toml> [--output FILE] [--overwrite]   macrograin (report §2)
 //   crushlab bench contacts [--packing FILE] [--steps N] [--warmup N] [--threads N]
 //   crushlab help | --help | version
 //
 // Exit codes: 0 success, 1 bad input (case file, packing, CLI arguments), 3 internal error.
 #include <omp.h>
 
+#include <chrono>
 #include <cstdio>
+#include <fstream>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <vector>
 
 #include "bench/contact_bench.hpp"
+#include "experiments/macrograin_generation.hpp"
+#include "io/generation_case.hpp"
+#include "io/grain_file.hpp"
+#include "io/json_writer.hpp"
+#include "io/vtk_writer.hpp"
 #include "experiments/scene_run.hpp"
 #include "io/case_error.hpp"
 #include "io/scene_case.hpp"
@@ -31,6 +39,9 @@ const char* kUsage =
     "      run a scene case; results go to [output] directory (default results/<case name>)\n"
     "  crushlab check <case.toml>\n"
     "      validate a case file and print what it sets up; writes nothing\n"
+    "  crushlab generate <grain.toml> [--output FILE] [--overwrite]\n"
+    "      generate a bonded macrograin (report §2 steps 1-6); writes FILE (grain file),\n"
+    "      FILE.json (its properties) and FILE.vtp (ParaView: balls and bonds)\n"
     "  crushlab bench contacts [--packing FILE] [--steps N] [--warmup N] [--threads N]\n"
     "      Hertz-Mindlin benchmark on the 25,000-sphere packing (default\n"
     "      ../shared/bench/packing_25k.txt); prints particle-steps per second\n"
@@ -103,6 +114,45 @@ int cmd_run(const Args& a, bool check_only) {
   return 0;
 }
 
+int cmd_generate(const Args& a) {
+  namespace fs = std::filesystem;
+  if (a.positional.size() != 1) throw CaseError("command line: generate expects exactly one case file");
+  GenerationCase c = read_generation_case(a.positional[0]);
+  const std::string out = a.output.empty() ? c.output : a.output;
+  for (const std::string& f : {out, out + ".json", out + ".vtp"})
+    if (fs::exists(f) && !a.overwrite) throw CaseError(f + ": exists already; pass --overwrite to replace it");
+  c.spec.progress = !a.quiet;
+  std::printf("generating %s: D = %g mm, d = %g-%g mm, seed %llu\n", c.spec.name.c_str(), c.spec.diameter * 1e3,
+              c.spec.d_min * 1e3, c.spec.d_max * 1e3, static_cast<unsigned long long>(c.spec.seed));
+  const auto t0 = std::chrono::steady_clock::now();
+  GrainGeometry g;
+  const GenerationReport r = generate_macrograin(c.spec, g);
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("  micrograins %ld, micrograin volume %.4f mm^3, contacts/bonds %ld/%ld, core void ratio %.3f "
+              "(measurement sphere %.3g mm)\n",
+              r.micrograins, r.micrograin_volume * 1e9, r.contacts, r.bonds, r.core_void_ratio, r.core_diameter * 1e3);
+  std::printf("  box: %ld balls, void ratio %.3f at %.3g Pa; floaters %ld (max growth %.2f%%); %ld steps, %.1f s\n",
+              r.box_balls, r.box_void_ratio, c.spec.isotropic_stress, r.floaters, 100 * r.max_growth, r.steps, secs);
+  if (fs::path(out).has_parent_path()) fs::create_directories(fs::path(out).parent_path());
+  const std::string tmp = out + ".partial";
+  write_grain_file(tmp, g);
+  write_bonded_vtp(tmp + ".vtp", g.centres, g.radii, g.bonds, {});
+  JsonWriter j;
+  j.begin_object().value("name", c.spec.name).value("case_file", c.file).value("seed", static_cast<long>(c.spec.seed));
+  j.value("diameter_m", c.spec.diameter).value("d_min_m", c.spec.d_min).value("d_max_m", c.spec.d_max);
+  j.value("micrograins", r.micrograins).value("micrograin_volume_m3", r.micrograin_volume);
+  j.value("contacts", r.contacts).value("bonds", r.bonds).value("core_void_ratio", r.core_void_ratio);
+  j.value("core_diameter_m", r.core_diameter).value("box_balls", r.box_balls).value("box_void_ratio", r.box_void_ratio);
+  j.value("servo_deviation", r.servo_deviation).value("floaters", r.floaters).value("floater_max_growth", r.max_growth);
+  j.value("steps", r.steps).value("wall_time_s", secs).end_object();
+  std::ofstream(tmp + ".json") << j.str();
+  fs::rename(tmp, out);
+  fs::rename(tmp + ".vtp", out + ".vtp");
+  fs::rename(tmp + ".json", out + ".json");
+  std::printf("  written: %s (+ .json, .vtp)\n", out.c_str());
+  return 0;
+}
+
 int cmd_bench(const Args& a) {
   if (a.positional.size() != 1 || a.positional[0] != "contacts")
     throw CaseError("command line: bench expects a benchmark name: contacts");
@@ -140,7 +190,8 @@ int main(int argc, char** argv) {
     if (cmd == "run") return cmd_run(a, false);
     if (cmd == "check") return cmd_run(a, true);
     if (cmd == "bench") return cmd_bench(a);
-    throw CaseError("command line: unknown command '" + cmd + "' (commands: run, check, bench, help)");
+    if (cmd == "generate") return cmd_generate(a);
+    throw CaseError("command line: unknown command '" + cmd + "' (commands: run, check, generate, bench, help)");
   } catch (const CaseError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 1;

@@ -19,6 +19,10 @@ add_library(crushlab_dem
   bench/contact_bench.cpp
   experiments/scene_run.cpp
   experiments/servo_box.cpp
+  experiments/macrograin_generation.cpp
+  analysis/measurement_sphere.cpp
+  io/grain_file.cpp
+  io/generation_case.cpp
 )
 target_include_directories(crushlab_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # The engine's hot loops gain from FMA/AVX on the build machine; switch off for portable binaries.

@@ -24,6 +24,8 @@ crushlab_test(test_servo_walls)
 # --- parallel bonds ---
 crushlab_test(test_parallel_bond)
 crushlab_test(test_bond_modifiers)
+# --- macrograin generation ---
+crushlab_test(test_macrograin_generation)
 # --- case files ---
 crushlab_test(test_case_files)
 target_compile_definitions(test_case_files PRIVATE CRUSHLAB_BINARY="$<TARGET_FILE:crushlab>")

@@ -36,7 +36,7 @@ std::size_t Particles::add_sphere(const Vec3& x, double r, double rho, std::uint
 namespace {
 template <class T>
 void apply(std::vector<T>& v, const std::vector<std::uint32_t>& order) {
-  std::vector<T> out(v.size());
+  std::vector<T> out(order.size());
   for (std::size_t k = 0; k < order.size(); ++k) out[k] = v[order[k]];
   v.swap(out);
 }
@@ -48,6 +48,28 @@ void Particles::permute(const std::vector<std::uint32_t>& order) {
   apply(material, order);
   apply(flags, order);
   apply(id, order);
+}
+
+void Particles::set_radius(std::size_t i, double r) {
+  const double scale = r / radius[i];
+  const double s3 = scale * scale * scale;
+  radius[i] = r;
+  mass[i] *= s3;
+  inertia[i] *= s3 * scale * scale;
+  if (inv_mass[i] > 0) inv_mass[i] = 1.0 / mass[i];
+  if (inv_inertia[i] > 0) inv_inertia[i] = 1.0 / inertia[i];
+}
+
+std::vector<long> Particles::remove_if_not(const std::vector<std::uint8_t>& keep) {
+  std::vector<std::uint32_t> order;
+  std::vector<long> map(size(), -1);
+  for (std::size_t i = 0; i < size(); ++i)
+    if (keep[i]) {
+      map[i] = static_cast<long>(order.size());
+      order.push_back(static_cast<std::uint32_t>(i));
+    }
+  permute(order);  // permute() with a shorter order keeps only those
+  return map;
 }
 
 std::vector<std::uint32_t> Particles::index_of_id() const {

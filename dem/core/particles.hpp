@@ -33,6 +33,10 @@ struct Particles {
   std::size_t add_sphere(const Vec3& x, double r, double rho, std::uint16_t mat, const Vec3& v = {},
                          const Vec3& w = {}, std::uint8_t flag = 0);
   void reserve(std::size_t n);
+  // Changes a sphere's radius keeping its density (mass and inertia follow).
+  void set_radius(std::size_t i, double r);
+  // Keeps only the particles with keep[i] != 0 (ids are kept); returns old -> new index (or -1).
+  std::vector<long> remove_if_not(const std::vector<std::uint8_t>& keep);
   // Reorders all arrays so that particle order[k] becomes particle k (id travels along).
   void permute(const std::vector<std::uint32_t>& order);
   // Internal index of each user id: inverse of `id`.

@@ -663,6 +663,16 @@ Simulation::PairState Simulation::pair_state(std::uint32_t i, std::uint32_t j) c
   return s;
 }
 
+std::vector<int> Simulation::contact_counts() const {
+  std::vector<int> c(particles.size(), 0);
+  for (std::size_t k = 0; k < neighbors_.size(); ++k)
+    if (pair_kn_[k] > 0.0) {
+      ++c[neighbors_.first[k]];
+      ++c[neighbors_.second[k]];
+    }
+  return c;
+}
+
 long Simulation::ball_ball_contacts() const {
   long c = 0;
   for (double k : pair_kn_) c += (k > 0.0);

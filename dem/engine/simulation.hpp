@@ -67,6 +67,10 @@ class Simulation {
   // Validates the set-up, builds pair tables and the neighbour list and the initial forces.
   void initialize();
   void step();
+  // Rebuilds the contact lists now: call after changing radii or positions by hand.
+  void refresh_contacts() { rebuild_contact_lists(); }
+  // Number of ball-ball contacts of each particle at the last force evaluation.
+  std::vector<int> contact_counts() const;
   // Changes the time step between steps (automatic mode re-estimates it as stiffnesses grow).
   void set_time_step(double dt);
   void run(long steps) { for (long s = 0; s < steps; ++s) step(); }

@@ -1,0 +1,198 @@
+#include "experiments/macrograin_generation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <sstream>
+
+#include "analysis/measurement_sphere.hpp"
+#include "bonds/bond_store.hpp"
+#include "experiments/servo_box.hpp"
+
+namespace crushlab {
+namespace {
+
+// Mean volume of a sphere whose diameter is uniform in [a, b]: pi/6 E[d^3].
+double mean_sphere_volume(double a, double b) {
+  const double e3 = (b > a) ? (std::pow(b, 4) - std::pow(a, 4)) / (4 * (b - a)) : a * a * a;
+  return M_PI / 6.0 * e3;
+}
+
+void say(bool on, const char* fmt, double a = 0, double b = 0, double c = 0) {
+  if (!on) return;
+  std::fprintf(stderr, fmt, a, b, c);
+}
+
+// Runs until the max unbalanced / max contact force ratio is below `ratio` (checked every 500
+// steps) or `max_steps`; returns the steps taken.
+long equilibrate(Simulation& s, double ratio, long max_steps, bool servo) {
+  long n = 0;
+  while (n < max_steps) {
+    for (int k = 0; k < 500; ++k) {
+      if (servo) ServoBox::update_areas(s);
+      s.step();
+    }
+    n += 500;
+    if (s.equilibrium().max_ratio() < ratio) break;
+  }
+  return n;
+}
+
+}  // namespace
+
+GenerationReport generate_macrograin(const GenerationSpec& g, GrainGeometry& out) {
+  GenerationReport rep;
+  const double L = g.diameter + 2 * g.d_max + g.box_margin;
+  const long n_balls = std::lround(L * L * L / (1.0 + g.void_ratio) / mean_sphere_volume(g.d_min, g.d_max));
+  rep.box_balls = n_balls;
+
+  // --- step 1: random placement at half size, growth, frictionless equilibrium -------------
+  Simulation s;
+  Material m = g.material;
+  m.friction = 0.0;
+  s.materials = {m};
+  std::mt19937_64 rng(g.seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<double> final_radius;
+  {
+    const double cell = g.d_max;  // >= 2 x the largest half-size radius
+    const long nc = std::max(1L, static_cast<long>(L / cell));
+    std::vector<std::vector<std::uint32_t>> grid(nc * nc * nc);
+    auto cidx = [&](const Vec3& x, int d) { return std::min(nc - 1, static_cast<long>(x[d] / L * nc)); };
+    long tries = 0;
+    while (static_cast<long>(final_radius.size()) < n_balls) {
+      if (++tries > 10000 * n_balls) throw std::runtime_error("macrograin generation: cannot place the micrograins");
+      const double r = 0.5 * (g.d_min + (g.d_max - g.d_min) * u(rng));
+      const double h = 0.5 * r;  // placed at half size
+      const Vec3 x{h + (L - 2 * h) * u(rng), h + (L - 2 * h) * u(rng), h + (L - 2 * h) * u(rng)};
+      const long cx = cidx(x, 0), cy = cidx(x, 1), cz = cidx(x, 2);
+      bool ok = true;
+      for (long z = std::max(0L, cz - 1); ok && z <= std::min(nc - 1, cz + 1); ++z)
+        for (long y = std::max(0L, cy - 1); ok && y <= std::min(nc - 1, cy + 1); ++y)
+          for (long xx = std::max(0L, cx - 1); ok && xx <= std::min(nc - 1, cx + 1); ++xx)
+            for (std::uint32_t j : grid[(z * nc + y) * nc + xx])
+              if (norm(s.particles.position[j] - x) < h + 0.5 * final_radius[j]) { ok = false; break; }
+      if (!ok) continue;
+      grid[(cz * nc + cy) * nc + cx].push_back(static_cast<std::uint32_t>(final_radius.size()));
+      s.particles.add_sphere(x, h, m.density, 0);
+      final_radius.push_back(r);
+    }
+  }
+  ServoBox::add_walls(s, {0, 0, 0}, {L, L, L}, g.isotropic_stress, 0.0);
+  for (Wall& w : s.walls) w.servo = false;  // fixed box while growing
+  s.settings.model = {NormalLaw::kHertz, TangentialLaw::kMindlin, DampingLaw::kNone};
+  s.settings.gravity = {};
+  s.settings.local_damping = 0.7;
+  s.settings.time_step = 1.0;
+  s.settings.skin = 0.05 * g.d_min;
+  s.initialize();
+  s.set_time_step(0.5 * s.critical_time_step().critical);
+  const int stages = 100;
+  for (int k = 1; k <= stages; ++k) {
+    const double f = 0.5 + 0.5 * k / stages;
+    for (std::size_t i = 0; i < s.particles.size(); ++i) s.particles.set_radius(i, f * final_radius[i]);
+    s.refresh_contacts();
+    s.run(100);
+    rep.steps += 100;
+  }
+  s.set_time_step(0.5 * s.critical_time_step().critical);
+  rep.steps += equilibrate(s, 1e-3, 100000, false);
+  say(g.progress, "  step 1: %.0f balls in a %.3g mm box, grown and equilibrated\n", double(n_balls), L * 1e3);
+
+  // --- step 2: isotropic compression to the target stress with servo walls ----------------
+  for (Wall& w : s.walls) {
+    w.servo = true;
+    w.max_speed = 1e-3 * g.d_min / s.settings.time_step;  // at most 0.1% of d_min per step
+  }
+  long n2 = ServoBox::run_to_target(s, 0.01, 200, 20, 2000000);
+  rep.steps += std::abs(n2);
+  rep.steps += equilibrate(s, 1e-3, 50000, true);
+  rep.servo_deviation = ServoBox::max_deviation(s);
+  {
+    const Vec3 e = ServoBox::extents(s);
+    double vs = 0;
+    for (double r : s.particles.radius) vs += 4.0 / 3.0 * M_PI * r * r * r;
+    rep.box_void_ratio = e.x * e.y * e.z / vs - 1.0;
+  }
+  say(g.progress, "  step 2: isotropic %.3g Pa reached (deviation %.2e), box void ratio %.3f\n", g.isotropic_stress,
+      rep.servo_deviation, rep.box_void_ratio);
+
+  // --- step 3: floaters grow until they have 3 contacts ----------------------------------
+  // Grow every ball with fewer than 3 ball-ball contacts by 0.5% of its radius, let the pack
+  // relax for 300 steps (servo on), recount; until no floater is left.
+  {
+    std::vector<int> cc = s.contact_counts();
+    const std::vector<double> r0 = s.particles.radius;
+    for (int c : cc) rep.floaters += c < 3;
+    for (int it = 0; it < 400; ++it) {
+      bool any = false;
+      for (std::size_t i = 0; i < cc.size(); ++i)
+        if (cc[i] < 3) {
+          s.particles.set_radius(i, 1.005 * s.particles.radius[i]);
+          any = true;
+        }
+      if (!any) break;
+      ++rep.floater_iterations;
+      s.refresh_contacts();
+      for (int k = 0; k < 300; ++k) {
+        ServoBox::update_areas(s);
+        s.step();
+      }
+      rep.steps += 300;
+      cc = s.contact_counts();
+    }
+    for (std::size_t i = 0; i < r0.size(); ++i) rep.max_growth = std::max(rep.max_growth, s.particles.radius[i] / r0[i] - 1);
+    rep.min_contacts = cc.empty() ? 0 : *std::min_element(cc.begin(), cc.end());
+  }
+  say(g.progress, "  step 3: %.0f floaters grown (at most +%.2f%% radius, %.0f rounds)\n", double(rep.floaters),
+      100 * rep.max_growth, double(rep.floater_iterations));
+
+  // --- steps 4-5: bonds at all contacts, trim to the sphere ---------------------------------
+  const Vec3 e = ServoBox::extents(s);
+  const Vec3 centre{s.walls[0].point.x + 0.5 * e.x, s.walls[2].point.y + 0.5 * e.y, s.walls[4].point.z + 0.5 * e.z};
+  const double R = 0.5 * g.diameter;
+  const Particles& p = s.particles;
+  std::vector<long> map(p.size(), -1);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double reach = g.trim_by_centre ? 0.0 : p.radius[i];
+    if (norm(p.position[i] - centre) + reach > R) continue;
+    map[i] = static_cast<long>(out.radii.size());
+    out.centres.push_back(p.position[i] - centre);
+    out.radii.push_back(p.radius[i]);
+  }
+  BondStore all;
+  all.install_at_contacts(p, 0.0, BondProperties{});
+  for (std::size_t b = 0; b < all.size(); ++b) {
+    const long i = map[all.first[b]], j = map[all.second[b]];
+    if (i >= 0 && j >= 0) out.bonds.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j)});
+  }
+  rep.micrograins = static_cast<long>(out.radii.size());
+  for (double r : out.radii) rep.micrograin_volume += 4.0 / 3.0 * M_PI * r * r * r;
+  rep.bonds = rep.contacts = static_cast<long>(out.bonds.size());
+  rep.core_diameter = g.core_diameter > 0 ? g.core_diameter : 0.5 * g.diameter;
+  MeasurementSphere core{{0, 0, 0}, 0.5 * rep.core_diameter};
+  rep.core_void_ratio = core.void_ratio(out.centres, out.radii);
+
+  auto num = [](double v) {
+    std::ostringstream o;
+    o.precision(10);
+    o << v;
+    return o.str();
+  };
+  out.metadata["name"] = g.name;
+  out.metadata["diameter_m"] = num(g.diameter);
+  out.metadata["d_min_m"] = num(g.d_min);
+  out.metadata["d_max_m"] = num(g.d_max);
+  out.metadata["seed"] = std::to_string(g.seed);
+  out.metadata["micrograins"] = std::to_string(rep.micrograins);
+  out.metadata["bonds"] = std::to_string(rep.bonds);
+  out.metadata["micrograin_volume_m3"] = num(rep.micrograin_volume);
+  out.metadata["core_void_ratio"] = num(rep.core_void_ratio);
+  out.metadata["core_diameter_m"] = num(rep.core_diameter);
+  out.metadata["floaters"] = std::to_string(rep.floaters);
+  out.metadata["trim"] = g.trim_by_centre ? "centre" : "inside";
+  return rep;
+}
+
+}  // namespace crushlab

@@ -1,0 +1,52 @@
+// Macrograin generation (report §2, steps 1-6; after PFC3D's bonded-specimen procedure,
+// Itasca 2003), reproducible from a seed:
+//  1. a cube is filled with micrograins, diameters uniform in [d_min, d_max]; their number is
+//     chosen for the target void ratio; they are placed at random at half size, grown to full
+//     size and equilibrated without friction (contact stiffness modulus 10 MPa);
+//  2. isotropic compression to 1 kPa with six servo walls;
+//  3. floaters (balls with fewer than 3 contacts) are grown until they have 3;
+//  4. parallel bonds at all contacts;
+//  5. trimmed to a sphere of diameter D centred in the box (balls not entirely inside removed);
+//  6. the geometry (centres, radii, bonds) is exported to a grain file.
+#pragma once
+#include <cstdint>
+#include <string>
+
+#include "core/material.hpp"
+#include "io/grain_file.hpp"
+
+namespace crushlab {
+
+struct GenerationSpec {
+  std::string name;
+  double diameter = 4e-3;          // D of the macrograin [m]
+  double d_min = 0.4e-3, d_max = 0.6e-3;  // micrograin diameters [m]
+  double void_ratio = 0.54;        // target void ratio of the box fill
+  double isotropic_stress = 1e3;   // [Pa]
+  double box_margin = 0.0;         // box side = D + 2 d_max + margin [m]
+  double core_diameter = 0.0;      // measurement sphere for e_core; 0: D/2
+  std::uint64_t seed = 1;
+  // Step 5 rule: remove balls not entirely inside the sphere (report text; default), or keep
+  // every ball whose centre is inside (closer to report Table 2's micrograin counts).
+  bool trim_by_centre = false;
+  Material material;               // generation contacts (report: 10 MPa), frictionless
+  bool progress = true;
+};
+
+struct GenerationReport {
+  long box_balls = 0;              // step 1
+  double box_void_ratio = 0;       // after step 2
+  double servo_deviation = 0;      // max |sigma - target| / target at the end of step 2
+  long floaters = 0, floater_iterations = 0;  // step 3
+  double max_growth = 0;           // largest relative radius increase of a floater
+  int min_contacts = 0;            // fewest ball-ball contacts of any ball after step 3
+  long micrograins = 0;            // after trimming
+  double micrograin_volume = 0;    // [m^3]
+  long contacts = 0, bonds = 0;    // inside the grain (each contact counted once)
+  double core_void_ratio = 0, core_diameter = 0;
+  long steps = 0;
+};
+
+GenerationReport generate_macrograin(const GenerationSpec& spec, GrainGeometry& out);
+
+}  // namespace crushlab

@@ -1,0 +1,104 @@
+// Macrograin generation (report §2): geometric invariants of a generated 2 mm grain, the
+// procedure's own targets (1 kPa within 1%, no floater left), reproducibility from the seed, the
+// grain file round trip, and the measurement-sphere volumes against closed forms.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <random>
+
+#include "analysis/measurement_sphere.hpp"
+#include "experiments/macrograin_generation.hpp"
+#include "io/grain_file.hpp"
+
+namespace crushlab {
+namespace {
+
+GenerationSpec small_grain(std::uint64_t seed) {
+  GenerationSpec g;
+  g.name = "test";
+  g.diameter = 2e-3;
+  g.d_min = 0.4e-3;
+  g.d_max = 0.6e-3;
+  g.seed = seed;
+  g.material.young_modulus = 10e6;
+  g.material.poisson_ratio = 0.08;
+  g.material.density = 2650;
+  g.progress = false;
+  return g;
+}
+
+TEST(MacrograinGeneration, SmallGrainSatisfiesTheProcedure) {
+  GrainGeometry a;
+  const GenerationReport r = generate_macrograin(small_grain(5), a);
+  EXPECT_LT(r.servo_deviation, 0.01);   // step 2: isotropic 1 kPa on all six walls
+  EXPECT_GE(r.min_contacts, 3);         // step 3: no floater left
+  ASSERT_GT(r.micrograins, 10);
+  EXPECT_EQ(r.micrograins, long(a.radii.size()));
+  EXPECT_EQ(r.bonds, long(a.bonds.size()));
+  double volume = 0;
+  for (std::size_t i = 0; i < a.radii.size(); ++i) {
+    EXPECT_LE(norm(a.centres[i]) + a.radii[i], 1e-3 * (1 + 1e-12));  // step 5: entirely inside
+    EXPECT_GE(a.radii[i], 0.2e-3 * (1 - 1e-12));
+    volume += 4.0 / 3.0 * M_PI * std::pow(a.radii[i], 3);
+  }
+  EXPECT_NEAR(volume, r.micrograin_volume, 1e-12 * volume);
+  for (const auto& [i, j] : a.bonds) {  // step 4: bonds only where balls touch
+    ASSERT_LT(i, a.radii.size());
+    ASSERT_LT(j, a.radii.size());
+    EXPECT_LE(norm(a.centres[i] - a.centres[j]), a.radii[i] + a.radii[j]);
+  }
+  // the generator's own measurement-sphere void ratio, recomputed by Monte Carlo sampling
+  std::mt19937_64 rng(1);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double rc = 0.5 * r.core_diameter;
+  long inside = 0, solid = 0;
+  while (inside < 200000) {
+    const Vec3 x{rc * u(rng), rc * u(rng), rc * u(rng)};
+    if (norm(x) > rc) continue;
+    ++inside;
+    for (std::size_t i = 0; i < a.radii.size(); ++i)
+      if (norm(x - a.centres[i]) < a.radii[i]) {
+        ++solid;
+        break;
+      }
+  }
+  const double phi = double(solid) / inside;  // overlaps counted once here, twice in the lens sum
+  const double e_mc = (1 - phi) / phi;
+  EXPECT_NEAR(r.core_void_ratio, e_mc, 0.03) << "lens sum vs Monte Carlo (s.e. ~0.003; overlaps ~1%)";
+}
+
+TEST(MacrograinGeneration, ReproducibleFromTheSeedAndFileRoundTrip) {
+  GrainGeometry a, b, c;
+  generate_macrograin(small_grain(7), a);
+  generate_macrograin(small_grain(7), b);
+  generate_macrograin(small_grain(8), c);
+  EXPECT_EQ(a.centres, b.centres);
+  EXPECT_EQ(a.bonds, b.bonds);
+  EXPECT_NE(a.centres, c.centres);
+  const std::string f = (std::filesystem::temp_directory_path() / "crushlab_grain_roundtrip.txt").string();
+  write_grain_file(f, a);
+  const GrainGeometry d = read_grain_file(f);
+  EXPECT_EQ(d.centres, a.centres);  // 17 significant digits: exact
+  EXPECT_EQ(d.radii, a.radii);
+  EXPECT_EQ(d.bonds, a.bonds);
+  EXPECT_EQ(d.metadata.at("seed"), "7");
+  std::filesystem::remove(f);
+}
+
+TEST(MeasurementSphere, LensVolumesAgainstClosedForms) {
+  const double R = 2.0, r = 0.5;
+  EXPECT_DOUBLE_EQ(sphere_intersection_volume(R, r, 3.0), 0.0);                            // apart
+  EXPECT_DOUBLE_EQ(sphere_intersection_volume(R, r, 1.0), 4.0 / 3.0 * M_PI * r * r * r);  // inside
+  // equal spheres at distance d: V = pi (4R + d)(2R - d)^2 / 12
+  const double d = 1.3;
+  EXPECT_NEAR(sphere_intersection_volume(1.0, 1.0, d), M_PI * (4 + d) * std::pow(2 - d, 2) / 12, 1e-14);
+  // continuity at the two limits
+  EXPECT_NEAR(sphere_intersection_volume(R, r, R + r - 1e-9), 0.0, 1e-12);
+  EXPECT_NEAR(sphere_intersection_volume(R, r, R - r + 1e-9), 4.0 / 3.0 * M_PI * r * r * r, 1e-8);
+  // a ball centred on the surface of a large sphere is nearly cut in half
+  EXPECT_NEAR(sphere_intersection_volume(1e3, 1.0, 1e3) / (4.0 / 3.0 * M_PI), 0.5, 1e-3);
+}
+
+}  // namespace
+}  // namespace crushlab
