@@ -4,6 +4,7 @@ add_library(crushlab_dem
   core/particles.cpp
   bonds/bond_store.cpp
   bonds/bond_modifiers.cpp
+  clumps/clump_store.cpp
   contact/contact_model.cpp
   contact/pair_properties.cpp
   contact/viscous_damping.cpp
@@ -28,4 +29,4 @@ target_include_directories(crushlab_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # The engine's hot loops gain from FMA/AVX on the build machine; switch off for portable binaries.
 option(CRUSHLAB_NATIVE "Optimise the engine for the build machine's CPU (-march=native)" ON)
 target_compile_options(crushlab_dem PRIVATE -O3 $<IF:$<BOOL:${CRUSHLAB_NATIVE}>,-march=native,-march=x86-64-v2>)
-target_link_libraries(crushlab_dem PUBLIC OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus PkgConfig::HDF5)
+target_link_libraries(crushlab_dem PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus PkgConfig::HDF5)

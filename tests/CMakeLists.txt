@@ -24,6 +24,8 @@ crushlab_test(test_servo_walls)
 # --- parallel bonds ---
 crushlab_test(test_parallel_bond)
 crushlab_test(test_bond_modifiers)
+# --- clumps ---
+crushlab_test(test_clumps)
 # --- macrograin generation ---
 crushlab_test(test_macrograin_generation)
 # --- case files ---

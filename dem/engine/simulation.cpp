@@ -109,6 +109,8 @@ void Simulation::initialize() {
   for (std::size_t b = 0; b < bonds.size(); ++b)
     if (bonds.first[b] >= n || bonds.second[b] >= n) throw std::invalid_argument("simulation: bond refers to a missing particle");
   bonds.index(n);
+  if (clumps.clump_of.size() != n) clumps.clump_of.resize(n, -1);
+  if (clumps.member_begin.empty()) clumps.member_begin.push_back(0);
   bond_force_.assign(bonds.size(), Vec3{});
   bond_torque_first_.assign(bonds.size(), Vec3{});
   bond_torque_second_.assign(bonds.size(), Vec3{});
@@ -159,7 +161,9 @@ void Simulation::step() {
   update_servo_walls();
   auto t0 = Clock::now();
   half_kick();
-  drift();
+  if (clumps.size() > 0) kick_clumps();
+  drift();                                   // moves every ball by v dt ...
+  if (clumps.size() > 0) drift_clumps();     // ... then clump members are put back on their body
   phase_times_.integration += seconds_since(t0);
 
   t0 = Clock::now();
@@ -180,6 +184,7 @@ void Simulation::step() {
 
   t0 = Clock::now();
   half_kick();
+  if (clumps.size() > 0) kick_clumps();
   phase_times_.integration += seconds_since(t0);
   time_ += settings.time_step;
   ++steps_;
@@ -312,6 +317,7 @@ void Simulation::compute_forces() {
   const std::uint32_t* first = neighbors_.first.data();
   const std::uint32_t* second = neighbors_.second.data();
   ContactHistory* history = neighbors_.history.data();
+  const std::int32_t* clump_of = clumps.clump_of.data();
 
   // 1. ball-ball contacts, one pair at a time (no write to particle arrays: race-free)
 #pragma omp parallel for schedule(static) if (parallel_worthwhile(np))
@@ -323,7 +329,8 @@ void Simulation::compute_forces() {
       const Vec3 d = p.position[j] - p.position[i];
       const double ri = p.radius[i], rj = p.radius[j], rsum = ri + rj;
       const double dist2 = norm2(d);
-      if (dist2 >= rsum * rsum) {
+      const bool same_clump = clump_of[i] >= 0 && clump_of[i] == clump_of[j];  // rigid: no contact
+      if (dist2 >= rsum * rsum || same_clump) {
         if (!(history[k].damping_force == Vec3{})) {  // just separated: second half of its damping work
           const Vec3 n = d / std::sqrt(dist2);
           const Vec3 v_rel = p.velocity[j] - p.velocity[i] - cross(rj * p.angular_velocity[j] + ri * p.angular_velocity[i], n);
@@ -447,6 +454,64 @@ void Simulation::compute_forces() {
     w.stiffness_sum = k_sum;
   }
   energy_.strain_contacts = strain;
+  if (clumps.size() > 0) sum_clump_loads();
+}
+
+void Simulation::sum_clump_loads() {
+  const Particles& p = particles;
+  for (std::size_t c = 0; c < clumps.size(); ++c) {
+    Vec3 f, t;
+    for (std::uint32_t k = clumps.member_begin[c]; k < clumps.member_begin[c + 1]; ++k) {
+      const std::uint32_t i = clumps.members[k];
+      f += p.force[i];
+      t += cross(p.position[i] - clumps.position[c], p.force[i]) + p.torque[i];
+    }
+    clumps.force[c] = f;
+    clumps.torque[c] = t;
+  }
+}
+
+void Simulation::kick_clumps() {
+  const double h = half_dt_, alpha = settings.local_damping;
+  for (std::size_t c = 0; c < clumps.size(); ++c) {
+    if (!clumps.active(c)) continue;
+    const double M = clumps.mass[c];
+    const Vec3 f = clumps.force[c], t = clumps.torque[c];
+    Vec3& v = clumps.velocity[c];
+    const Vec3 w0 = clumps.angular_velocity[c];
+    Vec3 td;
+    for (int d = 0; d < 3; ++d) {  // local damping per degree of freedom of the body
+      const double fd = -alpha * std::abs(f[d]) * sign(v[d]);
+      const double v0 = v[d];
+      v[d] += h * (f[d] + fd) / M;
+      energy_.dissipated_local -= h * fd * 0.5 * (v0 + v[d]);
+      td[d] = -alpha * std::abs(t[d]) * sign(w0[d]);
+    }
+    clumps.angular_momentum[c] += h * (t + td);
+    clumps.angular_velocity[c] = clumps.world_angular_velocity(c);
+    energy_.dissipated_local -= h * dot(td, 0.5 * (w0 + clumps.angular_velocity[c]));
+  }
+  clumps.update_members(particles);
+}
+
+void Simulation::drift_clumps() {
+  const double dt = settings.time_step;
+  for (std::size_t c = 0; c < clumps.size(); ++c) {
+    if (!clumps.active(c)) continue;
+    const Vec3 dx = dt * clumps.velocity[c];
+    clumps.position[c] += dx;
+    energy_.work_gravity += clumps.mass[c] * dot(settings.gravity, dx);
+    // orientation: rotate by the mid-step angular velocity (fixed-point iteration)
+    const Quaternion q0 = clumps.orientation[c];
+    Vec3 w = clumps.angular_velocity[c];
+    for (int it = 0; it < 4; ++it) {
+      clumps.orientation[c] = (Quaternion::from_rotation_vector(0.5 * dt * w) * q0).normalized();
+      w = clumps.world_angular_velocity(c);
+    }
+    clumps.orientation[c] = (Quaternion::from_rotation_vector(dt * w) * q0).normalized();
+    clumps.angular_velocity[c] = clumps.world_angular_velocity(c);
+  }
+  clumps.update_members(particles);
 }
 
 void Simulation::compute_bond_forces(double& strain_total) {
@@ -536,6 +601,7 @@ double Simulation::kinetic_translation() const {
   double e = 0;
   for (std::size_t i = 0; i < particles.size(); ++i)
     if (particles.inv_mass[i] > 0.0) e += 0.5 * particles.mass[i] * norm2(particles.velocity[i]);
+  for (std::size_t c = 0; c < clumps.size(); ++c) e += 0.5 * clumps.mass[c] * norm2(clumps.velocity[c]);
   return e;
 }
 
@@ -543,6 +609,8 @@ double Simulation::kinetic_rotation() const {
   double e = 0;
   for (std::size_t i = 0; i < particles.size(); ++i)
     if (particles.inv_inertia[i] > 0.0) e += 0.5 * particles.inertia[i] * norm2(particles.angular_velocity[i]);
+  for (std::size_t c = 0; c < clumps.size(); ++c)
+    if (clumps.active(c)) e += 0.5 * dot(clumps.world_angular_velocity(c), clumps.angular_momentum[c]);
   return e;
 }
 
@@ -608,8 +676,11 @@ TimeStepEstimate Simulation::critical_time_step() const {
   for (std::size_t i = 0; i < n; ++i) {
     const Material& m = materials[p.material[i]];
     double dt_contacts = std::numeric_limits<double>::infinity();
-    if (k_trans[i] > 0.0 && p.inv_mass[i] > 0.0) dt_contacts = std::sqrt(p.mass[i] / k_trans[i]);
-    if (k_rot[i] > 0.0 && p.inv_inertia[i] > 0.0) dt_contacts = std::min(dt_contacts, std::sqrt(p.inertia[i] / k_rot[i]));
+    // clump members are judged as if free (conservative: a clump is heavier than its members)
+    const bool member = i < clumps.clump_of.size() && clumps.clump_of[i] >= 0;
+    if (k_trans[i] > 0.0 && (p.inv_mass[i] > 0.0 || member)) dt_contacts = std::sqrt(p.mass[i] / k_trans[i]);
+    if (k_rot[i] > 0.0 && (p.inv_inertia[i] > 0.0 || member))
+      dt_contacts = std::min(dt_contacts, std::sqrt(p.inertia[i] / k_rot[i]));
     double dt_bound = std::numeric_limits<double>::infinity();
     if (hertz) dt_bound = rayleigh_time_step(p.radius[i], m);
     else if (!any && m.normal_stiffness + m.shear_stiffness > 0.0)
@@ -632,6 +703,13 @@ EquilibriumMeasures Simulation::equilibrium() const {
   for (std::size_t i = 0; i < p.size(); ++i) {
     if (p.inv_mass[i] <= 0.0) continue;
     const double f = norm(p.force[i]);
+    m.max_unbalanced = std::max(m.max_unbalanced, f);
+    sum_unbal += f;
+    ++free;
+  }
+  for (std::size_t c = 0; c < clumps.size(); ++c) {  // a clump is one body
+    if (!clumps.active(c)) continue;
+    const double f = norm(clumps.force[c]);
     m.max_unbalanced = std::max(m.max_unbalanced, f);
     sum_unbal += f;
     ++free;

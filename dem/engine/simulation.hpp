@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "bonds/bond_store.hpp"
+#include "clumps/clump_store.hpp"
 #include "contact/contact_model.hpp"
 #include "contact/pair_properties.hpp"
 #include "core/material.hpp"
@@ -59,6 +60,7 @@ class Simulation {
   std::vector<Material> materials;
   std::vector<Wall> walls;
   BondStore bonds;  // parallel bonds (may be empty)
+  ClumpStore clumps;  // rigid bodies of member balls (may be empty)
   SimulationSettings settings;
 
   // Reorders the particles along a space-filling order of cells (before initialize()), so that
@@ -102,6 +104,9 @@ class Simulation {
   void compute_bond_forces(double& strain);
   void half_kick();
   void drift();
+  void sum_clump_loads();
+  void kick_clumps();
+  void drift_clumps();
   double kinetic_translation() const;
   double kinetic_rotation() const;
   bool walls_need_rebuild() const;
