@@ -1,6 +1,7 @@
 #include "io/checked_table.hpp"
 
 #include <cmath>
+#include <fstream>
 #include <sstream>
 
 namespace crushlab {
@@ -17,6 +18,22 @@ std::string type_name(const toml::node& n) {
   }
 }
 }  // namespace
+
+toml::table parse_case_file(const std::string& path, std::string* text) {
+  std::ifstream in(path);
+  if (!in) throw CaseError(path + ": cannot open case file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string contents = ss.str();
+  if (text) *text = contents;
+  try {
+    return toml::parse(contents, path);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream s;
+    s << path << ":" << e.source().begin.line << ": TOML syntax error: " << e.description();
+    throw CaseError(s.str());
+  }
+}
 
 std::string Range::describe() const {
   auto fmt = [](double v) {

@@ -28,6 +28,10 @@ inline Range open(double a, double b) { return {a, b, true, true}; }
 inline Range left_closed(double a, double b) { return {a, b, false, true}; }
 inline Range right_closed(double a, double b) { return {a, b, true, false}; }
 
+// Reads and parses a TOML case file; `text` receives its contents. Throws CaseError naming the
+// file (and line) when it cannot be read or is not valid TOML.
+toml::table parse_case_file(const std::string& path, std::string* text = nullptr);
+
 class CheckedTable {
  public:
   CheckedTable(const toml::table& t, std::string file, std::string path);

@@ -11,18 +11,7 @@ namespace crushlab {
 GenerationCase read_generation_case(const std::string& path) {
   GenerationCase c;
   c.file = path;
-  std::ifstream in(path);
-  if (!in) throw CaseError(path + ": cannot open case file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  toml::table root;
-  try {
-    root = toml::parse(ss.str(), path);
-  } catch (const toml::parse_error& e) {
-    std::ostringstream s;
-    s << path << ":" << e.source().begin.line << ": TOML syntax error: " << e.description();
-    throw CaseError(s.str());
-  }
+  toml::table root = parse_case_file(path);
   CheckedTable top(root, path, "");
   GenerationSpec& g = c.spec;
   g.name = top.string("name", std::filesystem::path(path).stem().string());

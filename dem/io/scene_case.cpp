@@ -97,21 +97,7 @@ void fill_box(CheckedTable& t, SceneCase& c, std::uint16_t mat, std::mt19937_64&
 SceneCase read_scene_case(const std::string& path) {
   SceneCase c;
   c.file = path;
-  {
-    std::ifstream in(path);
-    if (!in) throw CaseError(path + ": cannot open case file");
-    std::stringstream ss;
-    ss << in.rdbuf();
-    c.text = ss.str();
-  }
-  toml::table root;
-  try {
-    root = toml::parse(c.text, path);
-  } catch (const toml::parse_error& e) {
-    std::ostringstream s;
-    s << path << ":" << e.source().begin.line << ": TOML syntax error: " << e.description();
-    throw CaseError(s.str());
-  }
+  toml::table root = parse_case_file(path, &c.text);
   CheckedTable top(root, path, "");
   c.name = top.string("name", std::filesystem::path(path).stem().string());
 
