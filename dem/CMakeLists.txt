@@ -22,6 +22,7 @@ add_library(crushlab_dem
   experiments/servo_box.cpp
   experiments/macrograin_generation.cpp
   analysis/measurement_sphere.cpp
+  analysis/fragments.cpp
   io/grain_file.cpp
   io/generation_case.cpp
 )

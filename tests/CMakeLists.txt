@@ -26,6 +26,8 @@ crushlab_test(test_parallel_bond)
 crushlab_test(test_bond_modifiers)
 # --- clumps ---
 crushlab_test(test_clumps)
+# --- fragments ---
+crushlab_test(test_fragments)
 # --- macrograin generation ---
 crushlab_test(test_macrograin_generation)
 # --- case files ---
