@@ -10,6 +10,7 @@
 #include <string>
 
 #include "io/case_error.hpp"
+#include "io/grain_file.hpp"
 #include "io/scene_case.hpp"
 
 namespace fs = std::filesystem;
@@ -113,6 +114,23 @@ TEST(CaseFiles, DefaultCaseIsValid) {
     for (std::size_t j = i + 1; j < p.size(); ++j)
       EXPECT_GE(norm(p.position[i] - p.position[j]), p.radius[i] + p.radius[j]);
   }
+}
+
+TEST(CaseFiles, GrainEntryLoadsBallsAndBondsOfTheGrainFile) {
+  const std::string grain = std::string(CRUSHLAB_SOURCE_DIR) + "/cases/grains/grain_2mm_normal.txt";
+  const GrainGeometry g = read_grain_file(grain);
+  const fs::path d = scratch("grain");
+  std::ofstream(d / "c.toml") << "[simulation]\nduration = 1e-6\n[[material]]\nname = \"q\"\nyoung_modulus = 90e9\n"
+                                 "poisson_ratio = 0.08\ndensity = 2650.0\n[[grain]]\npath = \""
+                              << grain << "\"\nmaterial = \"q\"\noffset = [1.0, 0.0, 0.0]\n[grain.bond]\n"
+                                          "normal_stiffness = 4.75e14\ntensile_strength = 465e6\n";
+  const SceneCase c = read_scene_case((d / "c.toml").string());
+  ASSERT_EQ(c.sim.particles.size(), g.radii.size());
+  ASSERT_EQ(c.sim.bonds.size(), g.bonds.size());
+  EXPECT_EQ(c.sim.particles.position[0], g.centres[0] + Vec3(1.0, 0.0, 0.0));
+  EXPECT_DOUBLE_EQ(c.sim.bonds.tau_c[0], 465e6);  // shear strength defaults to the tensile one
+  EXPECT_DOUBLE_EQ(c.sim.bonds.radius[0], 0.5 * std::min(g.radii[g.bonds[0].first], g.radii[g.bonds[0].second]));
+  fs::remove_all(d);
 }
 
 TEST(CaseFiles, SameSeedSameParticlesOtherSeedOtherParticles) {

@@ -71,6 +71,13 @@ void sample(const SceneCase& c, const Simulation& s, double dt, Series& out) {
     out.add("equilibrium/max_unbalanced_over_max_contact", q.max_ratio(), "-");
     out.add("equilibrium/mean_unbalanced_over_mean_contact", q.mean_ratio(), "-");
   }
+  if (s.bonds.size() > 0) {
+    out.add("bonds/intact", static_cast<double>(s.bonds.intact()), "-");
+    out.add("bonds/broken_tension", static_cast<double>(s.bonds.broken(BondFailure::kTension)), "-");
+    out.add("bonds/broken_shear", static_cast<double>(s.bonds.broken(BondFailure::kShear)), "-");
+    out.add("energy/strain_bonds", s.energy().strain_bonds, "J");
+    out.add("energy/released_bonds", s.energy().released_bonds, "J");
+  }
   if (c.output.pairs.empty()) return;
   const std::vector<std::uint32_t> internal = s.particles.index_of_id();  // user index -> internal
   for (auto [i, j] : c.output.pairs) {
@@ -111,6 +118,15 @@ void write_results(const std::string& dir, const SceneCase& c, const Simulation&
     h5.write("/final/material", mat);
   }
   write_particles_vtp(dir + "/particles_final.vtp", s.particles);
+  if (s.bonds.size() > 0) {
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
+    std::vector<std::uint8_t> state;
+    for (std::size_t b = 0; b < s.bonds.size(); ++b) {
+      pairs.push_back({s.bonds.first[b], s.bonds.second[b]});
+      state.push_back(static_cast<std::uint8_t>(s.bonds.failure[b]));
+    }
+    write_bonded_vtp(dir + "/bonds_final.vtp", s.particles.position, s.particles.radius, pairs, state);
+  }
 
   const EnergyLedger e = s.energy();
   const EquilibriumMeasures q = s.equilibrium();
@@ -136,6 +152,7 @@ void write_results(const std::string& dir, const SceneCase& c, const Simulation&
   j.value("dissipated_viscous", e.dissipated_viscous).value("dissipated_slip", e.dissipated_slip);
   j.value("work_gravity", e.work_gravity).value("work_walls", e.work_walls).value("initial", e.initial);
   j.value("work_shear_stiffness", e.work_shear_stiffness);
+  j.value("strain_bonds", e.strain_bonds).value("released_bonds", e.released_bonds).value("work_applied", e.work_applied);
   j.value("residual", e.residual()).value("relative_error", e.relative_error());
   j.end_object();
   j.begin_array("walls");
@@ -147,6 +164,11 @@ void write_results(const std::string& dir, const SceneCase& c, const Simulation&
   j.begin_object("equilibrium");
   j.value("max_unbalanced_over_max_contact", q.max_ratio()).value("mean_unbalanced_over_mean_contact", q.mean_ratio());
   j.value("contacts", q.contacts).end_object();
+  if (s.bonds.size() > 0) {
+    j.begin_object("bonds").value("total", static_cast<long>(s.bonds.size())).value("intact", s.bonds.intact());
+    j.value("broken_tension", s.bonds.broken(BondFailure::kTension)).value("broken_shear", s.bonds.broken(BondFailure::kShear));
+    j.end_object();
+  }
   j.begin_object("performance");
   j.value("wall_time_s", wall_seconds).value("threads", omp_get_max_threads());
   j.value("particle_steps_per_s", wall_seconds > 0 ? s.particles.size() * double(s.step_count()) / wall_seconds : 0.0);
@@ -163,11 +185,16 @@ void print_balance(const Simulation& s) {
   std::printf("energy balance [J]\n");
   std::printf("  kinetic (translation + rotation) %12.5e\n", e.kinetic());
   std::printf("  strain energy in contacts        %12.5e\n", e.strain_contacts);
+  if (s.bonds.size() > 0) {
+    std::printf("  strain energy in bonds           %12.5e\n", e.strain_bonds);
+    std::printf("  released by broken bonds         %12.5e\n", e.released_bonds);
+  }
   std::printf("  dissipated: local damping        %12.5e\n", e.dissipated_local);
   std::printf("              viscous damping      %12.5e\n", e.dissipated_viscous);
   std::printf("              friction slip        %12.5e\n", e.dissipated_slip);
   std::printf("  initial (kinetic + strain)       %12.5e\n", e.initial);
   std::printf("  work of gravity                  %12.5e\n", e.work_gravity);
+  if (e.work_applied != 0.0) std::printf("  work of applied forces           %12.5e\n", e.work_applied);
   for (const Wall& w : s.walls) std::printf("  work of wall %-19s %12.5e\n", w.name.c_str(), w.work);
   std::printf("  shear stiffness change (Mindlin) %12.5e\n", e.work_shear_stiffness);
   std::printf("  residual (stored + dissipated - input) %.3e  = %.3f %% of the input\n", e.residual(),
@@ -184,7 +211,10 @@ std::string run_scene(SceneCase& c, const RunOptions& o) {
   omp_set_num_threads(threads);
 
   Simulation& s = c.sim;
-  s.sort_spatially();  // memory locality; Particles::id keeps the user's numbering
+  // Spatial sorting renumbers particles; bonds and clumps refer to case-file indices, so only
+  // plain ball scenes are sorted.
+  if (s.bonds.size() == 0 && c.clumps_to_make.empty()) s.sort_spatially();
+  for (const auto& members : c.clumps_to_make) s.clumps.make_clump(s.particles, members);
   if (c.auto_time_step) s.settings.time_step = 1.0;  // replaced below, once contacts are known
   try {
     s.initialize();
@@ -252,6 +282,9 @@ std::string run_scene(SceneCase& c, const RunOptions& o) {
   const EquilibriumMeasures q = s.equilibrium();
   std::printf("equilibrium: max unbalanced / max contact force %.3e, mean unbalanced / mean contact force %.3e\n",
               q.max_ratio(), q.mean_ratio());
+  if (s.bonds.size() > 0)
+    std::printf("bonds: %zu, intact %ld, broken in tension %ld, in shear %ld\n", s.bonds.size(), s.bonds.intact(),
+                s.bonds.broken(BondFailure::kTension), s.bonds.broken(BondFailure::kShear));
   for (const Wall& w : s.walls)
     std::printf("wall %-10s force (%.5e, %.5e, %.5e) N, %d contacts\n", w.name.c_str(), w.force.x, w.force.y, w.force.z, w.contacts);
   print_balance(s);

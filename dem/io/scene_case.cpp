@@ -8,6 +8,7 @@
 
 #include "contact/viscous_damping.hpp"
 #include "io/checked_table.hpp"
+#include "io/grain_file.hpp"
 #include "io/packing_file.hpp"
 
 namespace crushlab {
@@ -175,8 +176,40 @@ SceneCase read_scene_case(const std::string& path) {
       c.sim.particles.add_sphere(pk.centres[i] + shift, pk.radii[i], c.sim.materials[mat].density, mat);
   }
   for (CheckedTable& fb : top.array_of_tables("particle_fill")) fill_box(fb, c, material_index(fb, mats), rng);
+  // [[grain]]: a macrograin from a grain file, its bonds installed with the given properties
+  for (CheckedTable& gt : top.array_of_tables("grain")) {
+    const std::uint16_t mat = material_index(gt, mats);
+    std::filesystem::path f = gt.string("path");
+    if (f.is_relative()) f = std::filesystem::path(path).parent_path() / f;
+    const Vec3 offset = gt.vec3("offset", Vec3{});
+    const bool clump = gt.boolean("clump", false);
+    BondProperties bp;
+    auto bt = gt.table("bond");
+    if (!bt) gt.fail("", "missing required table [grain.bond] (bond properties)");
+    bp.radius_multiplier = bt->number("radius_multiplier", right_closed(0.0, 1.0), 0.5);
+    bp.normal_stiffness = bt->number("normal_stiffness", positive());
+    bp.shear_stiffness = bt->number("shear_stiffness", positive(), bp.normal_stiffness);
+    bp.tensile_strength = bt->number("tensile_strength", positive());
+    bp.shear_strength = bt->number("shear_strength", positive(), bp.tensile_strength);
+    bt->finish();
+    gt.finish();
+    GrainGeometry g;
+    try {
+      g = read_grain_file(f.string());
+    } catch (const std::runtime_error& e) {
+      gt.fail("path", e.what());
+    }
+    const std::uint32_t base = static_cast<std::uint32_t>(c.sim.particles.size());
+    std::vector<std::uint32_t> members;
+    for (std::size_t i = 0; i < g.radii.size(); ++i) {
+      members.push_back(static_cast<std::uint32_t>(c.sim.particles.add_sphere(g.centres[i] + offset, g.radii[i],
+                                                                              c.sim.materials[mat].density, mat)));
+    }
+    for (const auto& [i, j] : g.bonds) c.sim.bonds.add(c.sim.particles, base + i, base + j, bp);
+    if (clump) c.clumps_to_make.push_back(members);
+  }
   if (c.sim.particles.size() == 0)
-    top.fail("", "no particles: add [[particle]], [[particle_file]] or [[particle_fill]]");
+    top.fail("", "no particles: add [[particle]], [[particle_file]], [[particle_fill]] or [[grain]]");
 
   // [[wall]]
   std::map<std::string, int> wall_names;

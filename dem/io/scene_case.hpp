@@ -31,6 +31,8 @@ struct SceneCase {
   long seed = 1;
   int threads = 0;                // 0: all cores
   OutputSpec output;
+  // member lists of [[grain]] entries with clump = true (made into clumps before the run)
+  std::vector<std::vector<std::uint32_t>> clumps_to_make;
 };
 
 // Reads and validates a case file; throws CaseError naming file, key and allowed range.
