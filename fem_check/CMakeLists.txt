@@ -1,2 +1,16 @@
-# fem_check: deal.II + PETSc + gmsh grain stress verifier (issue: fem_check). Not built yet; the
-# top-level CMakeLists already finds deal.II, PETSc and gmsh for it.
+# fem_check: deal.II + PETSc FEM grain stress verifier (docs/fem_check.md).
+# Only grain_problem.cpp includes deal.II headers (one heavy translation unit, ~1 min); the
+# analytic references and the command (TOML, JSON) are plain C++.
+add_library(crushlab_fem STATIC
+  analytic.cpp
+  grain_problem.cpp
+  fem_command.cpp)
+target_include_directories(crushlab_fem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+deal_ii_setup_target(crushlab_fem)
+# deal_ii_setup_target uses the keyword-less signature: keep it keyword-less here too.
+target_link_libraries(crushlab_fem tomlplusplus::tomlplusplus)
+
+add_executable(crushlab-fem main_fem.cpp)
+target_link_libraries(crushlab-fem crushlab_fem)
+
+add_subdirectory(tests)

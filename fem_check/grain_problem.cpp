@@ -1,0 +1,864 @@
+// FEM grain stress verifier: linear elasticity of a loaded grain with deal.II + PETSc.
+//
+// What it computes. A ball of radius R = d/2 (3D) or a disc (2D, plane stress) of isotropic
+// linear elastic material (E, nu) is loaded by normal contact pressures on its surface. We seek
+// u in H^1 with
+//     -div sigma(u) = 0 in Omega,   sigma = lambda tr(eps) I + 2 mu eps,   eps = sym grad u,
+//     sigma n = t on dOmega,
+// i.e. the weak form  int_Omega eps(v) : C : eps(u) dx = int_dOmega v . t ds  for all v.
+// (Plane stress: lambda -> 2 lambda mu / (lambda + 2 mu).) For a self-equilibrated load the
+// solution is unique up to a rigid-body motion; we remove it by 3-2-1 point constraints (the
+// centre vertex fixed, one vertex on the x axis fixed in y and z, one on the y axis fixed in z),
+// which carry no reaction when the discrete load is balanced: the discrete resultant force and
+// moment (= the reactions these pins would carry) are reported.
+//
+// Tractions. Each contact load pushes along -n_i over the cap {x.n_i > 0, rho < a_i} with
+// rho = |x - (x.n_i) n_i| the distance from the load axis: uniform p = F/(pi a^2) (2D:
+// F/(2 a t)) or Hertzian p0 sqrt(1 - rho^2/a^2), p0 = 3F/(2 pi a^2) (2D: 2F/(pi a t)); the
+// resultant along the axis is exactly F (projected area). Faces cut by the cap edge are
+// integrated with an iterated Gauss rule; the remaining quadrature error of the resultant is
+// removed by rescaling each load to its exact F (the correction is reported). A point load
+// (a = 0) is a nodal force at the surface vertex R n_i.
+//
+// Discretisation, after deal.II step-8/17/18: hexahedral GridGenerator::hyper_ball_balanced
+// with SphericalManifold on the boundary and TransfiniteInterpolationManifold inside, MappingQ,
+// FE_Q^dim of degree p, parallel::distributed::Triangulation with graded local refinement
+// toward the load points, CG + BoomerAMG (PETSc). The stress is recovered by L2 projection onto
+// FE_Q(p) (sigma_h = argmin ||sigma_h - C eps(u_h)||) before point values and maxima.
+//
+// References: deal.II tutorials step-8, step-17, step-18; Zienkiewicz & Zhu 1992 (recovery).
+#include "grain_problem.hpp"
+
+#include <deal.II/base/conditional_ostream.h>
+#include <deal.II/base/index_set.h>
+#include <deal.II/base/mpi.h>
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/base/symmetric_tensor.h>
+#include <deal.II/base/function.h>
+#include <deal.II/distributed/tria.h>
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe_q.h>
+#include <deal.II/fe/fe_system.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/fe/mapping_q.h>
+#include <deal.II/grid/grid_generator.h>
+#include <deal.II/grid/grid_tools.h>
+#include <deal.II/grid/grid_tools_cache.h>
+#include <deal.II/grid/manifold_lib.h>
+#include <deal.II/lac/affine_constraints.h>
+#include <deal.II/lac/dynamic_sparsity_pattern.h>
+#include <deal.II/lac/petsc_precondition.h>
+#include <deal.II/lac/petsc_solver.h>
+#include <deal.II/lac/petsc_sparse_matrix.h>
+#include <deal.II/lac/petsc_vector.h>
+#include <deal.II/lac/solver_control.h>
+#include <deal.II/lac/sparsity_tools.h>
+#include <deal.II/numerics/data_out.h>
+#include <deal.II/numerics/vector_tools.h>
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <set>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+
+namespace crushlab::fem {
+
+using namespace dealii;
+
+namespace {
+
+double peak_rss_mb() {
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  return 0.0;
+}
+
+Tensor<1, 3> vec3(double x, double y, double z) {
+  Tensor<1, 3> t;
+  t[0] = x;
+  t[1] = y;
+  t[2] = z;
+  return t;
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Voigt order xx, yy, zz, yz, xz, xy as (i, j) pairs.
+constexpr unsigned int voigt_i[6] = {0, 1, 2, 1, 0, 0};
+constexpr unsigned int voigt_j[6] = {0, 1, 2, 2, 2, 1};
+
+// Prescribed u = b + A x (patch and rigid-body tests).
+template <int dim>
+class LinearDisplacement : public Function<dim> {
+ public:
+  LinearDisplacement(const std::array<double, 9>& A, const std::array<double, 3>& b) : Function<dim>(dim), A_(A), b_(b) {}
+  double value(const Point<dim>& p, const unsigned int c) const override {
+    double v = b_[c];
+    for (unsigned int j = 0; j < dim; ++j) v += A_[3 * c + j] * p[j];
+    return v;
+  }
+
+ private:
+  std::array<double, 9> A_;
+  std::array<double, 3> b_;
+};
+
+// Global maximum with its location: {value, x, y, z} from the rank holding the largest value.
+std::array<double, 4> global_max_with_location(const std::array<double, 4>& local, MPI_Comm comm) {
+  const int n = Utilities::MPI::n_mpi_processes(comm);
+  std::vector<double> all(4 * n);
+  MPI_Allgather(local.data(), 4, MPI_DOUBLE, all.data(), 4, MPI_DOUBLE, comm);
+  std::array<double, 4> best = {-std::numeric_limits<double>::max(), 0, 0, 0};
+  for (int r = 0; r < n; ++r)
+    if (all[4 * r] > best[0]) best = {all[4 * r], all[4 * r + 1], all[4 * r + 2], all[4 * r + 3]};
+  return best;
+}
+
+}  // namespace
+
+template <int dim>
+class ElasticGrainProblem {
+ public:
+  explicit ElasticGrainProblem(const GrainProblemParameters& prm);
+  GrainResults run();
+
+ private:
+  void make_grid();
+  void setup_system();
+  void assemble_system();
+  void solve();
+  void recover_stress();
+  void evaluate_metrics();
+  void output_results();
+
+  // Helpers.
+  Tensor<1, dim> load_direction(unsigned int i) const;
+  double pressure(unsigned int i, const Point<dim>& x) const;
+  enum class FaceCut { outside, inside, cut };
+  FaceCut classify_face(unsigned int i, const typename DoFHandler<dim>::face_iterator& face) const;
+  void integrate_boundary_loads(bool measure_only, std::vector<double>& resultants,
+                                const std::vector<double>& scale);
+  bool local_stress_at(const Point<dim>& p, SymmetricTensor<2, 3>& s) const;
+  std::vector<SymmetricTensor<2, 3>> stress_at_points(const std::vector<Point<dim>>& points,
+                                                      std::vector<bool>& found) const;
+  SymmetricTensor<2, 3> raw_stress(const SymmetricTensor<2, dim>& eps) const;
+  static double max_principal(const SymmetricTensor<2, 3>& s);
+
+  const GrainProblemParameters& prm;
+  MPI_Comm mpi_communicator;
+  ConditionalOStream pcout;
+  const double radius;
+  double lambda, mu;  // effective (plane stress in 2D)
+
+  parallel::distributed::Triangulation<dim> triangulation;
+  std::unique_ptr<MappingQ<dim>> mapping;
+  FESystem<dim> fe;
+  DoFHandler<dim> dof_handler;
+  IndexSet locally_owned_dofs, locally_relevant_dofs;
+  AffineConstraints<double> constraints;
+  PETScWrappers::MPI::SparseMatrix system_matrix;
+  PETScWrappers::MPI::Vector locally_relevant_solution;
+  PETScWrappers::MPI::Vector system_rhs;
+
+  FE_Q<dim> fe_stress;
+  DoFHandler<dim> stress_dof_handler;
+  IndexSet stress_owned, stress_relevant;
+  AffineConstraints<double> stress_constraints;
+  static constexpr unsigned int n_stress = (dim == 2 ? 3 : 6);
+  std::vector<PETScWrappers::MPI::Vector> stress_ghosted;     // Voigt components (3D order; 2D: xx, yy, xy)
+  std::vector<PETScWrappers::MPI::Vector> principal_ghosted;  // sigma_1 >= sigma_2 (>= sigma_3)
+  std::unique_ptr<GridTools::Cache<dim>> cache;
+
+  GrainResults results;
+};
+
+template <int dim>
+ElasticGrainProblem<dim>::ElasticGrainProblem(const GrainProblemParameters& prm_)
+    : prm(prm_),
+      mpi_communicator(MPI_COMM_WORLD),
+      pcout(std::cout, prm_.verbose && Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0),
+      radius(0.5 * prm_.diameter),
+      triangulation(MPI_COMM_WORLD, typename Triangulation<dim>::MeshSmoothing(Triangulation<dim>::smoothing_on_refinement |
+                                                                               Triangulation<dim>::smoothing_on_coarsening)),
+      fe(FE_Q<dim>(prm_.fe_degree), dim),
+      dof_handler(triangulation),
+      fe_stress(prm_.fe_degree),
+      stress_dof_handler(triangulation) {
+  const double E = prm.youngs_modulus, nu = prm.poisson_ratio;
+  mu = E / (2 * (1 + nu));
+  lambda = E * nu / ((1 + nu) * (1 - 2 * nu));
+  if (dim == 2) lambda = 2 * lambda * mu / (lambda + 2 * mu);
+  if (!(prm.diameter > 0) || !(E > 0) || !(nu > -1 && nu < 0.5))
+    throw std::runtime_error("invalid geometry or material parameters");
+  if (prm.boundary_mode == BoundaryMode::contact_loads && prm.loads.empty())
+    throw std::runtime_error("no contact loads given");
+  for (const auto& l : prm.loads) {
+    const double n = std::sqrt(l.direction[0] * l.direction[0] + l.direction[1] * l.direction[1] +
+                               (dim == 3 ? l.direction[2] * l.direction[2] : 0.0));
+    if (!(n > 0)) throw std::runtime_error("contact load direction is zero (in 2D: its x, y part)");
+    if (l.profile != PressureProfile::point && !(l.contact_radius > 0 && l.contact_radius < radius))
+      throw std::runtime_error("contact radius must be in (0, R)");
+  }
+  mapping = std::make_unique<MappingQ<dim>>(prm.mapping_degree);
+  results.n_mpi_ranks = Utilities::MPI::n_mpi_processes(mpi_communicator);
+}
+
+template <int dim>
+Tensor<1, dim> ElasticGrainProblem<dim>::load_direction(unsigned int i) const {
+  Tensor<1, dim> n;
+  for (unsigned int d = 0; d < dim; ++d) n[d] = prm.loads[i].direction[d];
+  return n / n.norm();
+}
+
+template <int dim>
+double ElasticGrainProblem<dim>::pressure(unsigned int i, const Point<dim>& x) const {
+  const ContactLoad& l = prm.loads[i];
+  const Tensor<1, dim> n = load_direction(i);
+  const double along = x * n;
+  if (along <= 0) return 0.0;
+  const double rho = (x - along * n).norm();
+  const double a = l.contact_radius;
+  if (rho >= a) return 0.0;
+  constexpr double pi = numbers::PI;
+  const double t = prm.thickness;
+  if (l.profile == PressureProfile::uniform) return dim == 3 ? l.force / (pi * a * a) : l.force / (2 * a * t);
+  const double p0 = dim == 3 ? 3 * l.force / (2 * pi * a * a) : 2 * l.force / (pi * a * t);
+  return p0 * std::sqrt(1 - (rho / a) * (rho / a));
+}
+
+template <int dim>
+typename ElasticGrainProblem<dim>::FaceCut ElasticGrainProblem<dim>::classify_face(
+    unsigned int i, const typename DoFHandler<dim>::face_iterator& face) const {
+  const Tensor<1, dim> n = load_direction(i);
+  const Point<dim> load_point(radius * n);
+  const double a = prm.loads[i].contact_radius;
+  const double hf = face->diameter();
+  if (load_point.distance(face->center()) > a + hf) return FaceCut::outside;
+  bool all_inside = true;
+  for (unsigned int v = 0; v < face->n_vertices(); ++v) {
+    const Point<dim> x = face->vertex(v);
+    const double along = x * n;
+    if (along <= 0 || (x - along * n).norm() >= a) all_inside = false;
+  }
+  return all_inside ? FaceCut::inside : FaceCut::cut;
+}
+
+template <int dim>
+void ElasticGrainProblem<dim>::make_grid() {
+  GridGenerator::hyper_ball_balanced(triangulation, Point<dim>(), radius);
+  // Spherical boundary, transfinite interpolation in the cells touching it (ids as set by
+  // hyper_ball_balanced: 0 on boundary faces, 1 on boundary cells).
+  triangulation.set_manifold(0, SphericalManifold<dim>(Point<dim>()));
+  TransfiniteInterpolationManifold<dim> transfinite;
+  transfinite.initialize(triangulation);
+  triangulation.set_manifold(1, transfinite);
+  triangulation.refine_global(prm.global_refinements);
+
+  if (prm.boundary_mode == BoundaryMode::contact_loads)
+    for (unsigned int cycle = 0; cycle < prm.local_refinements; ++cycle) {
+      for (const auto& cell : triangulation.active_cell_iterators())
+        if (cell->is_locally_owned())
+          for (unsigned int i = 0; i < prm.loads.size(); ++i) {
+            const Point<dim> load_point(radius * load_direction(i));
+            if (cell->center().distance(load_point) <
+                prm.local_refinement_factor * cell->diameter() + prm.loads[i].contact_radius)
+              cell->set_refine_flag();
+          }
+      triangulation.execute_coarsening_and_refinement();
+    }
+  results.n_cells = triangulation.n_global_active_cells();
+  double hmin = std::numeric_limits<double>::max(), hmax = 0;
+  for (const auto& cell : triangulation.active_cell_iterators())
+    if (cell->is_locally_owned()) {
+      hmin = std::min(hmin, cell->diameter());
+      hmax = std::max(hmax, cell->diameter());
+    }
+  results.h_min = Utilities::MPI::min(hmin, mpi_communicator);
+  results.h_max = Utilities::MPI::max(hmax, mpi_communicator);
+  cache = std::make_unique<GridTools::Cache<dim>>(triangulation, *mapping);
+}
+
+template <int dim>
+void ElasticGrainProblem<dim>::setup_system() {
+  dof_handler.distribute_dofs(fe);
+  locally_owned_dofs = dof_handler.locally_owned_dofs();
+  DoFTools::extract_locally_relevant_dofs(dof_handler, locally_relevant_dofs);
+  results.n_dofs = dof_handler.n_dofs();
+
+  constraints.clear();
+  constraints.reinit(locally_relevant_dofs);
+  DoFTools::make_hanging_node_constraints(dof_handler, constraints);
+  if (prm.boundary_mode == BoundaryMode::prescribed_linear) {
+    VectorTools::interpolate_boundary_values(*mapping, dof_handler, 0, LinearDisplacement<dim>(prm.linear_A, prm.linear_b),
+                                             constraints);
+  } else {
+    // 3-2-1 pins at mesh vertices that are never hanging: the centre, and the vertices on the
+    // +x and +y axes closest to R/2. The choice is made globally (same on all ranks).
+    const double tol = 1e-9 * radius;
+    auto on_axis = [&](const Point<dim>& x, unsigned int axis) {
+      for (unsigned int d = 0; d < dim; ++d)
+        if (d != axis && std::abs(x[d]) > tol) return false;
+      return x[axis] > tol;
+    };
+    double best[2] = {std::numeric_limits<double>::max(), std::numeric_limits<double>::max()};
+    for (const auto& cell : dof_handler.active_cell_iterators())
+      if (!cell->is_artificial())
+        for (unsigned int v = 0; v < cell->n_vertices(); ++v)
+          for (unsigned int axis = 0; axis < 2; ++axis)
+            if (on_axis(cell->vertex(v), axis) && !constraints.is_constrained(cell->vertex_dof_index(v, 0)))
+              best[axis] = std::min(best[axis], std::abs(cell->vertex(v)[axis] - 0.5 * radius));
+    for (auto& b : best) b = Utilities::MPI::min(b, mpi_communicator);
+    std::set<types::global_dof_index> done;
+    auto pin = [&](types::global_dof_index dof) {
+      if (locally_relevant_dofs.is_element(dof) && !constraints.is_constrained(dof) && done.insert(dof).second)
+        constraints.add_line(dof);
+    };
+    unsigned int found_centre = 0;
+    for (const auto& cell : dof_handler.active_cell_iterators())
+      if (!cell->is_artificial())
+        for (unsigned int v = 0; v < cell->n_vertices(); ++v) {
+          const Point<dim> x = cell->vertex(v);
+          if (x.norm() < tol) {
+            found_centre = 1;
+            for (unsigned int d = 0; d < dim; ++d) pin(cell->vertex_dof_index(v, d));
+          }
+          if (on_axis(x, 0) && std::abs(std::abs(x[0] - 0.5 * radius) - best[0]) < tol)
+            for (unsigned int d = 1; d < dim; ++d) pin(cell->vertex_dof_index(v, d));
+          if (dim == 3 && on_axis(x, 1) && std::abs(std::abs(x[1] - 0.5 * radius) - best[1]) < tol)
+            pin(cell->vertex_dof_index(v, dim - 1));
+        }
+    if (Utilities::MPI::max(found_centre, mpi_communicator) == 0)
+      throw std::runtime_error("internal: no mesh vertex at the centre for the rigid-body constraints");
+  }
+  constraints.close();
+
+  DynamicSparsityPattern dsp(locally_relevant_dofs);
+  DoFTools::make_sparsity_pattern(dof_handler, dsp, constraints, false);
+  SparsityTools::distribute_sparsity_pattern(dsp, locally_owned_dofs, mpi_communicator, locally_relevant_dofs);
+  system_matrix.reinit(locally_owned_dofs, locally_owned_dofs, dsp, mpi_communicator);
+  locally_relevant_solution.reinit(locally_owned_dofs, locally_relevant_dofs, mpi_communicator);
+  system_rhs.reinit(locally_owned_dofs, mpi_communicator);
+
+  stress_dof_handler.distribute_dofs(fe_stress);
+  stress_owned = stress_dof_handler.locally_owned_dofs();
+  DoFTools::extract_locally_relevant_dofs(stress_dof_handler, stress_relevant);
+  stress_constraints.clear();
+  stress_constraints.reinit(stress_relevant);
+  DoFTools::make_hanging_node_constraints(stress_dof_handler, stress_constraints);
+  stress_constraints.close();
+  pcout << "  cells " << results.n_cells << ", dofs " << results.n_dofs << ", h in [" << results.h_min << ", "
+        << results.h_max << "]" << std::endl;
+}
+
+// Boundary tractions of the contact loads. measure_only: accumulate per load the resultant
+// along -n_i of the unit-scaled pressure (no assembly); otherwise assemble scale_i * traction.
+template <int dim>
+void ElasticGrainProblem<dim>::integrate_boundary_loads(bool measure_only, std::vector<double>& resultants,
+                                                        const std::vector<double>& scale) {
+  const unsigned int n_loads = prm.loads.size();
+  resultants.assign(n_loads, 0.0);
+  const QGauss<dim - 1> regular(fe.degree + 2);
+  const UpdateFlags flags = update_values | update_quadrature_points | update_normal_vectors | update_JxW_values;
+  FEFaceValues<dim> regular_values(*mapping, fe, regular, flags);
+  std::map<unsigned int, std::unique_ptr<FEFaceValues<dim>>> iterated;  // by subdivisions
+  const FEValuesExtractors::Vector displacement(0);
+  const unsigned int dofs_per_cell = fe.n_dofs_per_cell();
+  Vector<double> cell_rhs(dofs_per_cell);
+  std::vector<types::global_dof_index> indices(dofs_per_cell);
+  Tensor<1, dim> force;
+  Tensor<1, 3> moment;
+
+  for (const auto& cell : dof_handler.active_cell_iterators()) {
+    if (!cell->is_locally_owned() || !cell->at_boundary()) continue;
+    cell_rhs = 0;
+    bool any = false;
+    for (const unsigned int f : cell->face_indices()) {
+      if (!cell->face(f)->at_boundary()) continue;
+      for (unsigned int i = 0; i < n_loads; ++i) {
+        if (prm.loads[i].profile == PressureProfile::point) continue;
+        const FaceCut cut = classify_face(i, cell->face(f));
+        if (cut == FaceCut::outside) continue;
+        FEFaceValues<dim>* fv = &regular_values;
+        if (cut == FaceCut::cut) {
+          const double ratio = cell->face(f)->diameter() / prm.loads[i].contact_radius;
+          unsigned int m = 4;
+          while (m < 32 && m < 4 * ratio) m *= 2;
+          auto& slot = iterated[m];
+          if (!slot) slot = std::make_unique<FEFaceValues<dim>>(*mapping, fe, QIterated<dim - 1>(QGauss<1>(2), m), flags);
+          fv = slot.get();
+        }
+        fv->reinit(cell, f);
+        const Tensor<1, dim> n_load = load_direction(i);
+        for (const unsigned int q : fv->quadrature_point_indices()) {
+          const Point<dim>& x = fv->quadrature_point(q);
+          const double p = pressure(i, x);
+          if (p == 0.0) continue;
+          const Tensor<1, dim> traction = -p * fv->normal_vector(q);
+          if (measure_only) {
+            resultants[i] += -(traction * n_load) * fv->JxW(q);
+            continue;
+          }
+          const Tensor<1, dim> t = scale[i] * traction;
+          force += t * fv->JxW(q);
+          if (dim == 3) {
+            moment[0] += (x[1] * t[2] - x[dim - 1] * t[1]) * fv->JxW(q);
+            moment[1] += (x[dim - 1] * t[0] - x[0] * t[dim - 1]) * fv->JxW(q);
+          }
+          moment[2] += (x[0] * t[1] - x[1] * t[0]) * fv->JxW(q);
+          for (unsigned int k = 0; k < dofs_per_cell; ++k) cell_rhs(k) += fv->operator[](displacement).value(k, q) * t * fv->JxW(q);
+          any = true;
+        }
+      }
+    }
+    if (any) {
+      cell->get_dof_indices(indices);
+      constraints.distribute_local_to_global(cell_rhs, indices, system_rhs);
+    }
+  }
+  if (measure_only) {
+    for (auto& r : resultants) r = Utilities::MPI::sum(r, mpi_communicator);
+    if (dim == 2)
+      for (auto& r : resultants) r *= prm.thickness;
+    return;
+  }
+
+  // Point loads: nodal forces at the surface vertex R n_i, added once by the owner of the DOF.
+  for (unsigned int i = 0; i < n_loads; ++i) {
+    if (prm.loads[i].profile != PressureProfile::point) continue;
+    const Tensor<1, dim> n_load = load_direction(i);
+    const Point<dim> load_point(radius * n_load);
+    const Tensor<1, dim> t = -(prm.loads[i].force / (dim == 2 ? prm.thickness : 1.0)) * n_load;
+    unsigned int found = 0;
+    for (const auto& cell : dof_handler.active_cell_iterators()) {
+      if (!cell->is_locally_owned() || found) continue;
+      for (unsigned int v = 0; v < cell->n_vertices() && !found; ++v)
+        if (cell->vertex(v).distance(load_point) < 1e-9 * radius) {
+          if (!locally_owned_dofs.is_element(cell->vertex_dof_index(v, 0))) {
+            found = 2;  // another rank owns it
+            break;
+          }
+          cell->get_dof_indices(indices);
+          cell_rhs = 0;
+          for (unsigned int d = 0; d < dim; ++d) {
+            const auto dof = cell->vertex_dof_index(v, d);
+            for (unsigned int k = 0; k < dofs_per_cell; ++k)
+              if (indices[k] == dof) cell_rhs(k) = t[d];
+          }
+          constraints.distribute_local_to_global(cell_rhs, indices, system_rhs);
+          force += t;
+          if (dim == 3) {
+            moment[0] += load_point[1] * t[dim - 1] - load_point[dim - 1] * t[1];
+            moment[1] += load_point[dim - 1] * t[0] - load_point[0] * t[dim - 1];
+          }
+          moment[2] += load_point[0] * t[1] - load_point[1] * t[0];
+          found = 1;
+        }
+    }
+    if (Utilities::MPI::max(found, mpi_communicator) == 0)
+      throw std::runtime_error("point load needs a mesh vertex at R*direction (use a coordinate axis direction)");
+  }
+  const double thickness = dim == 2 ? prm.thickness : 1.0;
+  for (unsigned int d = 0; d < dim; ++d) results.applied_force[d] = Utilities::MPI::sum(force[d], mpi_communicator) * thickness;
+  for (unsigned int d = 0; d < 3; ++d) results.applied_moment[d] = Utilities::MPI::sum(moment[d], mpi_communicator) * thickness;
+}
+
+template <int dim>
+void ElasticGrainProblem<dim>::assemble_system() {
+  const auto t0 = std::chrono::steady_clock::now();
+  const QGauss<dim> quadrature(fe.degree + 1);
+  FEValues<dim> fe_values(*mapping, fe, quadrature, update_gradients | update_JxW_values);
+  const unsigned int dofs_per_cell = fe.n_dofs_per_cell(), n_q = quadrature.size();
+  FullMatrix<double> cell_matrix(dofs_per_cell, dofs_per_cell);
+  Vector<double> cell_rhs(dofs_per_cell);
+  std::vector<types::global_dof_index> indices(dofs_per_cell);
+  const FEValuesExtractors::Vector displacement(0);
+  std::vector<SymmetricTensor<2, dim>> eps(dofs_per_cell), C_eps(dofs_per_cell);
+  for (const auto& cell : dof_handler.active_cell_iterators()) {
+    if (!cell->is_locally_owned()) continue;
+    fe_values.reinit(cell);
+    cell_matrix = 0;
+    cell_rhs = 0;
+    for (unsigned int q = 0; q < n_q; ++q) {
+      for (unsigned int k = 0; k < dofs_per_cell; ++k) {
+        eps[k] = fe_values[displacement].symmetric_gradient(k, q);
+        C_eps[k] = lambda * trace(eps[k]) * unit_symmetric_tensor<dim>() + 2 * mu * eps[k];
+      }
+      const double w = fe_values.JxW(q);
+      for (unsigned int i = 0; i < dofs_per_cell; ++i)
+        for (unsigned int j = 0; j <= i; ++j) cell_matrix(i, j) += (eps[i] * C_eps[j]) * w;
+    }
+    for (unsigned int i = 0; i < dofs_per_cell; ++i)
+      for (unsigned int j = i + 1; j < dofs_per_cell; ++j) cell_matrix(i, j) = cell_matrix(j, i);
+    cell->get_dof_indices(indices);
+    constraints.distribute_local_to_global(cell_matrix, cell_rhs, indices, system_matrix, system_rhs);
+  }
+
+  if (prm.boundary_mode == BoundaryMode::contact_loads) {
+    // Pass 1 measures the discrete resultant of each load, pass 2 assembles it scaled to F.
+    std::vector<double> measured, scale(prm.loads.size(), 1.0);
+    integrate_boundary_loads(true, measured, scale);
+    double worst = 0;
+    for (unsigned int i = 0; i < prm.loads.size(); ++i)
+      if (prm.loads[i].profile != PressureProfile::point) {
+        scale[i] = prm.loads[i].force / measured[i];
+        worst = std::max(worst, std::abs(scale[i] - 1));
+      }
+    pcout << "  load quadrature: largest resultant correction " << worst << std::endl;
+    std::vector<double> unused;
+    integrate_boundary_loads(false, unused, scale);
+  }
+  system_matrix.compress(VectorOperation::add);
+  system_rhs.compress(VectorOperation::add);
+
+  double fmax = 0, fsum = 0;
+  for (const auto& l : prm.loads) {
+    fmax = std::max(fmax, std::abs(l.force));
+    fsum += std::abs(l.force);
+  }
+  results.reference_force = prm.loads.empty() ? 0.0 : fsum / prm.loads.size();
+  const Tensor<1, 3> F = vec3(results.applied_force[0], results.applied_force[1], results.applied_force[2]);
+  const Tensor<1, 3> M = vec3(results.applied_moment[0], results.applied_moment[1], results.applied_moment[2]);
+  results.relative_imbalance = fmax > 0 ? std::max(F.norm(), M.norm() / radius) / fmax : 0.0;
+  results.assemble_seconds = seconds_since(t0);
+  if (prm.boundary_mode == BoundaryMode::contact_loads && results.relative_imbalance > prm.max_relative_imbalance) {
+    std::ostringstream msg;
+    msg << "contact loads are not in equilibrium: |sum F| or |sum M|/R = " << results.relative_imbalance
+        << " x largest force (allowed up to " << prm.max_relative_imbalance << ")";
+    throw std::runtime_error(msg.str());
+  }
+}
+
+template <int dim>
+void ElasticGrainProblem<dim>::solve() {
+  const auto t0 = std::chrono::steady_clock::now();
+  PETScWrappers::MPI::Vector solution(locally_owned_dofs, mpi_communicator);
+  const double rhs_norm = system_rhs.l2_norm();
+  if (rhs_norm > 0) {
+    // PETSc's CG monitors the preconditioned residual by default, which for elasticity (entries
+    // ~E h) is many orders of magnitude below |b - A x| and stops CG far too early: ask for the
+    // true residual (deal.II's PETSc solvers call KSPSetFromOptions).
+    PetscOptionsSetValue(nullptr, "-ksp_norm_type", "unpreconditioned");
+    SolverControl control(prm.solver_max_iterations, prm.solver_tolerance * rhs_norm);
+    PETScWrappers::SolverCG cg(control, mpi_communicator);
+    PETScWrappers::PreconditionBoomerAMG::AdditionalData data;
+    data.symmetric_operator = true;
+    data.strong_threshold = prm.amg_strong_threshold;
+    // Standard settings for 3D elasticity with hypre: HMIS coarsening, extended+i
+    // interpolation truncated to 4 entries per row, one level of aggressive coarsening; keeps
+    // the operator complexity low for the dense Q2 stencils.
+    PetscOptionsSetValue(nullptr, "-pc_hypre_boomeramg_coarsen_type", "HMIS");
+    PetscOptionsSetValue(nullptr, "-pc_hypre_boomeramg_interp_type", "ext+i");
+    PetscOptionsSetValue(nullptr, "-pc_hypre_boomeramg_P_max", "4");
+    data.aggressive_coarsening_num_levels = 1;
+    PETScWrappers::PreconditionBoomerAMG amg(system_matrix, data);
+    pcout << "  AMG setup " << seconds_since(t0) << " s" << std::endl;
+    cg.solve(system_matrix, solution, system_rhs, amg);
+    results.cg_iterations = control.last_step();
+  }
+  constraints.distribute(solution);
+  locally_relevant_solution = solution;
+  results.solve_seconds = seconds_since(t0);
+  pcout << "  CG+AMG: " << results.cg_iterations << " iterations, " << results.solve_seconds << " s" << std::endl;
+}
+
+template <int dim>
+SymmetricTensor<2, 3> ElasticGrainProblem<dim>::raw_stress(const SymmetricTensor<2, dim>& eps) const {
+  const SymmetricTensor<2, dim> s = lambda * trace(eps) * unit_symmetric_tensor<dim>() + 2 * mu * eps;
+  SymmetricTensor<2, 3> out;
+  for (unsigned int i = 0; i < dim; ++i)
+    for (unsigned int j = i; j < dim; ++j) out[i][j] = s[i][j];
+  return out;
+}
+
+template <int dim>
+double ElasticGrainProblem<dim>::max_principal(const SymmetricTensor<2, 3>& s) {
+  if (dim == 2) {
+    SymmetricTensor<2, 2> s2;
+    s2[0][0] = s[0][0];
+    s2[1][1] = s[1][1];
+    s2[0][1] = s[0][1];
+    return eigenvalues(s2)[0];
+  }
+  return eigenvalues(s)[0];
+}
+
+// L2 projection of C eps(u_h) onto FE_Q(p): M s_c = int phi_i sigma_c(u_h), per component.
+template <int dim>
+void ElasticGrainProblem<dim>::recover_stress() {
+  const QGauss<dim> quadrature(fe.degree + 1);
+  FEValues<dim> fv_u(*mapping, fe, quadrature, update_gradients);
+  FEValues<dim> fv_s(*mapping, fe_stress, quadrature, update_values | update_JxW_values);
+  const unsigned int n_s = fe_stress.n_dofs_per_cell(), n_q = quadrature.size();
+  const FEValuesExtractors::Vector displacement(0);
+
+  DynamicSparsityPattern dsp(stress_relevant);
+  DoFTools::make_sparsity_pattern(stress_dof_handler, dsp, stress_constraints, false);
+  SparsityTools::distribute_sparsity_pattern(dsp, stress_owned, mpi_communicator, stress_relevant);
+  PETScWrappers::MPI::SparseMatrix mass;
+  mass.reinit(stress_owned, stress_owned, dsp, mpi_communicator);
+  std::vector<PETScWrappers::MPI::Vector> rhs(n_stress, PETScWrappers::MPI::Vector(stress_owned, mpi_communicator));
+
+  FullMatrix<double> cell_mass(n_s, n_s);
+  std::vector<Vector<double>> cell_rhs(n_stress, Vector<double>(n_s));
+  std::vector<types::global_dof_index> indices(n_s);
+  std::vector<SymmetricTensor<2, dim>> eps(n_q);
+  const unsigned int comps3d[6] = {0, 1, 2, 3, 4, 5}, comps2d[3] = {0, 1, 5};
+  const unsigned int* comps = dim == 2 ? comps2d : comps3d;
+  double max_dev = 0;
+
+  for (const auto& cell : dof_handler.active_cell_iterators()) {
+    if (!cell->is_locally_owned()) continue;
+    const typename DoFHandler<dim>::active_cell_iterator scell(&triangulation, cell->level(), cell->index(), &stress_dof_handler);
+    fv_u.reinit(cell);
+    fv_s.reinit(scell);
+    fv_u[displacement].get_function_symmetric_gradients(locally_relevant_solution, eps);
+    cell_mass = 0;
+    for (auto& r : cell_rhs) r = 0;
+    for (unsigned int q = 0; q < n_q; ++q) {
+      const SymmetricTensor<2, 3> s = raw_stress(eps[q]);
+      if (prm.check_uniform_stress)
+        for (unsigned int c = 0; c < 6; ++c)
+          max_dev = std::max(max_dev, std::abs(s[voigt_i[c]][voigt_j[c]] - prm.expected_stress[c]));
+      const double w = fv_s.JxW(q);
+      for (unsigned int i = 0; i < n_s; ++i) {
+        const double phi_i = fv_s.shape_value(i, q);
+        for (unsigned int j = 0; j < n_s; ++j) cell_mass(i, j) += phi_i * fv_s.shape_value(j, q) * w;
+        for (unsigned int c = 0; c < n_stress; ++c) cell_rhs[c](i) += phi_i * s[voigt_i[comps[c]]][voigt_j[comps[c]]] * w;
+      }
+    }
+    scell->get_dof_indices(indices);
+    stress_constraints.distribute_local_to_global(cell_mass, indices, mass);
+    for (unsigned int c = 0; c < n_stress; ++c) stress_constraints.distribute_local_to_global(cell_rhs[c], indices, rhs[c]);
+  }
+  mass.compress(VectorOperation::add);
+  for (auto& r : rhs) r.compress(VectorOperation::add);
+  results.max_uniform_stress_deviation = Utilities::MPI::max(max_dev, mpi_communicator);
+
+  PETScWrappers::PreconditionJacobi jacobi(mass);
+  stress_ghosted.assign(n_stress, PETScWrappers::MPI::Vector(stress_owned, stress_relevant, mpi_communicator));
+  std::vector<PETScWrappers::MPI::Vector> owned(n_stress, PETScWrappers::MPI::Vector(stress_owned, mpi_communicator));
+  for (unsigned int c = 0; c < n_stress; ++c) {
+    const double norm = rhs[c].l2_norm();
+    if (norm > 0) {
+      PetscOptionsSetValue(nullptr, "-ksp_norm_type", "unpreconditioned");
+      SolverControl control(2000, 1e-13 * norm);
+      PETScWrappers::SolverCG cg(control, mpi_communicator);
+      cg.solve(mass, owned[c], rhs[c], jacobi);
+    }
+    stress_constraints.distribute(owned[c]);
+    stress_ghosted[c] = owned[c];
+  }
+
+  // Principal stresses at the nodes of the recovered field (pointwise in the nodal values).
+  const unsigned int n_principal = dim;
+  std::vector<PETScWrappers::MPI::Vector> principal(n_principal, PETScWrappers::MPI::Vector(stress_owned, mpi_communicator));
+  for (const auto idx : stress_owned) {
+    SymmetricTensor<2, dim> s;
+    for (unsigned int c = 0; c < n_stress; ++c) {
+      const unsigned int vc = comps[c];
+      s[voigt_i[vc] % dim][voigt_j[vc] % dim] = owned[c](idx);
+    }
+    const auto ev = eigenvalues(s);
+    for (unsigned int k = 0; k < n_principal; ++k) principal[k](idx) = ev[k];
+  }
+  principal_ghosted.assign(n_principal, PETScWrappers::MPI::Vector(stress_owned, stress_relevant, mpi_communicator));
+  for (unsigned int k = 0; k < n_principal; ++k) {
+    principal[k].compress(VectorOperation::insert);
+    principal_ghosted[k] = principal[k];
+  }
+}
+
+template <int dim>
+bool ElasticGrainProblem<dim>::local_stress_at(const Point<dim>& p, SymmetricTensor<2, 3>& s) const {
+  std::pair<typename Triangulation<dim>::active_cell_iterator, Point<dim>> found;
+  try {
+    found = GridTools::find_active_cell_around_point(*cache, p);
+  } catch (...) {
+    return false;
+  }
+  if (found.first == triangulation.end() || found.first.state() != IteratorState::valid || !found.first->is_locally_owned())
+    return false;
+  const typename DoFHandler<dim>::active_cell_iterator scell(&triangulation, found.first->level(), found.first->index(),
+                                                             &stress_dof_handler);
+  const Point<dim> unit = GeometryInfo<dim>::project_to_unit_cell(found.second);
+  std::vector<types::global_dof_index> indices(fe_stress.n_dofs_per_cell());
+  scell->get_dof_indices(indices);
+  const unsigned int comps3d[6] = {0, 1, 2, 3, 4, 5}, comps2d[3] = {0, 1, 5};
+  const unsigned int* comps = dim == 2 ? comps2d : comps3d;
+  s = 0;
+  for (unsigned int c = 0; c < n_stress; ++c) {
+    double v = 0;
+    for (unsigned int k = 0; k < indices.size(); ++k) v += stress_ghosted[c](indices[k]) * fe_stress.shape_value(k, unit);
+    s[voigt_i[comps[c]]][voigt_j[comps[c]]] = v;
+  }
+  return true;
+}
+
+template <int dim>
+std::vector<SymmetricTensor<2, 3>> ElasticGrainProblem<dim>::stress_at_points(const std::vector<Point<dim>>& points,
+                                                                              std::vector<bool>& found) const {
+  const unsigned int n = points.size();
+  std::vector<double> buf(7 * n, 0.0);
+  for (unsigned int k = 0; k < n; ++k) {
+    SymmetricTensor<2, 3> s;
+    if (local_stress_at(points[k], s)) {
+      buf[7 * k] = 1;
+      for (unsigned int c = 0; c < 6; ++c) buf[7 * k + 1 + c] = s[voigt_i[c]][voigt_j[c]];
+    }
+  }
+  Utilities::MPI::sum(buf, mpi_communicator, buf);
+  std::vector<SymmetricTensor<2, 3>> out(n);
+  found.assign(n, false);
+  for (unsigned int k = 0; k < n; ++k)
+    if (buf[7 * k] > 0) {
+      found[k] = true;
+      for (unsigned int c = 0; c < 6; ++c) out[k][voigt_i[c]][voigt_j[c]] = buf[7 * k + 1 + c] / buf[7 * k];
+    }
+  return out;
+}
+
+template <int dim>
+void ElasticGrainProblem<dim>::evaluate_metrics() {
+  const double d = prm.diameter;
+  results.jaeger_stress = results.reference_force > 0 ? (dim == 3 ? results.reference_force / (d * d)
+                                                                   : results.reference_force / (d * prm.thickness))
+                                                      : 0.0;
+  // Loading axis: the first load's direction (x axis in the prescribed mode).
+  Tensor<1, 3> n;
+  if (!prm.loads.empty()) {
+    const Tensor<1, dim> nd = load_direction(0);
+    for (unsigned int k = 0; k < dim; ++k) n[k] = nd[k];
+  } else {
+    n[0] = 1;
+  }
+  Tensor<1, 3> e1 = std::abs(n[2]) < 0.9 ? cross_product_3d(n, vec3(0, 0, 1)) : cross_product_3d(n, vec3(1, 0, 0));
+  e1 /= e1.norm();
+  const Tensor<1, 3> e2 = cross_product_3d(n, e1);
+  auto transverse = [&](const SymmetricTensor<2, 3>& s) {
+    const double a = e1 * (s * e1), b = e1 * (s * e2), c = e2 * (s * e2);
+    if (dim == 2) return a;  // e1 is the in-plane normal to the axis
+    return 0.5 * (a + c) + std::sqrt(0.25 * (a - c) * (a - c) + b * b);
+  };
+
+  // Centre and axis profile.
+  const unsigned int np = std::max(3u, prm.profile_points);
+  std::vector<Point<dim>> points(np + 1);
+  points[0] = Point<dim>();
+  std::vector<double> s_of(np + 1, 0.0);
+  for (unsigned int k = 0; k < np; ++k) {
+    const double s = -radius * (1 - 1e-4) + 2 * radius * (1 - 1e-4) * k / (np - 1);
+    s_of[k + 1] = s;
+    for (unsigned int j = 0; j < dim; ++j) points[k + 1][j] = s * n[j];
+  }
+  std::vector<bool> found;
+  const auto stress = stress_at_points(points, found);
+  if (!found[0]) throw std::runtime_error("internal: centre point not found in the mesh");
+  for (unsigned int c = 0; c < 6; ++c) results.centre_stress[c] = stress[0][voigt_i[c]][voigt_j[c]];
+  results.centre_transverse = transverse(stress[0]);
+  results.centre_axial = n * (stress[0] * n);
+  results.axis_max_transverse = -std::numeric_limits<double>::max();
+  for (unsigned int k = 1; k <= np; ++k) {
+    if (!found[k]) continue;
+    ProfilePoint pp{s_of[k], transverse(stress[k]), n * (stress[k] * n), max_principal(stress[k])};
+    results.axis_profile.push_back(pp);
+    if (pp.sigma_transverse > results.axis_max_transverse) {
+      results.axis_max_transverse = pp.sigma_transverse;
+      results.axis_max_transverse_s = pp.s;
+    }
+  }
+
+  // Max principal stress over the grain (quadrature points of the recovered field), overall and
+  // outside the exclusion zones |x - R n_i| < a_i + exclusion_distance.
+  const QGauss<dim> quadrature(fe.degree + 2);
+  FEValues<dim> fv(*mapping, fe_stress, quadrature, update_values | update_quadrature_points);
+  std::vector<std::vector<double>> vals(n_stress, std::vector<double>(quadrature.size()));
+  const unsigned int comps3d[6] = {0, 1, 2, 3, 4, 5}, comps2d[3] = {0, 1, 5};
+  const unsigned int* comps = dim == 2 ? comps2d : comps3d;
+  std::array<double, 4> best_away = {-std::numeric_limits<double>::max(), 0, 0, 0}, best_all = best_away;
+  double max_dev_rec = 0;
+  for (const auto& cell : stress_dof_handler.active_cell_iterators()) {
+    if (!cell->is_locally_owned()) continue;
+    fv.reinit(cell);
+    for (unsigned int c = 0; c < n_stress; ++c) fv.get_function_values(stress_ghosted[c], vals[c]);
+    for (const unsigned int q : fv.quadrature_point_indices()) {
+      SymmetricTensor<2, 3> s;
+      for (unsigned int c = 0; c < n_stress; ++c) s[voigt_i[comps[c]]][voigt_j[comps[c]]] = vals[c][q];
+      if (prm.check_uniform_stress)
+        for (unsigned int c = 0; c < 6; ++c)
+          max_dev_rec = std::max(max_dev_rec, std::abs(s[voigt_i[c]][voigt_j[c]] - prm.expected_stress[c]));
+      const double s1 = max_principal(s);
+      const Point<dim>& x = fv.quadrature_point(q);
+      std::array<double, 4> cand = {s1, x[0], x[1], dim == 3 ? x[dim - 1] : 0.0};
+      if (s1 > best_all[0]) best_all = cand;
+      bool excluded = false;
+      for (unsigned int i = 0; i < prm.loads.size(); ++i)
+        if (x.distance(Point<dim>(radius * load_direction(i))) < prm.loads[i].contact_radius + prm.exclusion_distance)
+          excluded = true;
+      if (!excluded && s1 > best_away[0]) best_away = cand;
+    }
+  }
+  results.max_uniform_stress_deviation_recovered = Utilities::MPI::max(max_dev_rec, mpi_communicator);
+  best_all = global_max_with_location(best_all, mpi_communicator);
+  best_away = global_max_with_location(best_away, mpi_communicator);
+  results.max_principal_overall = best_all[0];
+  results.max_principal_overall_location = {best_all[1], best_all[2], best_all[3]};
+  results.max_principal_away = best_away[0];
+  results.max_principal_away_location = {best_away[1], best_away[2], best_away[3]};
+}
+
+template <int dim>
+void ElasticGrainProblem<dim>::output_results() {
+  if (prm.output_directory.empty() || !prm.write_vtu) return;
+  DataOut<dim> data_out;
+  std::vector<std::string> names(dim, "displacement");
+  std::vector<DataComponentInterpretation::DataComponentInterpretation> interp(
+      dim, DataComponentInterpretation::component_is_part_of_vector);
+  data_out.add_data_vector(dof_handler, locally_relevant_solution, names, interp);
+  const char* names3d[6] = {"stress_xx", "stress_yy", "stress_zz", "stress_yz", "stress_xz", "stress_xy"};
+  const char* names2d[3] = {"stress_xx", "stress_yy", "stress_xy"};
+  for (unsigned int c = 0; c < n_stress; ++c)
+    data_out.add_data_vector(stress_dof_handler, stress_ghosted[c], std::string(dim == 2 ? names2d[c] : names3d[c]));
+  const char* pnames[3] = {"principal_stress_1", "principal_stress_2", "principal_stress_3"};
+  for (unsigned int k = 0; k < principal_ghosted.size(); ++k)
+    data_out.add_data_vector(stress_dof_handler, principal_ghosted[k], std::string(pnames[k]));
+  data_out.build_patches(*mapping, fe.degree, DataOut<dim>::curved_inner_cells);
+  const std::string master = data_out.write_vtu_with_pvtu_record(prm.output_directory + "/", "grain", 0, mpi_communicator, 1);
+  results.files_written.push_back(master);
+}
+
+template <int dim>
+GrainResults ElasticGrainProblem<dim>::run() {
+  const auto t0 = std::chrono::steady_clock::now();
+  make_grid();
+  setup_system();
+  assemble_system();
+  solve();
+  recover_stress();
+  evaluate_metrics();
+  output_results();
+  results.total_seconds = seconds_since(t0);
+  results.peak_rss_mb = Utilities::MPI::max(peak_rss_mb(), mpi_communicator);
+  return results;
+}
+
+GrainResults solve_grain_problem(const GrainProblemParameters& prm) {
+  if (prm.dim == 2) return ElasticGrainProblem<2>(prm).run();
+  if (prm.dim == 3) return ElasticGrainProblem<3>(prm).run();
+  throw std::runtime_error("dim must be 2 or 3");
+}
+
+MpiSession::MpiSession(int& argc, char**& argv) : impl_(new Utilities::MPI::MPI_InitFinalize(argc, argv, 1)) {}
+MpiSession::~MpiSession() { delete static_cast<Utilities::MPI::MPI_InitFinalize*>(impl_); }
+unsigned int MpiSession::rank() { return Utilities::MPI::this_mpi_process(MPI_COMM_WORLD); }
+unsigned int MpiSession::size() { return Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD); }
+
+}  // namespace crushlab::fem
