@@ -23,6 +23,9 @@ add_library(crushlab_dem
   experiments/macrograin_generation.cpp
   analysis/measurement_sphere.cpp
   analysis/fragments.cpp
+  analysis/weibull.cpp
+  io/svg_plot.cpp
+  io/crush_plots.cpp
   io/grain_file.cpp
   io/generation_case.cpp
 )

@@ -28,6 +28,9 @@ crushlab_test(test_bond_modifiers)
 crushlab_test(test_clumps)
 # --- fragments ---
 crushlab_test(test_fragments)
+# --- Weibull statistics, SVG plots ---
+crushlab_test(test_weibull)
+crushlab_test(test_svg_plot)
 # --- macrograin generation ---
 crushlab_test(test_macrograin_generation)
 # --- case files ---
