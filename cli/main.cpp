@@ -3,6 +3,7 @@
 //   crushlab run <case.toml> [--overwrite] [--threads N] [--output DIR] [--quiet]
 //   crushlab check <case.toml>             validate a case file, write nothing
 //   crushlab generate <grain.toml> [--output FILE] [--overwrite]   macrograin (report §2)
+//   crushlab crush <series.toml> [--tests N] [--workers N] [--output DIR] [--overwrite] [--quiet]
 //   crushlab bench contacts [--packing FILE] [--steps N] [--warmup N] [--threads N]
 //   crushlab help | --help | version
 //
@@ -18,7 +19,9 @@
 #include <vector>
 
 #include "bench/contact_bench.hpp"
+#include "experiments/crush_series.hpp"
 #include "experiments/macrograin_generation.hpp"
+#include "io/crush_case.hpp"
 #include "io/generation_case.hpp"
 #include "io/grain_file.hpp"
 #include "io/json_writer.hpp"
@@ -42,6 +45,9 @@ const char* kUsage =
     "  crushlab generate <grain.toml> [--output FILE] [--overwrite]\n"
     "      generate a bonded macrograin (report §2 steps 1-6); writes FILE (grain file),\n"
     "      FILE.json (its properties) and FILE.vtp (ParaView: balls and bonds)\n"
+    "  crushlab crush <series.toml> [--tests N] [--workers N] [--output DIR] [--overwrite] [--quiet]\n"
+    "      single-grain crushing test series (report §3): per-test curves, tests.csv, Weibull fit\n"
+    "      in summary.json, plots (SVG); results go to [output] directory (default results/<name>)\n"
     "  crushlab bench contacts [--packing FILE] [--steps N] [--warmup N] [--threads N]\n"
     "      Hertz-Mindlin benchmark on the 25,000-sphere packing (default\n"
     "      ../shared/bench/packing_25k.txt); prints particle-steps per second\n"
@@ -54,6 +60,8 @@ struct Args {
   bool overwrite = false, quiet = false;
   int threads = -1;
   long steps = 2000, warmup = 200;
+  long tests = 0;
+  int workers = 0;
   std::string output, packing;
 };
 
@@ -80,6 +88,8 @@ Args parse(int argc, char** argv, int from) {
     else if (s == "--steps") a.steps = parse_long(s, next(), 1, 1'000'000'000);
     else if (s == "--warmup") a.warmup = parse_long(s, next(), 0, 1'000'000'000);
     else if (s == "--output") a.output = next();
+    else if (s == "--tests") a.tests = parse_long(s, next(), 1, 100000);
+    else if (s == "--workers") a.workers = static_cast<int>(parse_long(s, next(), 1, 256));
     else if (s == "--packing") a.packing = next();
     else if (!s.empty() && s[0] == '-') throw CaseError("command line: unknown option '" + s + "' (see crushlab help)");
     else a.positional.push_back(s);
@@ -111,6 +121,19 @@ int cmd_run(const Args& a, bool check_only) {
   o.output_dir = a.output;
   o.progress = !a.quiet;
   run_scene(c, o);
+  return 0;
+}
+
+int cmd_crush(const Args& a) {
+  if (a.positional.size() != 1) throw CaseError("command line: crush expects exactly one case file");
+  const CrushCase c = read_crush_case(a.positional[0]);
+  CrushOptions o;
+  o.overwrite = a.overwrite;
+  o.workers = a.workers;
+  o.tests = a.tests;
+  o.output_dir = a.output;
+  o.progress = !a.quiet;
+  run_crush_series(c, o);
   return 0;
 }
 
@@ -191,7 +214,8 @@ int main(int argc, char** argv) {
     if (cmd == "check") return cmd_run(a, true);
     if (cmd == "bench") return cmd_bench(a);
     if (cmd == "generate") return cmd_generate(a);
-    throw CaseError("command line: unknown command '" + cmd + "' (commands: run, check, generate, bench, help)");
+    if (cmd == "crush") return cmd_crush(a);
+    throw CaseError("command line: unknown command '" + cmd + "' (commands: run, check, generate, crush, bench, help)");
   } catch (const CaseError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 1;

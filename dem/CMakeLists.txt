@@ -28,6 +28,10 @@ add_library(crushlab_dem
   io/crush_plots.cpp
   io/grain_file.cpp
   io/generation_case.cpp
+  io/crush_case.cpp
+  analysis/crush_validity.cpp
+  experiments/crushing_test.cpp
+  experiments/crush_series.cpp
 )
 target_include_directories(crushlab_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # The engine's hot loops gain from FMA/AVX on the build machine; switch off for portable binaries.

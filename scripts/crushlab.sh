@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # crushlab quick start: set up (Debian packages, Release build) and then
-#   run   — run the default case (cases/settling_pack.toml)
+#   run   — run the default crushing series (cases/crush/crush_default.toml)
 #   test  — run the whole test suite through ctest
 # Idempotent: packages are installed only when missing, the build is incremental.
 # Usage: bash scripts/crushlab.sh run|test
@@ -29,9 +29,10 @@ cmake --build build -j "$JOBS"
 
 case "${1:-run}" in
   run)
-    # The main job: the default case. A previous result is kept: each run gets its own folder.
-    out="results/settling_pack-$(date +%Y%m%d-%H%M%S)"
-    ./build/bin/crushlab run cases/settling_pack.toml --output "$out"
+    # The main job: the default crushing series. A previous result is kept: each run gets its
+    # own folder.
+    out="results/crush_default-$(date +%Y%m%d-%H%M%S)"
+    ./build/bin/crushlab crush cases/crush/crush_default.toml --output "$out"
     ;;
   test)
     cd build && ctest --output-on-failure -j "$JOBS"

@@ -37,3 +37,5 @@ crushlab_test(test_macrograin_generation)
 crushlab_test(test_case_files)
 target_compile_definitions(test_case_files PRIVATE CRUSHLAB_BINARY="$<TARGET_FILE:crushlab>")
 add_dependencies(test_case_files crushlab)
+# --- single-grain crushing tests ---
+crushlab_test(test_crushing)

@@ -137,6 +137,23 @@ void Simulation::initialize() {
   initialized_ = true;
 }
 
+void Simulation::release_clump(std::size_t c, bool stop_motion) {
+  const double before = kinetic_translation() + kinetic_rotation() + energy_.strain_contacts + energy_.strain_bonds;
+  if (stop_motion) {
+    clumps.velocity[c] = clumps.angular_momentum[c] = clumps.angular_velocity[c] = Vec3{};
+  }
+  clumps.release(particles, c);
+  rebuild_contact_lists();
+  // Forces at the unchanged positions with a zero increment (as in initialize()): contacts
+  // between former members that overlap now push with their full elastic force.
+  const double dt = settings.time_step;
+  settings.time_step = 0.0;
+  compute_forces();
+  settings.time_step = dt;
+  for (std::size_t w = 0; w < walls.size(); ++w) wall_force_prev_[w] = -walls[w].force;
+  energy_.initial += kinetic_translation() + kinetic_rotation() + energy_.strain_contacts + energy_.strain_bonds - before;
+}
+
 void Simulation::set_time_step(double dt) {
   if (!(dt > 0.0)) throw std::invalid_argument("simulation: time step must be > 0");
   settings.time_step = dt;
@@ -519,6 +536,7 @@ void Simulation::compute_bond_forces(double& strain_total) {
   const double dt = settings.time_step;
   const std::size_t nbond = bonds.size();
   const std::size_t nb = (nbond + kBlock - 1) / kBlock;
+  const std::int32_t* clump_of = clumps.clump_of.data();
   std::vector<double>& sums = block_scratch_;
   sums.assign(nb, 0.0);
 #pragma omp parallel for schedule(static) if (parallel_worthwhile(nbond))
@@ -532,6 +550,11 @@ void Simulation::compute_bond_forces(double& strain_total) {
         continue;
       }
       const std::uint32_t i = bonds.first[b], j = bonds.second[b];
+      // a bond inside one clump is rigid with it: no deformation, no force (its state is kept)
+      if (clump_of[i] >= 0 && clump_of[i] == clump_of[j]) {
+        bond_force_[b] = bond_torque_first_[b] = bond_torque_second_[b] = Vec3{};
+        continue;
+      }
       const Vec3 d = p.position[j] - p.position[i];
       const double dist = norm(d);
       const Vec3 n = d / dist;
@@ -630,6 +653,8 @@ TimeStepEstimate Simulation::critical_time_step() const {
   // arm) in rotation (physics.md §3)
   for (std::size_t b = 0; b < bonds.size(); ++b) {
     if (bonds.failure[b] != BondFailure::kIntact) continue;
+    if (clumps.clump_of[bonds.first[b]] >= 0 && clumps.clump_of[bonds.first[b]] == clumps.clump_of[bonds.second[b]])
+      continue;  // inside one rigid clump: carries no force
     const BondSection sec = bond_section(bonds.radius[b]);
     const double kt = (bonds.kn[b] + bonds.ks[b]) * sec.area;
     const double kr = bonds.ks[b] * sec.polar + bonds.kn[b] * sec.inertia;

@@ -73,6 +73,11 @@ class Simulation {
   void refresh_contacts() { rebuild_contact_lists(); }
   // Number of ball-ball contacts of each particle at the last force evaluation.
   std::vector<int> contact_counts() const;
+  // Releases clump c into free (bonded) balls and re-evaluates all contacts at once. Pairs of
+  // former members that overlap start to push with their full elastic force (a clump ignores
+  // them; PFC does the same); the strain energy that appears, and with stop_motion = true the
+  // kinetic energy removed by setting the clump at rest, are booked in the ledger's "initial".
+  void release_clump(std::size_t c, bool stop_motion);
   // Changes the time step between steps (automatic mode re-estimates it as stiffnesses grow).
   void set_time_step(double dt);
   void run(long steps) { for (long s = 0; s < steps; ++s) step(); }

@@ -1,0 +1,283 @@
+#include "experiments/crush_series.hpp"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <thread>
+
+#include "analysis/weibull.hpp"
+#include "io/case_error.hpp"
+#include "io/crush_plots.hpp"
+#include "io/hdf5_file.hpp"
+#include "io/json_writer.hpp"
+
+namespace crushlab {
+namespace fs = std::filesystem;
+namespace {
+
+std::string fmt_time(double s) {
+  char b[32];
+  if (s < 120) std::snprintf(b, sizeof b, "%.0f s", s);
+  else if (s < 7200) std::snprintf(b, sizeof b, "%.1f min", s / 60);
+  else std::snprintf(b, sizeof b, "%.1f h", s / 3600);
+  return b;
+}
+
+std::string test_name(long i) {
+  char b[32];
+  std::snprintf(b, sizeof b, "test_%04ld", i);
+  return b;
+}
+
+std::string csv_field(const std::string& s) {
+  std::string o = "\"";
+  for (char ch : s) o += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+  return o + "\"";
+}
+
+void write_h5(const std::string& path, const CrushCase& c, const std::vector<CrushTestResult>& tests) {
+  Hdf5File h5(path);
+  h5.attribute("/", "crushlab_case", c.text);
+  h5.attribute("/", "case_file", c.file);
+  h5.attribute("/", "grain_file", c.test.grain_file);
+  std::vector<double> peak, strain_peak, a0, b0, a, b, g, valid, nfrag, largest;
+  std::vector<std::int64_t> seed;
+  for (const CrushTestResult& r : tests) {
+    const std::string p = "/tests/" + test_name(r.index) + "/";
+    const CrushSeries& s = r.series;
+    h5.write(p + "strain", s.strain, 1, "-");
+    h5.write(p + "displacement", s.displacement, 1, "m");
+    h5.write(p + "time", s.time, 1, "s");
+    h5.write(p + "force_top", s.force_top, 1, "N");
+    h5.write(p + "force_bottom", s.force_bottom, 1, "N");
+    h5.write(p + "force_difference", s.force_difference, 1, "-");
+    h5.write(p + "broken_ratio_tension", s.broken_tension, 1, "-");
+    h5.write(p + "broken_ratio_shear", s.broken_shear, 1, "-");
+    h5.write(p + "broken_ratio", s.broken, 1, "-");
+    h5.write(p + "energy/strain_bonds", s.strain_bonds, 1, "J");
+    h5.write(p + "energy/released_bonds", s.released_bonds, 1, "J");
+    h5.write(p + "energy/strain_contacts", s.strain_contacts, 1, "J");
+    h5.write(p + "energy/kinetic", s.kinetic, 1, "J");
+    h5.write(p + "energy/dissipated_local", s.dissipated_local, 1, "J");
+    h5.write(p + "energy/dissipated_slip", s.dissipated_slip, 1, "J");
+    h5.write(p + "energy/work_top_platen", s.work_top, 1, "J");
+    h5.write(p + "energy/residual", s.energy_residual, 1, "J");
+    std::vector<std::int64_t> sizes(r.fragment_sizes.begin(), r.fragment_sizes.end());
+    h5.write(p + "fragment_sizes", sizes);
+    h5.attribute(p, "reason", r.error.empty() ? r.judgement.reason : "error: " + r.error);
+    seed.push_back(static_cast<std::int64_t>(r.seed & 0x7fffffffffffffffull));
+    peak.push_back(r.peak_force);
+    strain_peak.push_back(r.peak_strain);
+    a0.push_back(r.alpha0);
+    b0.push_back(r.beta0);
+    a.push_back(r.alpha);
+    b.push_back(r.beta);
+    g.push_back(r.gamma);
+    valid.push_back(r.judgement.valid ? 1.0 : 0.0);
+    nfrag.push_back(static_cast<double>(r.fragment_sizes.size()));
+    largest.push_back(r.fragment_sizes.empty() ? 0.0 : r.fragment_sizes[0] / double(r.micrograins));
+  }
+  h5.write("/table/seed", seed);
+  h5.write("/table/peak_force", peak, 1, "N");
+  h5.write("/table/strain_at_peak", strain_peak, 1, "-");
+  h5.write("/table/alpha0", a0, 1, "rad");
+  h5.write("/table/beta0", b0, 1, "rad");
+  h5.write("/table/alpha", a, 1, "rad");
+  h5.write("/table/beta", b, 1, "rad");
+  h5.write("/table/gamma", g, 1, "rad");
+  h5.write("/table/valid", valid, 1, "-");
+  h5.write("/table/fragments", nfrag, 1, "-");
+  h5.write("/table/largest_fragment_fraction", largest, 1, "-");
+}
+
+void write_csv(const std::string& path, const CrushCase& c, const std::vector<CrushTestResult>& tests) {
+  std::ofstream f(path);
+  f << "test,seed,alpha0_rad,beta0_rad,alpha_rad,beta_rad,gamma_rad,peak_force_N,strain_at_peak,strength_Pa,"
+       "valid,reason,broken_tension,broken_shear,bonds,fragments,largest_fragment_micrograins,drop_settled,"
+       "drop_time_s,compression_steps,time_step_min_s,time_step_max_s,energy_relative_error,wall_time_s\n";
+  char b[1024];
+  for (const CrushTestResult& r : tests) {
+    std::snprintf(b, sizeof b, "%ld,%llu,%.6f,%.6f,%.6f,%.6f,%.6f,%.6e,%.6e,%.6e,%d,", r.index,
+                  static_cast<unsigned long long>(r.seed), r.alpha0, r.beta0, r.alpha, r.beta, r.gamma, r.peak_force,
+                  r.peak_strain, r.strength, r.judgement.valid ? 1 : 0);
+    f << b << csv_field(r.error.empty() ? r.judgement.reason : "error: " + r.error);
+    std::snprintf(b, sizeof b, ",%ld,%ld,%ld,%zu,%u,%d,%.5e,%ld,%.4e,%.4e,%.3e,%.2f\n", r.broken_tension,
+                  r.broken_shear, r.bonds, r.fragment_sizes.size(), r.fragment_sizes.empty() ? 0u : r.fragment_sizes[0],
+                  r.drop_settled ? 1 : 0, r.drop_time, r.steps, r.time_step_min, r.time_step_max,
+                  r.energy_relative_error, r.wall_seconds);
+    f << b;
+  }
+  (void)c;
+}
+
+}  // namespace
+
+CrushSeriesResult run_crush_series(const CrushCase& c, const CrushOptions& o) {
+  CrushSeriesResult out;
+  const std::string dir = o.output_dir.empty() ? c.output_directory : o.output_dir;
+  if (fs::exists(dir) && !o.overwrite)
+    throw CaseError(dir + ": results folder exists already; pass --overwrite to replace it, or set [output] directory");
+  const long n = o.tests > 0 ? o.tests : c.tests;
+  unsigned hw = std::thread::hardware_concurrency();
+  int workers = o.workers > 0 ? o.workers : (c.workers > 0 ? c.workers : static_cast<int>(hw ? hw : 1));
+  workers = static_cast<int>(std::min<long>(workers, n));
+  const CrushTestSpec& spec = c.test;
+  std::printf("series %s: %ld tests of %s (D = %.3g mm, %zu micrograins, %zu bonds), %d worker(s)\n", c.name.c_str(), n,
+              spec.grain_file.c_str(), spec.grain_diameter * 1e3, spec.grain.radii.size(), spec.grain.bonds.size(),
+              workers);
+  std::printf("platen %.4g mm/s to strain %.3g, local damping %.2f, time step %s\n", spec.platen_velocity * 1e3,
+              spec.max_strain, spec.local_damping, spec.auto_time_step ? "auto" : "fixed");
+  std::fflush(stdout);
+
+  out.tests.resize(n);
+  std::atomic<long> next{0}, done{0};
+  std::atomic<double> psteps{0.0};
+  std::mutex print_mutex;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto worker = [&]() {
+    for (long i = next++; i < n; i = next++) {
+      CrushTestResult r;
+      try {
+        r = run_crushing_test(spec, i, crush_test_seed(c.seed, i));
+      } catch (const std::exception& e) {
+        r.index = i;
+        r.seed = crush_test_seed(c.seed, i);
+        r.error = e.what();
+        r.judgement.reason = std::string("error: ") + e.what();
+      }
+      double cur = psteps.load();
+      while (!psteps.compare_exchange_weak(cur, cur + r.particle_steps)) {
+      }
+      const long k = ++done;
+      if (o.progress) {
+        std::lock_guard<std::mutex> lock(print_mutex);
+        const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        std::fprintf(stderr, "[%3ld/%ld] test %4ld: peak %.4g N at strain %.4f, %s; elapsed %s, ETA %s, %.3g particle-steps/s\n",
+                     k, n, i, r.peak_force, r.peak_strain, r.error.empty() ? r.judgement.reason.c_str() : r.error.c_str(),
+                     fmt_time(el).c_str(), fmt_time(el * (n - k) / k).c_str(), psteps.load() / std::max(el, 1e-9));
+      }
+      out.tests[i] = std::move(r);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int w = 0; w < workers; ++w) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+  out.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out.particle_steps = psteps.load();
+
+  long errors = 0;
+  std::vector<double> valid_forces;
+  for (const CrushTestResult& r : out.tests) {
+    if (!r.error.empty()) ++errors;
+    if (r.error.empty() && r.judgement.valid) valid_forces.push_back(r.peak_force);
+  }
+  out.valid = static_cast<long>(valid_forces.size());
+  if (errors == n) throw CaseError(c.file + ": every test failed; first error: " + out.tests[0].error);
+
+  bool have_fit = false;
+  WeibullFit fit;
+  if (valid_forces.size() >= 2) {
+    try {
+      fit = fit_weibull(valid_forces, spec.grain_diameter);
+      have_fit = true;
+    } catch (const std::invalid_argument&) {
+    }
+  }
+  std::printf("finished %ld tests in %s (%.3g particle-steps/s over %d workers): %ld valid, %ld rejected, %ld errors\n", n,
+              fmt_time(out.wall_seconds).c_str(), out.particle_steps / std::max(out.wall_seconds, 1e-9), workers,
+              out.valid, n - out.valid - errors, errors);
+  if (have_fit) {
+    std::printf("Weibull (valid tests, n = %zu): m = %.3f, F0 = %.4g N, sigma0 = F0/D^2 = %.4g MPa, sigma_mean = %.4g MPa "
+                "(s/sqrt(n) = %.3g MPa), R^2 Weibull plot %.3f, R^2 P_s %.3f\n",
+                fit.n, fit.m, fit.F0, fit.sigma0 * 1e-6, fit.sigma_mean * 1e-6, fit.sigma_sem * 1e-6,
+                fit.r2_weibull_plot, fit.r2_survival);
+  } else {
+    std::printf("Weibull: fewer than 2 valid tests, no fit\n");
+  }
+
+  // Write into a temporary folder, then move it into place.
+  const fs::path target(dir);
+  if (target.has_parent_path()) fs::create_directories(target.parent_path());
+  const std::string tmp = dir + ".partial-" + std::to_string(::getpid());
+  fs::remove_all(tmp);
+  fs::create_directories(tmp);
+  std::vector<std::string> files = {"results.h5", "tests.csv", "summary.json"};
+  try {
+    write_h5(tmp + "/results.h5", c, out.tests);
+    write_csv(tmp + "/tests.csv", c, out.tests);
+    if (c.plots) {
+      // force-strain of the first valid test (else the first test)
+      const CrushTestResult* ex = &out.tests[0];
+      for (const CrushTestResult& r : out.tests)
+        if (r.error.empty() && r.judgement.valid) { ex = &r; break; }
+      if (ex->error.empty() && !ex->series.strain.empty()) {
+        plot_force_strain(ex->series.strain, ex->series.force_top, ex->series.broken_tension,
+                          ex->series.broken_shear, tmp + "/force_strain.svg",
+                          c.name + ", " + test_name(ex->index) + " (" + ex->judgement.reason + ")",
+                          ex->series.force_bottom);
+        files.push_back("force_strain.svg");
+      }
+      if (have_fit) {
+        plot_survival(valid_forces, spec.grain_diameter, tmp + "/survival.svg", c.name + ": survival probability");
+        plot_weibull(valid_forces, spec.grain_diameter, tmp + "/weibull_plot.svg", c.name + ": Weibull plot");
+        std::vector<double> al, be, st;
+        for (const CrushTestResult& r : out.tests)
+          if (r.error.empty() && r.judgement.valid) {
+            al.push_back(r.alpha);
+            be.push_back(r.beta);
+            st.push_back(r.strength);
+          }
+        plot_strength_map(al, be, st, tmp + "/orientation_map.svg", c.name + ": strength over the orientation (alpha, beta)");
+        files.insert(files.end(), {"survival.svg", "weibull_plot.svg", "orientation_map.svg"});
+      }
+    }
+    JsonWriter j;
+    j.begin_object();
+    j.value("crushlab_version", "0.1.0").value("case", c.name).value("case_file", c.file);
+    j.value("grain_file", spec.grain_file).value("grain_diameter_m", spec.grain_diameter);
+    j.value("micrograins", static_cast<long>(spec.grain.radii.size())).value("bonds", static_cast<long>(spec.grain.bonds.size()));
+    j.value("series_seed", static_cast<long>(c.seed)).value("tests", n).value("valid", out.valid);
+    j.value("rejected", n - out.valid - errors).value("errors", errors);
+    if (have_fit) {
+      j.begin_object("weibull");
+      j.value("n", static_cast<long>(fit.n)).value("m", fit.m).value("F0_N", fit.F0).value("sigma0_Pa", fit.sigma0);
+      j.value("sigma_mean_Pa", fit.sigma_mean).value("sigma_std_Pa", fit.sigma_std).value("sigma_sem_Pa", fit.sigma_sem);
+      j.value("sigma_mean_weibull_Pa", fit.sigma_mean_weibull);
+      j.value("r2_weibull_plot", fit.r2_weibull_plot).value("r2_survival", fit.r2_survival);
+      j.end_object();
+    }
+    std::map<std::string, long> reasons;
+    for (const CrushTestResult& r : out.tests) ++reasons[r.error.empty() ? r.judgement.reason : "error"];
+    j.begin_object("reasons");
+    for (const auto& [k, v] : reasons) j.value(k, v);
+    j.end_object();
+    j.begin_object("performance");
+    j.value("wall_time_s", out.wall_seconds).value("workers", workers);
+    j.value("particle_steps", out.particle_steps).value("particle_steps_per_s", out.particle_steps / std::max(out.wall_seconds, 1e-9));
+    j.end_object();
+    j.begin_array("outputs");
+    for (const auto& f : files) j.begin_object().value("file", f).end_object();
+    j.end_array();
+    j.end_object();
+    std::ofstream(tmp + "/summary.json") << j.str();
+    if (fs::exists(target)) fs::remove_all(target);  // only reached with --overwrite
+    fs::rename(tmp, target);
+  } catch (...) {
+    fs::remove_all(tmp);
+    throw;
+  }
+  out.directory = dir;
+  std::printf("results: %s/{", dir.c_str());
+  for (std::size_t k = 0; k < files.size(); ++k) std::printf("%s%s", k ? ", " : "", files[k].c_str());
+  std::printf("}\n");
+  return out;
+}
+
+}  // namespace crushlab

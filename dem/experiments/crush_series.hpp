@@ -1,0 +1,36 @@
+// A single-grain crushing test series (`crushlab crush <case.toml>`; report §3.3-3.4): n
+// independent tests of one grain with seeds derived from the series seed, spread over worker
+// threads (each test single-threaded; results identical for any number of workers), with
+// progress and ETA. Results, written atomically into the output folder:
+//   results.h5    per-test time series (/tests/NNNN/...) and the per-test table (/table/...)
+//   tests.csv     seed, alpha0, beta0, alpha, beta, peak force, strain at peak, valid, reason, ...
+//   summary.json  Weibull fit of the valid tests (m, F0, sigma0, sigma_mean, s/sqrt(n), R^2),
+//                 counts, performance
+//   *.svg         force-strain with broken bonds, survival probability, Weibull plot, (alpha, beta) map
+#pragma once
+#include <string>
+#include <vector>
+
+#include "experiments/crushing_test.hpp"
+#include "io/crush_case.hpp"
+
+namespace crushlab {
+
+struct CrushOptions {
+  bool overwrite = false;
+  int workers = 0;          // > 0 overrides the case
+  long tests = 0;           // > 0 overrides the case
+  std::string output_dir;   // non-empty overrides the case
+  bool progress = true;
+};
+
+struct CrushSeriesResult {
+  std::string directory;
+  std::vector<CrushTestResult> tests;
+  long valid = 0;
+  double wall_seconds = 0, particle_steps = 0;
+};
+
+CrushSeriesResult run_crush_series(const CrushCase& c, const CrushOptions& o);
+
+}  // namespace crushlab

@@ -1,0 +1,281 @@
+#include "experiments/crushing_test.hpp"
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <random>
+#include <stdexcept>
+
+#include "analysis/fragments.hpp"
+#include "bonds/bond_modifiers.hpp"
+#include "engine/simulation.hpp"
+
+namespace crushlab {
+namespace {
+
+std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+Eigen::Matrix3d rot_z(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
+Eigen::Matrix3d rot_x(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()).toRotationMatrix(); }
+Eigen::Matrix3d to_matrix(const Quaternion& q) {
+  Eigen::Matrix3d m;
+  const Vec3 e[3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  for (int k = 0; k < 3; ++k) {
+    const Vec3 c = q.rotate(e[k]);
+    m.col(k) << c.x, c.y, c.z;
+  }
+  return m;
+}
+
+// Proper Euler angles z-x-z: R = Rz(alpha) Rx(beta) Rz(gamma), beta in [0, pi].
+void euler_zxz(const Eigen::Matrix3d& R, double& alpha, double& beta, double& gamma) {
+  beta = std::acos(std::clamp(R(2, 2), -1.0, 1.0));
+  if (std::sin(beta) > 1e-9) {
+    alpha = std::atan2(R(0, 2), -R(1, 2));
+    gamma = std::atan2(R(2, 0), R(2, 1));
+  } else {  // beta = 0 or pi: only alpha +- gamma is defined; put it all in alpha
+    alpha = std::atan2(R(1, 0), R(0, 0));
+    gamma = 0.0;
+  }
+}
+
+double compressive_force(const Wall& w) { return -dot(w.force, w.normal); }
+
+}  // namespace
+
+std::uint64_t crush_test_seed(std::uint64_t series_seed, long index) {
+  return splitmix64(splitmix64(series_seed) ^ static_cast<std::uint64_t>(index));
+}
+
+CrushTestResult run_crushing_test(const CrushTestSpec& spec, long index, std::uint64_t seed) {
+  const auto t_start = std::chrono::steady_clock::now();
+  CrushTestResult r;
+  r.index = index;
+  r.seed = seed;
+  const double D = spec.grain_diameter;
+  const GrainGeometry& g = spec.grain;
+  const std::size_t n = g.radii.size();
+  r.micrograins = static_cast<long>(n);
+
+  // --- 1. random rotation about the grain's centroid (volume-weighted) ---
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> angle(-M_PI, M_PI);
+  r.alpha0 = angle(rng);
+  r.beta0 = angle(rng);
+  const Eigen::Matrix3d R0 = rot_z(r.alpha0) * rot_x(r.beta0);
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  double vol = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double v = g.radii[i] * g.radii[i] * g.radii[i];
+    centroid += v * Eigen::Vector3d(g.centres[i].x, g.centres[i].y, g.centres[i].z);
+    vol += v;
+  }
+  centroid /= vol;
+  std::vector<Vec3> x(n);
+  double zmin = 1e300;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d y = R0 * (Eigen::Vector3d(g.centres[i].x, g.centres[i].y, g.centres[i].z) - centroid);
+    x[i] = {y.x(), y.y(), y.z()};
+    zmin = std::min(zmin, y.z() - g.radii[i]);
+  }
+  for (Vec3& p : x) p.z += spec.drop_gap - zmin;  // lowest micrograin drop_gap above the base
+
+  // --- set-up: micrograins, bonds with this test's properties, platens ---
+  Simulation sim;
+  sim.materials = {spec.material};
+  sim.settings.gravity = {0, 0, -spec.gravity};
+  sim.settings.local_damping = spec.drop_damping;
+  for (std::size_t i = 0; i < n; ++i) sim.particles.add_sphere(x[i], g.radii[i], spec.material.density, 0);
+  for (const auto& [i, j] : g.bonds) sim.bonds.add(sim.particles, i, j, spec.bond);
+  const BondVariation& bv = spec.variation;
+  if (bv.strength_scale != 1.0) scale_strength(sim.bonds, bv.strength_scale);
+  if (bv.stiffness_scale != 1.0) scale_stiffness(sim.bonds, bv.stiffness_scale);
+  if (bv.depleted_fraction > 0) {
+    r.depleted = bv.randomize_after_depletion
+                     ? deplete_then_randomize(sim.bonds, bv.depleted_fraction, splitmix64(seed + 1), bv.deplete_stiffness)
+                     : deplete(sim.bonds, bv.depleted_fraction, splitmix64(seed + 1), bv.deplete_stiffness);
+  }
+  if (bv.strength_cv > 0) randomize_strength_normal(sim.bonds, bv.strength_cv, splitmix64(seed + 2));
+  r.bonds = static_cast<long>(sim.bonds.size());
+
+  auto make_wall = [&](const char* name, Vec3 point, Vec3 normal) {
+    Wall w;
+    w.name = name;
+    w.point = point;
+    w.normal = normal;
+    w.friction = spec.platen_friction;
+    sim.walls.push_back(w);
+  };
+  const double far = 10 * D;  // walls not yet in use wait far away
+  make_wall("base", {0, 0, 0}, {0, 0, 1});
+  make_wall("top", {0, 0, far}, {0, 0, -1});
+  if (spec.lateral_walls) {
+    make_wall("x_minus", {-far, 0, 0}, {1, 0, 0});
+    make_wall("x_plus", {far, 0, 0}, {-1, 0, 0});
+    make_wall("y_minus", {0, -far, 0}, {0, 1, 0});
+    make_wall("y_plus", {0, far, 0}, {0, -1, 0});
+  }
+  std::vector<std::uint32_t> members(n);
+  for (std::size_t i = 0; i < n; ++i) members[i] = static_cast<std::uint32_t>(i);
+  sim.clumps.make_clump(sim.particles, members);
+  const Quaternion q_init = sim.clumps.orientation[0];
+  const double M = sim.clumps.mass[0];
+
+  // --- 2. drop as a rigid clump ---
+  // Time step of a rigid body on Hertzian contacts: a member of the largest radius r carrying
+  // F_ref = 1000 M g on the rigid platen has k = 2 E* sqrt(r U), U = (3 F_ref / (4 E* sqrt r))^(2/3)
+  // (Hertz; E* = E/(1 - nu^2) for a rigid wall, physics.md §1); translation sqrt(M/k) and
+  // rotation about a lever D/2, sqrt(I/(k D^2/4)) with I ~ 0.4 M D^2/4, give dt = s sqrt(0.4 M/k).
+  // The bonds inside the clump are rigid with it and carry no force (engine).
+  {
+    const double E_star = spec.material.young_modulus / (1 - spec.material.poisson_ratio * spec.material.poisson_ratio);
+    const double rmax = *std::max_element(g.radii.begin(), g.radii.end());
+    const double F_ref = 1000 * M * std::max(spec.gravity, 1e-3);
+    const double U = std::pow(3 * F_ref / (4 * E_star * std::sqrt(rmax)), 2.0 / 3.0);
+    const double k = 2 * E_star * std::sqrt(rmax * U);
+    r.drop_time_step = spec.time_step_safety * std::sqrt(0.4 * M / k);
+  }
+  sim.settings.time_step = r.drop_time_step;
+  sim.initialize();
+  const long chunk = 100;
+  const double Mg = M * std::max(spec.gravity, 1e-12);
+  while (sim.time() < spec.drop_max_time) {
+    sim.run(chunk);
+    r.drop_steps += chunk;
+    const double speed = norm(sim.clumps.velocity[0]) + norm(sim.clumps.angular_velocity[0]) * 0.5 * D;
+    const bool resting = sim.walls[0].contacts > 0 && speed < spec.settle_speed &&
+                         norm(sim.clumps.force[0]) < spec.settle_force_ratio * Mg &&
+                         norm(sim.clumps.torque[0]) < spec.settle_force_ratio * Mg * 0.5 * D;
+    if (resting) {
+      r.drop_settled = true;
+      break;
+    }
+  }
+  r.drop_time = sim.time();
+  const Eigen::Matrix3d R_total = to_matrix(sim.clumps.orientation[0]) * to_matrix(q_init).transpose() * R0;
+  euler_zxz(R_total, r.alpha, r.beta, r.gamma);
+  const Eigen::Vector3d axis = R_total.transpose() * Eigen::Vector3d::UnitZ();
+  r.load_axis_in_grain = {axis.x(), axis.y(), axis.z()};
+  const double drop_particle_steps = static_cast<double>(n) * r.drop_steps;
+
+  // --- 3. platens (and lateral walls) touching the grain; 4. release ---
+  Particles& p = sim.particles;
+  double zt = -1e300, xlo = 1e300, xhi = -1e300, ylo = 1e300, yhi = -1e300;
+  for (std::size_t i = 0; i < n; ++i) {
+    zt = std::max(zt, p.position[i].z + p.radius[i]);
+    xlo = std::min(xlo, p.position[i].x - p.radius[i]);
+    xhi = std::max(xhi, p.position[i].x + p.radius[i]);
+    ylo = std::min(ylo, p.position[i].y - p.radius[i]);
+    yhi = std::max(yhi, p.position[i].y + p.radius[i]);
+  }
+  Wall& top = sim.walls[1];
+  top.point = {0, 0, zt};
+  top.velocity = {0, 0, -spec.platen_velocity};
+  if (spec.lateral_walls) {
+    sim.walls[2].point = {xlo, 0, 0};
+    sim.walls[3].point = {xhi, 0, 0};
+    sim.walls[4].point = {0, ylo, 0};
+    sim.walls[5].point = {0, yhi, 0};
+  }
+  sim.settings.local_damping = spec.local_damping;
+  // Release at rest. The micrograins of a generated grain overlap slightly (generation contact
+  // modulus 10 MPa, report §2); with the test's E these overlaps push apart and load the bonds
+  // at once (locked-in forces, as in PFC); the engine books that strain energy at release.
+  sim.release_clump(0, true);
+
+  auto time_step_check = [&]() {
+    const TimeStepEstimate est = sim.critical_time_step();
+    if (!std::isfinite(est.critical)) return;
+    if (spec.auto_time_step) {
+      sim.set_time_step(spec.time_step_safety * est.critical);
+    } else if (spec.time_step > est.critical && !spec.force_time_step) {
+      char b[200];
+      std::snprintf(b, sizeof b, "compression.time_step = %g s exceeds the ", spec.time_step);
+      throw std::runtime_error(b + est.describe(sim.particles) + "; lower it, use \"auto\", or set force_time_step = true");
+    }
+  };
+  if (!spec.auto_time_step) sim.set_time_step(spec.time_step);
+  time_step_check();
+  r.time_step_min = r.time_step_max = sim.settings.time_step;
+
+  // --- 4./5. compression with sampling against strain ---
+  CrushSeries& s = r.series;
+  const double z_top0 = zt;
+  const double nbonds = std::max(1.0, static_cast<double>(sim.bonds.size()));
+  auto sample = [&](double strain) {
+    const EnergyLedger e = sim.energy();
+    const double ft = compressive_force(sim.walls[1]), fb = compressive_force(sim.walls[0]);
+    s.strain.push_back(strain);
+    s.displacement.push_back(strain * D);
+    s.time.push_back(sim.time());
+    s.force_top.push_back(ft);
+    s.force_bottom.push_back(fb);
+    s.force_difference.push_back(ft > 0 ? (ft - fb) / ft : 0.0);
+    const double bt = static_cast<double>(sim.bonds.broken(BondFailure::kTension)) / nbonds;
+    const double bs = static_cast<double>(sim.bonds.broken(BondFailure::kShear)) / nbonds;
+    s.broken_tension.push_back(bt);
+    s.broken_shear.push_back(bs);
+    s.broken.push_back(bt + bs);
+    s.strain_bonds.push_back(e.strain_bonds);
+    s.released_bonds.push_back(e.released_bonds);
+    s.strain_contacts.push_back(e.strain_contacts);
+    s.kinetic.push_back(e.kinetic());
+    s.dissipated_local.push_back(e.dissipated_local);
+    s.dissipated_slip.push_back(e.dissipated_slip);
+    s.work_top.push_back(sim.walls[1].work);
+    s.energy_residual.push_back(e.residual());
+  };
+  double next_sample = 0.0;
+  long steps = 0;
+  bool dropped = false;
+  while (true) {
+    const double strain = (z_top0 - sim.walls[1].point.z) / D;
+    const double f = compressive_force(sim.walls[1]);
+    if (f > r.peak_force) {
+      r.peak_force = f;
+      r.peak_strain = strain;
+    }
+    if (strain >= next_sample - 1e-12 * spec.sample_strain) {
+      sample(strain);
+      next_sample += spec.sample_strain;
+    }
+    if (strain >= spec.max_strain) break;
+    if (f <= (1 - spec.min_drop) * r.peak_force) dropped = true;
+    if (spec.stop_below_peak > 0 && dropped && f < spec.stop_below_peak * r.peak_force) {
+      if (s.strain.back() < strain) sample(strain);
+      break;
+    }
+    sim.step();
+    ++steps;
+    if (steps % 1000 == 0) {
+      time_step_check();
+      r.time_step_min = std::min(r.time_step_min, sim.settings.time_step);
+      r.time_step_max = std::max(r.time_step_max, sim.settings.time_step);
+    }
+  }
+  r.steps = steps;
+  r.strength = r.peak_force / (D * D);
+  r.broken_tension = sim.bonds.broken(BondFailure::kTension);
+  r.broken_shear = sim.bonds.broken(BondFailure::kShear);
+  r.energy_relative_error = sim.energy().relative_error();
+  r.judgement = judge_crush_curve(s.strain, s.force_top, s.broken, spec.min_drop, spec.min_broken, spec.min_break_jump);
+
+  // --- 6. fragments over the intact bonds ---
+  const Fragments fr = find_fragments(n, sim.bonds);
+  r.fragment_sizes = fr.size;
+  std::sort(r.fragment_sizes.begin(), r.fragment_sizes.end(), std::greater<>());
+  r.particle_steps = drop_particle_steps + static_cast<double>(n) * steps;
+  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  return r;
+}
+
+}  // namespace crushlab

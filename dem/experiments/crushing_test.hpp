@@ -1,0 +1,65 @@
+// One single-grain crushing test (report §3.1), from a grain file and a seed:
+//  1. random rotation of the grain: alpha0 about z, then beta0 about the rotated x axis
+//     (R0 = Rz(alpha0) Rx(beta0), intrinsic z-x'), both uniform in [-pi, pi];
+//  2. drop onto the frictional/frictionless base platen (z = 0) as one rigid clump under
+//     gravity with local damping, until at rest; the final orientation is reported as the
+//     proper Euler angles of R = Rz(alpha) Rx(beta) Rz(gamma) (beta in [0, pi]; with gamma = 0
+//     this is the report's two-angle form), and the loading axis in the grain's own frame;
+//  3. the top platen is placed touching the uppermost micrograin (lateral walls too, if asked);
+//  4. the clump is released into its bonded micrograins (velocities zeroed) and compressed at a
+//     constant platen velocity to the maximum strain (strain = platen displacement / D_macro),
+//     with the time step from the stability estimate (or a fixed one);
+//  5. recorded against strain: top and bottom platen forces, (F_top - F_bottom)/F_top, broken-
+//     bond ratios (tension, shear), energies; the peak force is tracked every step;
+//  6. validity judged automatically (analysis/crush_validity.hpp); fragments over intact bonds.
+// Each test is independent and deterministic: the same spec and seed give the same numbers,
+// whichever worker runs it.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "analysis/crush_validity.hpp"
+#include "core/vec3.hpp"
+#include "io/crush_case.hpp"
+
+namespace crushlab {
+
+struct CrushSeries {
+  std::vector<double> strain, displacement, time, force_top, force_bottom, force_difference;
+  std::vector<double> broken_tension, broken_shear, broken;  // ratios of all bonds [-]
+  std::vector<double> strain_bonds, released_bonds, strain_contacts, kinetic, dissipated_local,
+      dissipated_slip, work_top, energy_residual;  // [J]
+};
+
+struct CrushTestResult {
+  long index = 0;
+  std::uint64_t seed = 0;
+  double alpha0 = 0, beta0 = 0;             // initial rotation [rad]
+  double alpha = 0, beta = 0, gamma = 0;    // at rest on the platen [rad]
+  Vec3 load_axis_in_grain;                  // world z in the grain file's frame (unit)
+  bool drop_settled = false;
+  double drop_time = 0;                     // simulated [s]
+  long drop_steps = 0;
+  double drop_time_step = 0;
+  double peak_force = 0, peak_strain = 0;   // exact per-step maximum of F_top [N], [-]
+  double strength = 0;                      // Jaeger sigma = F / D^2 [Pa] (report Eq. 1)
+  CrushCurveJudgement judgement;
+  long bonds = 0, broken_tension = 0, broken_shear = 0, depleted = 0;
+  std::vector<std::uint32_t> fragment_sizes;  // descending
+  long micrograins = 0;
+  long steps = 0;                           // compression steps
+  double time_step_min = 0, time_step_max = 0;
+  double energy_relative_error = 0;
+  double wall_seconds = 0;
+  double particle_steps = 0;                // drop + compression
+  std::string error;                        // non-empty: the test could not be run
+  CrushSeries series;
+};
+
+// Seed of test `index` in a series with seed `series_seed` (SplitMix64 of both).
+std::uint64_t crush_test_seed(std::uint64_t series_seed, long index);
+
+CrushTestResult run_crushing_test(const CrushTestSpec& spec, long index, std::uint64_t seed);
+
+}  // namespace crushlab

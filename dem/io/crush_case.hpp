@@ -1,0 +1,71 @@
+// CrushCase: a single-grain crushing test series read from a TOML case file
+// (`crushlab crush <case.toml>`; report §3). One file per series of the report under
+// cases/crush/. Every key is documented in docs/crush_case.md; reading validates all of them
+// before anything is computed or written.
+#pragma once
+#include <cstdint>
+#include <string>
+
+#include "bonds/bond_store.hpp"
+#include "core/material.hpp"
+#include "io/grain_file.hpp"
+
+namespace crushlab {
+
+// Bond property variations of the parameter series (report §3.4.1-3.4.3), applied per test
+// with the test's seed, in this order: scaling, depletion (+ randomisation), normal distribution.
+struct BondVariation {
+  double strength_scale = 1.0, stiffness_scale = 1.0;  // §3.4.3
+  double depleted_fraction = 0.0;                      // §3.4.2: strength -> 1%
+  bool deplete_stiffness = false;                      //   ... and the stiffness too
+  bool randomize_after_depletion = false;              //   rest uniform in +-0.5 mean
+  double strength_cv = 0.0;                            // §3.4.1: normal, cut at 0.05 mean
+};
+
+struct CrushTestSpec {
+  std::string grain_file;
+  GrainGeometry grain;
+  double grain_diameter = 0;       // D_macro [m] (from the grain file's metadata)
+  Material material;               // micrograins (report Table 3)
+  BondProperties bond;             // reference parallel bonds (report Table 3)
+  BondVariation variation;
+  // drop (report §3.1 step 2)
+  double gravity = 9.81;           // [m/s^2], along -z
+  double drop_gap = 1e-6;          // initial gap between the lowest micrograin and the base [m]
+  double drop_damping = 0.7;       // local damping of the clump during the drop
+  double drop_max_time = 0.5;      // [s]
+  double settle_speed = 1e-4;      // rest: |v| + |w| D/2 below this [m/s] ...
+  double settle_force_ratio = 1e-3;  // ... and |F|/(M g), |T|/(M g D/2) below this
+  // compression (§3.1 step 4)
+  double platen_velocity = 0.01;   // [m/s] (report: 10 / 7.5 / 5 mm/s for 4 / 3 / 2 mm)
+  double max_strain = 0.05;        // platen displacement / D_macro
+  double local_damping = 0.7;      // during compression
+  double platen_friction = 0.0;
+  bool lateral_walls = false;      // §3.4.5: four fixed frictionless walls touching the grain
+  bool auto_time_step = true;
+  double time_step = 0;            // fixed [s] if !auto_time_step
+  double time_step_safety = 0.5;
+  bool force_time_step = false;
+  double sample_strain = 1e-4;     // strain between samples of the series
+  double stop_below_peak = 0.0;    // > 0: stop once the force fell below this fraction of the peak
+                                   //       after the post-peak drop (saves time; 0 = to max_strain)
+  // validity (§3.1; analysis/crush_validity.hpp)
+  double min_drop = 0.5;           // post-peak force must fall to (1 - min_drop) x peak
+  double min_broken = 0.02;        // broken-bond ratio needed at the end of the drop
+  double min_break_jump = 0.25;    // share of the broken bonds that break in the main fracture
+};
+
+struct CrushCase {
+  std::string file, name, text;
+  CrushTestSpec test;
+  long tests = 10;
+  std::uint64_t seed = 1;
+  int workers = 0;                 // 0: all cores
+  std::string output_directory;
+  bool plots = true;
+};
+
+// Throws CaseError naming file, key and allowed range.
+CrushCase read_crush_case(const std::string& path);
+
+}  // namespace crushlab

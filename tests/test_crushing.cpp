@@ -1,0 +1,169 @@
+// Single-grain crushing tests (report §3.1): the validity logic on crafted force curves, case
+// validation, and a short series of the 2 mm grain end to end, checked for physics invariants
+// (not frozen numbers): peak force positive, broken-bond ratio monotone and starting at 0,
+// platen forces equal before the peak (quasi-static loading), energy ledger closed, fragments
+// partition the grain, results identical whatever the number of workers.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numeric>
+
+#include <unistd.h>
+
+#include "analysis/crush_validity.hpp"
+#include "experiments/crush_series.hpp"
+#include "experiments/crushing_test.hpp"
+#include "io/case_error.hpp"
+#include "io/crush_case.hpp"
+
+namespace crushlab {
+namespace {
+namespace fs = std::filesystem;
+
+const std::string kCases = std::string(CRUSHLAB_SOURCE_DIR) + "/tests/cases_crush/";
+
+// A crafted curve on strains k/2000, k = 0..100: linear rise to the peak at sample kp, then a
+// drop to `residual` x peak; broken ratio from b0 to `before` at the peak, `after` beyond it.
+struct Curve {
+  std::vector<double> strain, force, broken;
+};
+Curve crafted(double peak, int kp, double residual, double before, double after, double b0 = 0.0) {
+  Curve c;
+  for (int k = 0; k <= 100; ++k) {
+    c.strain.push_back(k / 2000.0);
+    c.force.push_back(k <= kp ? peak * k / kp : peak * residual);
+    c.broken.push_back(k <= kp ? b0 + (before - b0) * k / kp : after);
+  }
+  return c;
+}
+
+TEST(CrushValidity, TypicalBrittleCurveIsValid) {
+  const Curve c = crafted(300, 26, 0.2, 0.01, 0.08);
+  const auto j = judge_crush_curve(c.strain, c.force, c.broken, 0.5, 0.02, 0.25);
+  EXPECT_TRUE(j.valid) << j.reason;
+  EXPECT_DOUBLE_EQ(j.peak_force, 300);
+  EXPECT_EQ(j.peak_strain, 26 / 2000.0);
+  EXPECT_NEAR(j.drop, 0.8, 1e-12);
+  EXPECT_NEAR(j.break_jump, (0.08 - 0.01) / 0.08, 1e-12);
+}
+
+TEST(CrushValidity, EachCriterionRejectsWithItsReason) {
+  auto judge = [](const Curve& c) { return judge_crush_curve(c.strain, c.force, c.broken, 0.5, 0.02, 0.25); };
+  // no post-peak drop: force falls only to 70%
+  auto j = judge(crafted(300, 26, 0.7, 0.01, 0.08));
+  EXPECT_FALSE(j.valid);
+  EXPECT_NE(j.reason.find("no prominent post-peak drop"), std::string::npos) << j.reason;
+  // force still rising at the end
+  j = judge(crafted(300, 100, 0.2, 0.01, 0.08));
+  EXPECT_FALSE(j.valid);
+  EXPECT_NE(j.reason.find("still rises"), std::string::npos) << j.reason;
+  // bonds broken before loading
+  j = judge(crafted(300, 26, 0.2, 0.01, 0.08, 0.005));
+  EXPECT_FALSE(j.valid);
+  EXPECT_NE(j.reason.find("before loading"), std::string::npos) << j.reason;
+  // a drop with hardly any breakage (asperity loss or slip)
+  j = judge(crafted(300, 26, 0.2, 0.001, 0.005));
+  EXPECT_FALSE(j.valid);
+  EXPECT_NE(j.reason.find("no fracture"), std::string::npos) << j.reason;
+  // breakage precedes the force: 90% of the bonds were broken before the peak
+  j = judge(crafted(300, 26, 0.2, 0.09, 0.10));
+  EXPECT_FALSE(j.valid);
+  EXPECT_NE(j.reason.find("do not follow"), std::string::npos) << j.reason;
+  // no force at all
+  Curve z = crafted(300, 26, 0.2, 0.01, 0.08);
+  std::fill(z.force.begin(), z.force.end(), 0.0);
+  j = judge(z);
+  EXPECT_FALSE(j.valid);
+  EXPECT_NE(j.reason.find("no compressive force"), std::string::npos) << j.reason;
+}
+
+TEST(CrushCase, BadCasesNameFileAndKey) {
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {"bad_max_strain.toml", "compression.max_strain"},
+      {"bad_unknown_key.toml", "colour"},
+      {"bad_grain_path.toml", "grain.path"},
+      {"bad_variation.toml", "depleted_fraction"},
+  };
+  for (const auto& [file, key] : bad) {
+    try {
+      read_crush_case(kCases + file);
+      ADD_FAILURE() << file << " was accepted";
+    } catch (const CaseError& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find(file), std::string::npos) << m;
+      EXPECT_NE(m.find(key), std::string::npos) << m;
+    }
+  }
+}
+
+TEST(CrushTest, SeedsAreDistinctAndReproducible) {
+  EXPECT_EQ(crush_test_seed(7, 3), crush_test_seed(7, 3));
+  EXPECT_NE(crush_test_seed(7, 3), crush_test_seed(7, 4));
+  EXPECT_NE(crush_test_seed(7, 3), crush_test_seed(8, 3));
+}
+
+TEST(CrushSeries, ShortSeriesOfThe2mmGrainEndToEnd) {
+  const CrushCase c = read_crush_case(kCases + "short_2mm.toml");
+  const std::string dir = (fs::temp_directory_path() / ("crushlab_test_crush_" + std::to_string(::getpid()))).string();
+  fs::remove_all(dir);
+  CrushOptions o;
+  o.output_dir = dir;
+  o.workers = 2;
+  o.progress = false;
+  const CrushSeriesResult s = run_crush_series(c, o);
+  ASSERT_EQ(s.tests.size(), 3u);
+  for (const CrushTestResult& r : s.tests) {
+    SCOPED_TRACE("test " + std::to_string(r.index));
+    ASSERT_TRUE(r.error.empty()) << r.error;
+    EXPECT_TRUE(r.drop_settled);
+    EXPECT_GT(r.peak_force, 0.0);
+    EXPECT_GT(r.peak_strain, 0.0);
+    EXPECT_LE(r.peak_strain, c.test.max_strain * (1 + 1e-3));  // the last step may overshoot a little
+    EXPECT_NEAR(r.strength, r.peak_force / (c.test.grain_diameter * c.test.grain_diameter), 1e-9 * r.strength);
+    EXPECT_LE(std::abs(r.alpha0), M_PI);
+    EXPECT_LE(std::abs(r.beta0), M_PI);
+    EXPECT_GE(r.beta, 0.0);
+    EXPECT_LE(r.beta, M_PI);
+    EXPECT_NEAR(norm(r.load_axis_in_grain), 1.0, 1e-12);
+    const CrushSeries& q = r.series;
+    ASSERT_GT(q.strain.size(), 100u);
+    EXPECT_EQ(q.broken[0], 0.0);  // the clump drop breaks nothing
+    for (std::size_t k = 1; k < q.broken.size(); ++k) ASSERT_GE(q.broken[k], q.broken[k - 1]);
+    EXPECT_NEAR(q.broken.back(), double(r.broken_tension + r.broken_shear) / r.bonds, 1e-12);
+    // quasi-static loading (report §3.2, Fig. 9): before the first bond breaks (breakage is a
+    // dynamic event), top and bottom platen forces agree, |F_top - F_bottom| / F_top < 2%
+    // wherever F_top > 10% of the peak
+    long checked = 0;
+    for (std::size_t k = 0; k < q.strain.size() && q.broken[k] == 0.0; ++k)
+      if (q.force_top[k] > 0.1 * r.peak_force) {
+        ASSERT_LT(std::abs(q.force_difference[k]), 0.02) << "strain " << q.strain[k];
+        ++checked;
+      }
+    EXPECT_GT(checked, 0);
+    // the energy ledger closes (1%)
+    EXPECT_LT(std::abs(r.energy_relative_error), 0.01);
+    // fragments partition the grain
+    EXPECT_EQ(std::accumulate(r.fragment_sizes.begin(), r.fragment_sizes.end(), 0L), r.micrograins);
+    EXPECT_TRUE(std::is_sorted(r.fragment_sizes.rbegin(), r.fragment_sizes.rend()));
+  }
+  // results whatever the number of workers: a test re-run alone gives the same numbers
+  const CrushTestResult again = run_crushing_test(c.test, 2, crush_test_seed(c.seed, 2));
+  EXPECT_EQ(again.peak_force, s.tests[2].peak_force);
+  EXPECT_EQ(again.series.force_top, s.tests[2].series.force_top);
+  EXPECT_EQ(again.alpha, s.tests[2].alpha);
+  // outputs
+  for (const char* f : {"results.h5", "tests.csv", "summary.json", "force_strain.svg"})
+    EXPECT_TRUE(fs::exists(dir + "/" + f)) << f;
+  std::ifstream csv(dir + "/tests.csv");
+  long lines = 0;
+  for (std::string l; std::getline(csv, l);) ++lines;
+  EXPECT_EQ(lines, 4);
+  // never overwritten silently
+  EXPECT_THROW(run_crush_series(c, o), CaseError);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace crushlab
