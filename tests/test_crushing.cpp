@@ -165,5 +165,52 @@ TEST(CrushSeries, ShortSeriesOfThe2mmGrainEndToEnd) {
   fs::remove_all(dir);
 }
 
+TEST(CrushCase, EveryCommittedSeriesCaseIsValid) {
+  long n = 0;
+  for (const auto& e : fs::directory_iterator(std::string(CRUSHLAB_SOURCE_DIR) + "/cases/crush")) {
+    if (e.path().extension() != ".toml") continue;
+    SCOPED_TRACE(e.path().string());
+    const CrushCase c = read_crush_case(e.path().string());
+    EXPECT_GT(c.test.grain.radii.size(), 10u);
+    EXPECT_GT(c.test.grain_diameter, 1e-3);
+    ++n;
+  }
+  EXPECT_GE(n, 30);
+}
+
+// Report §3.2 (Figs. 7-9): the contact and bond laws are rate independent, so a 5x slower
+// platen and a ~4x smaller time step give the same force-strain curve up to the peak. Checked on
+// one 2 mm test (same seed: same orientation and bonds): before the first bond breaks the forces
+// agree within 2% (where F > 10% of the peak), and the peak forces within 5%.
+TEST(CrushTest, RateAndTimeStepIndependentUpToThePeak) {
+  CrushCase c = read_crush_case(kCases + "short_2mm.toml");
+  c.test.max_strain = 0.012;
+  const std::uint64_t seed = crush_test_seed(c.seed, 0);
+  const CrushTestResult ref = run_crushing_test(c.test, 0, seed);
+  ASSERT_TRUE(ref.error.empty()) << ref.error;
+  ASSERT_TRUE(ref.judgement.valid) << ref.judgement.reason;  // this seed crushes at ~0.8% strain
+  CrushTestSpec slow = c.test;
+  slow.platen_velocity /= 5;
+  CrushTestSpec fine = c.test;
+  fine.auto_time_step = false;
+  fine.time_step = 0.25 * ref.time_step_min;
+  for (const CrushTestSpec* v : {&slow, &fine}) {
+    const CrushTestResult r = run_crushing_test(*v, 0, seed);
+    SCOPED_TRACE(v == &slow ? "slow platen" : "small time step");
+    ASSERT_TRUE(r.error.empty()) << r.error;
+    EXPECT_EQ(r.alpha, ref.alpha);  // the drop does not depend on the compression settings
+    long compared = 0;
+    for (std::size_t k = 0; k < ref.series.strain.size() && k < r.series.strain.size(); ++k) {
+      if (ref.series.broken[k] > 0) break;
+      ASSERT_NEAR(r.series.strain[k], ref.series.strain[k], 1e-6);
+      if (ref.series.force_top[k] < 0.1 * ref.peak_force) continue;
+      EXPECT_NEAR(r.series.force_top[k], ref.series.force_top[k], 0.02 * ref.series.force_top[k]) << "strain " << ref.series.strain[k];
+      ++compared;
+    }
+    EXPECT_GT(compared, 5);
+    EXPECT_NEAR(r.peak_force, ref.peak_force, 0.05 * ref.peak_force);
+  }
+}
+
 }  // namespace
 }  // namespace crushlab
