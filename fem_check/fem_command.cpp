@@ -64,6 +64,8 @@ const KeyDoc key_docs[] = {
     {"load.contact[].direction", "[3 numbers]", "required", "non-zero", "outward direction of the contact point (contacts)"},
     {"load.contact[].force", "number", "required", "(0, inf)", "normal force pushing inward [N]"},
     {"load.contact[].profile / cap_half_angle_deg / contact_radius", "", "as load.*", "", "per contact"},
+    {"solver.type", "string", "\"automatic\"", "automatic, cg_amg, direct", "linear solver: MUMPS direct up to solver.direct_max_dofs DOFs, else CG + BoomerAMG"},
+    {"solver.direct_max_dofs", "integer", "60000", "[0, 10000000]", "largest system solved directly in automatic mode"},
     {"solver.tolerance", "number", "1e-10", "(0, 1e-3]", "relative residual of CG (true residual)"},
     {"solver.max_iterations", "integer", "10000", "[1, 1000000]", "CG iteration limit"},
     {"solver.amg_strong_threshold", "number", "0.6", "(0, 1)", "BoomerAMG strong threshold"},
@@ -315,7 +317,12 @@ Case read_case(const std::string& file) {
   }
 
   const toml::table* solver = r.table(root, "solver", "solver");
-  if (solver) r.only(*solver, "solver.", {"tolerance", "max_iterations", "amg_strong_threshold"});
+  if (solver) r.only(*solver, "solver.", {"type", "direct_max_dofs", "tolerance", "max_iterations", "amg_strong_threshold"});
+  {
+    const std::string t = r.choice(solver, "type", "solver.type", "automatic", {"automatic", "cg_amg", "direct"});
+    p.solver_type = t == "cg_amg" ? SolverType::cg_amg : t == "direct" ? SolverType::direct : SolverType::automatic;
+    p.direct_solver_max_dofs = r.integer(solver, "direct_max_dofs", "solver.direct_max_dofs", 60000, 0, 10000000);
+  }
   p.solver_tolerance = r.number(solver, "tolerance", "solver.tolerance", 1e-10, 0, 1e-3, true, false);
   p.solver_max_iterations = r.integer(solver, "max_iterations", "solver.max_iterations", 10000, 1, 1000000);
   p.amg_strong_threshold = r.number(solver, "amg_strong_threshold", "solver.amg_strong_threshold", 0.6, 0, 1, true, true);
@@ -431,7 +438,7 @@ void write_run(Json& j, const RunSpec& run, const GrainResults& r, const Referen
   }
   j.close(']');
   j.open("mesh", '{').num("cells", r.n_cells).num("dofs", r.n_dofs).num("h_min", r.h_min).num("h_max", r.h_max).close('}');
-  j.open("solver", '{').num("cg_iterations", r.cg_iterations).num("mpi_ranks", r.n_mpi_ranks).num("assemble_seconds", r.assemble_seconds);
+  j.open("solver", '{').str("type", r.direct_solver ? "MUMPS direct" : "CG + BoomerAMG").num("cg_iterations", r.cg_iterations).num("mpi_ranks", r.n_mpi_ranks).num("assemble_seconds", r.assemble_seconds);
   j.num("solve_seconds", r.solve_seconds).num("total_seconds", r.total_seconds).num("peak_rss_mb_per_rank", r.peak_rss_mb).close('}');
   j.open("equilibrium", '{').arr("resultant_force", {r.applied_force[0], r.applied_force[1], r.applied_force[2]});
   j.arr("resultant_moment", {r.applied_moment[0], r.applied_moment[1], r.applied_moment[2]}).num("relative_imbalance", r.relative_imbalance).close('}');

@@ -263,14 +263,24 @@ void ElasticGrainProblem<dim>::make_grid() {
   triangulation.set_manifold(1, transfinite);
   triangulation.refine_global(prm.global_refinements);
 
+  // Graded refinement: each cycle refines the cells close to the singular set of a load (the
+  // load point of a point load, the edge circle of a cap), measured in units of the cell's
+  // own diameter, so every cycle halves the cells near it and the mesh stays graded; cells
+  // overlapping a cap are also refined until they are no larger than its radius.
   if (prm.boundary_mode == BoundaryMode::contact_loads)
     for (unsigned int cycle = 0; cycle < prm.local_refinements; ++cycle) {
       for (const auto& cell : triangulation.active_cell_iterators())
         if (cell->is_locally_owned())
           for (unsigned int i = 0; i < prm.loads.size(); ++i) {
-            const Point<dim> load_point(radius * load_direction(i));
-            if (cell->center().distance(load_point) <
-                prm.local_refinement_factor * cell->diameter() + prm.loads[i].contact_radius)
+            const Tensor<1, dim> n = load_direction(i);
+            const double a = prm.loads[i].profile == PressureProfile::point ? 0.0 : prm.loads[i].contact_radius;
+            const Point<dim> x = cell->center();
+            const double along = x * n, rho = (x - along * n).norm();
+            const double h = cell->diameter();
+            const double height = std::sqrt(std::max(0.0, radius * radius - a * a));
+            const double to_edge = std::sqrt((along - height) * (along - height) + (rho - a) * (rho - a));
+            const double to_cap = along > 0 ? std::max(0.0, rho - a) + std::max(0.0, height - along) : 1e300;
+            if (to_edge < prm.local_refinement_factor * h || (a > 0 && h > a && to_cap < 0.5 * h))
               cell->set_refine_flag();
           }
       triangulation.execute_coarsening_and_refinement();
@@ -542,7 +552,18 @@ void ElasticGrainProblem<dim>::solve() {
   const auto t0 = std::chrono::steady_clock::now();
   PETScWrappers::MPI::Vector solution(locally_owned_dofs, mpi_communicator);
   const double rhs_norm = system_rhs.l2_norm();
-  if (rhs_norm > 0) {
+  const bool direct = prm.solver_type == SolverType::direct ||
+                      (prm.solver_type == SolverType::automatic && results.n_dofs <= prm.direct_solver_max_dofs);
+  if (rhs_norm > 0 && direct) {
+    // Sparse direct (MUMPS, Cholesky): for the small meshes of the tests it is several times
+    // faster than CG+AMG on the dense Q3 stencils.
+    SolverControl control(1, 0);
+    PETScWrappers::SparseDirectMUMPS mumps(control, mpi_communicator);
+    mumps.set_symmetric_mode(true);
+    mumps.solve(system_matrix, solution, system_rhs);
+    results.cg_iterations = 0;
+    results.direct_solver = true;
+  } else if (rhs_norm > 0) {
     // PETSc's CG monitors the preconditioned residual by default, which for elasticity (entries
     // ~E h) is many orders of magnitude below |b - A x| and stops CG far too early: ask for the
     // true residual (deal.II's PETSc solvers call KSPSetFromOptions).
@@ -567,7 +588,7 @@ void ElasticGrainProblem<dim>::solve() {
   constraints.distribute(solution);
   locally_relevant_solution = solution;
   results.solve_seconds = seconds_since(t0);
-  pcout << "  CG+AMG: " << results.cg_iterations << " iterations, " << results.solve_seconds << " s" << std::endl;
+  pcout << (results.direct_solver ? "  MUMPS: " : "  CG+AMG: ") << results.cg_iterations << " iterations, " << results.solve_seconds << " s" << std::endl;
 }
 
 template <int dim>

@@ -29,6 +29,12 @@ enum class BoundaryMode {
   prescribed_linear,  // u = b + A x on the whole boundary (patch and rigid-body tests)
 };
 
+enum class SolverType {
+  automatic,  // direct below direct_solver_max_dofs, CG + BoomerAMG above
+  cg_amg,     // PETSc CG preconditioned by hypre BoomerAMG
+  direct,     // MUMPS sparse Cholesky
+};
+
 struct GrainProblemParameters {
   unsigned int dim = 3;
   double diameter = 4e-3;
@@ -38,8 +44,10 @@ struct GrainProblemParameters {
   unsigned int fe_degree = 2;
   unsigned int mapping_degree = 2;
   unsigned int global_refinements = 2;
-  // Graded refinement toward each load point: `local_refinements` cycles refining every cell
-  // whose centre lies within `local_refinement_factor` x its diameter of a load point.
+  // Graded refinement toward each load: `local_refinements` cycles, each refining every cell
+  // whose centre lies within `local_refinement_factor` x its own diameter of the load's
+  // singular set (the load point of a point load, the edge circle of a cap), and every cell
+  // overlapping a cap that is larger than the cap radius.
   unsigned int local_refinements = 2;
   double local_refinement_factor = 1.0;
   std::vector<ContactLoad> loads;
@@ -50,6 +58,8 @@ struct GrainProblemParameters {
   // xx, yy, zz, yz, xz, xy).
   bool check_uniform_stress = false;
   std::array<double, 6> expected_stress{};
+  SolverType solver_type = SolverType::automatic;
+  unsigned int direct_solver_max_dofs = 60000;
   double solver_tolerance = 1e-10;  // relative residual of CG
   unsigned int solver_max_iterations = 5000;
   double amg_strong_threshold = 0.6;
@@ -72,6 +82,7 @@ struct ProfilePoint {
 
 struct GrainResults {
   unsigned int n_cells = 0, n_dofs = 0, n_mpi_ranks = 1, cg_iterations = 0;
+  bool direct_solver = false;  // MUMPS was used (cg_iterations = 0)
   double h_min = 0, h_max = 0;
   double assemble_seconds = 0, solve_seconds = 0, total_seconds = 0, peak_rss_mb = 0;
   std::array<double, 3> applied_force{}, applied_moment{};  // discrete resultants (reaction the pins would carry)

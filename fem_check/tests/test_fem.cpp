@@ -1,29 +1,397 @@
-#include "grain_problem.hpp"
+// Validation tests of the FEM grain stress verifier (ctest prefix "fem.").
+//
+// Every FEM test compares against an analytical reference with a stated tolerance and checks
+// that the error decreases under mesh refinement (not one lucky number):
+//   - Brazilian disc, 2D plane stress: centre sigma_x, sigma_y and the stresses along the loaded
+//     diameter against the point-load solution and Hondros (1959) for arcs 2 alpha;
+//   - sphere under two opposite uniform caps: centre and loading-axis stresses against the
+//     series solution (analytic.hpp) for nu = 0.08 and 0.25 and two cap sizes;
+//   - a patch test (linear displacement -> exactly uniform stress) and rigid-body motions
+//     (no stress);
+//   - the series solution itself, independently of the FEM: its traction at r = R reproduces
+//     the prescribed cap pressure and has no shear, it satisfies the equilibrium equations in
+//     the interior, it carries F across the equatorial plane, its Legendre traction series converges to the cap load, and its point-load limit is the closed form
+//     21/(pi (7 + 5 nu)) F/d^2.
+// The meshes are the small CI meshes (all FEM tests in about a minute on one core); the
+// converged studies are made with `crushlab fem` and a [study] case (docs/fem_check.md).
 #include "analytic.hpp"
-#include <cstdio>
+#include "grain_problem.hpp"
+
+#include <gtest/gtest.h>
+
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
+#include <map>
+#include <ostream>
+#include <sstream>
+#include <string>
+
 using namespace crushlab::fem;
-int main(int argc, char** argv) {
-  if (argc < 6) return 0;
-  MpiSession mpi(argc, argv);
-  int dim = atoi(argv[1]); int g = atoi(argv[2]); int l = atoi(argv[3]); double alpha_deg = atof(argv[4]); double nu = atof(argv[5]);
-  GrainProblemParameters p; p.dim = dim; p.global_refinements = g; p.local_refinements = l; p.poisson_ratio = nu; p.verbose = true;
-  const double R = p.diameter/2, a = R*std::sin(alpha_deg*M_PI/180);
-  ContactLoad L; L.force = 100; L.contact_radius = a; L.profile = alpha_deg > 0 ? PressureProfile::uniform : PressureProfile::point;
-  if (dim==3) { L.direction={0,0,1}; p.loads.push_back(L); L.direction={0,0,-1}; p.loads.push_back(L);}
-  else { L.direction={0,1,0}; p.loads.push_back(L); L.direction={0,-1,0}; p.loads.push_back(L);}
-  if (argc > 6) { p.fe_degree = p.mapping_degree = atoi(argv[6]); }
-  if (argc > 7) p.mapping_degree = atoi(argv[7]);
-  auto r = solve_grain_problem(p);
-  double ref;
-  if (dim == 3) {
-    if (alpha_deg > 0) { auto s = analytic::SphereSeriesSolution::uniform_caps(R, p.youngs_modulus, nu, 100, alpha_deg*M_PI/180, 200); ref = s.axis_stress(0)[0]; }
-    else ref = analytic::sphere_point_load_centre_coefficient(nu) * 100 / (p.diameter*p.diameter);
-  } else {
-    ref = alpha_deg > 0 ? analytic::hondros_loaded_diameter(100, R, 1.0, alpha_deg*M_PI/180, 0)[0] : analytic::brazilian_point_load_loaded_diameter(100, R, 1.0, 0)[0];
+
+namespace {
+
+constexpr double pi = 3.14159265358979323846;
+constexpr double E = 90e9, D = 4e-3, R = 0.5 * D, F = 100.0, T = 1e-3;
+
+// Two opposite loads along y (2D) or z (3D), solved once per parameter set (tests share them).
+const GrainResults& diametral(unsigned dim, double nu, double alpha_deg, unsigned degree, unsigned global,
+                              unsigned local) {
+  static std::map<std::string, GrainResults> cache;
+  std::ostringstream key;
+  key << dim << "/" << nu << "/" << alpha_deg << "/" << degree << "/" << global << "/" << local;
+  auto it = cache.find(key.str());
+  if (it != cache.end()) return it->second;
+  GrainProblemParameters p;
+  p.dim = dim;
+  p.diameter = D;
+  p.thickness = T;
+  p.youngs_modulus = E;
+  p.poisson_ratio = nu;
+  p.fe_degree = p.mapping_degree = degree;
+  p.global_refinements = global;
+  p.local_refinements = local;
+  p.profile_points = 101;  // s_k = (k - 50)/50 R (1 - 1e-4): includes 0, +-R/4, +-R/2, ...
+  ContactLoad l;
+  l.force = F;
+  l.profile = alpha_deg > 0 ? PressureProfile::uniform : PressureProfile::point;
+  l.contact_radius = alpha_deg > 0 ? R * std::sin(alpha_deg * pi / 180) : 0.0;
+  l.direction = dim == 3 ? std::array<double, 3>{0, 0, 1} : std::array<double, 3>{0, 1, 0};
+  p.loads.push_back(l);
+  for (auto& x : l.direction) x = -x;
+  p.loads.push_back(l);
+  return cache.emplace(key.str(), solve_grain_problem(p)).first->second;
+}
+
+// Profile point nearest to s.
+const ProfilePoint& at(const GrainResults& r, double s) {
+  const ProfilePoint* best = &r.axis_profile.at(0);
+  for (const auto& p : r.axis_profile)
+    if (std::abs(p.s - s) < std::abs(best->s - s)) best = &p;
+  return *best;
+}
+
+std::array<double, 2> disc_reference(double alpha_deg, double s) {
+  return alpha_deg > 0 ? analytic::hondros_loaded_diameter(F, R, T, alpha_deg * pi / 180, s)
+                       : analytic::brazilian_point_load_loaded_diameter(F, R, T, s);
+}
+
+// ---- Brazilian disc (2D plane stress) ------------------------------------------------------
+// Q2 elements, global refinements 2, 3, 4 (2.5k, 8k, 27k DOFs) with as many graded cycles
+// toward the loads. Measured: the centre error falls by ~4x per level (2%, 0.56%, 0.15%).
+class BrazilianDisc : public ::testing::TestWithParam<double> {};
+
+TEST_P(BrazilianDisc, CentreStressConvergesToHondros) {
+  const double alpha = GetParam();
+  const auto ref = disc_reference(alpha, 0.0);
+  double previous = 1e300;
+  for (unsigned g = 2; g <= 4; ++g) {
+    const GrainResults& r = diametral(2, 0.25, alpha, 2, g, g);
+    const double ex = std::abs(r.centre_stress[0] / ref[0] - 1), ey = std::abs(r.centre_stress[1] / ref[1] - 1);
+    std::printf("disc alpha %g deg, g %u: %u dofs, centre sigma_x %.6g (ref %.6g, err %.3e), sigma_y %.6g (ref %.6g, err %.3e)\n",
+                alpha, g, r.n_dofs, r.centre_stress[0], ref[0], ex, r.centre_stress[1], ref[1], ey);
+    EXPECT_LT(ex, 0.6 * previous) << "centre sigma_x error must decrease with refinement (g = " << g << ")";
+    EXPECT_LT(ey, 0.05) << "centre sigma_y";
+    previous = ex;
+    if (g == 4) {
+      EXPECT_LT(ex, 5e-3) << "centre sigma_x at the finest CI mesh";
+      EXPECT_LT(ey, 5e-3) << "centre sigma_y at the finest CI mesh";
+    }
+    EXPECT_GT(r.centre_stress[0], 0.0);  // tension across the loaded diameter
+    EXPECT_LT(r.relative_imbalance, 1e-10);
   }
-  if (MpiSession::rank()==0)
-  printf("dim %d g %d l %d alpha %g nu %g: cells %u dofs %u it %u  centre xx %.6g ref %.6g err %.4e | axial %.5g  axmax %.5g at %.3g  away %.5g  imb %.2e  asm %.2f t %.2f s solve %.2f mem %.0f MB\n",
-    dim, g, l, alpha_deg, nu, r.n_cells, r.n_dofs, r.cg_iterations, r.centre_stress[0], ref, r.centre_stress[0]/ref-1, r.centre_axial, r.axis_max_transverse, r.axis_max_transverse_s, r.max_principal_away, r.relative_imbalance, r.assemble_seconds, r.total_seconds, r.solve_seconds, r.peak_rss_mb);
+}
+
+TEST_P(BrazilianDisc, StressAlongLoadedDiameter) {
+  const double alpha = GetParam();
+  // sigma_x (across the diameter) and sigma_y (along it) at s = 0, +-R/4, +-R/2 and at
+  // +-3R/4, against the reference at the same s, relative to the centre sigma_x (resp. sigma_y).
+  // Inner points (|s| <= R/2): 0.5% at the finest CI mesh. Outer points (0.24 R from the load,
+  // where the graded mesh is still coarse for the steep field): 5%. Both decrease with refinement.
+  const double scale_x = disc_reference(alpha, 0)[0], scale_y = std::abs(disc_reference(alpha, 0)[1]);
+  double inner_prev = 1e300, outer_prev = 1e300;
+  for (unsigned g = 3; g <= 4; ++g) {
+    const GrainResults& r = diametral(2, 0.25, alpha, 2, g, g);
+    double inner = 0, outer = 0;
+    for (double f : {-0.75, -0.5, -0.25, 0.0, 0.25, 0.5, 0.75}) {
+      const ProfilePoint& p = at(r, f * R);
+      const auto ref = disc_reference(alpha, p.s);
+      const double ex = std::abs(p.sigma_transverse - ref[0]) / scale_x, ey = std::abs(p.sigma_axial - ref[1]) / scale_y;
+      if (g == 4)
+        std::printf("disc alpha %g deg, s/R %+.3f: sigma_x %.6g (ref %.6g, err %.2e), sigma_y %.6g (ref %.6g, err %.2e)\n",
+                    alpha, p.s / R, p.sigma_transverse, ref[0], ex, p.sigma_axial, ref[1], ey);
+      double& worst = std::abs(f) <= 0.5 ? inner : outer;
+      worst = std::max({worst, ex, ey});
+    }
+    std::printf("disc alpha %g deg, g %u: largest diameter error |s| <= R/2: %.3e, |s| = 0.76 R: %.3e\n", alpha, g, inner, outer);
+    EXPECT_LT(inner, inner_prev);
+    EXPECT_LT(outer, outer_prev);
+    inner_prev = inner;
+    outer_prev = outer;
+    if (g == 4) {
+      EXPECT_LT(inner, 5e-3);
+      EXPECT_LT(outer, 5e-2);
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(PointLoadAndArcs, BrazilianDisc, ::testing::Values(0.0, 5.0, 15.0),
+                         [](const auto& info) {
+                           return info.param == 0.0 ? std::string("point") : "arc_" + std::to_string(int(info.param)) + "deg";
+                         });
+
+// ---- Sphere between two opposite caps -----------------------------------------------------
+// Q3 elements on hyper_ball_balanced, global refinements 0 and 1 (3k and 22k DOFs). Measured
+// (nu = 0.08, 10 deg): centre error 4.3% and 0.34%.
+struct SphereCase { double nu, alpha_deg; };
+void PrintTo(const SphereCase& c, std::ostream* os) { *os << "nu " << c.nu << ", cap " << c.alpha_deg << " deg"; }
+
+class SphereCaps : public ::testing::TestWithParam<SphereCase> {};
+
+TEST_P(SphereCaps, CentreStressConvergesToSeries) {
+  const auto [nu, alpha] = GetParam();
+  const auto series = analytic::SphereSeriesSolution::uniform_caps(R, E, nu, F, alpha * pi / 180, 2);
+  const auto ref = series.axis_stress(0.0);  // {transverse, axial}
+  double previous = 1e300;
+  for (unsigned g = 0; g <= 1; ++g) {
+    const GrainResults& r = diametral(3, nu, alpha, 3, g, 0);
+    const double et = std::abs(r.centre_transverse / ref[0] - 1), ea = std::abs(r.centre_axial / ref[1] - 1);
+    std::printf("sphere nu %g, cap %g deg, g %u: %u dofs, centre sigma_t %.6g = %.4f F/d^2 (series %.4f, err %.3e), "
+                "sigma_z %.6g (series %.6g, err %.3e), %.1f s\n",
+                nu, alpha, g, r.n_dofs, r.centre_transverse, r.centre_transverse * D * D / F, ref[0] * D * D / F, et,
+                r.centre_axial, ref[1], ea, r.total_seconds);
+    EXPECT_LT(et, 0.5 * previous) << "centre error must decrease with refinement (g = " << g << ")";
+    previous = et;
+    if (g == 1) {
+      EXPECT_LT(et, 1e-2) << "centre transverse stress at the finest CI mesh";
+      EXPECT_LT(ea, 1e-2) << "centre axial stress at the finest CI mesh";
+      // The x and y components are equal by symmetry (the mesh has the cube's symmetry).
+      EXPECT_NEAR(r.centre_stress[0], r.centre_stress[1], 1e-6 * std::abs(ref[0]));
+    }
+    EXPECT_LT(r.relative_imbalance, 1e-10);
+  }
+}
+
+TEST_P(SphereCaps, AxisProfile) {
+  // Transverse (tensile) and axial stress on the loading axis at s = +-0.26 R and +-0.5 R
+  // against the series at the same s, relative to the centre values. The CI meshes resolve the
+  // centre much better than the axis towards the caps: measured at Q3, global 1 (22k DOFs) up
+  // to 3.0% at 0.26 R and 6% at 0.5 R; at global 2 (171k DOFs, nu 0.25, 10 deg: 0.12% and
+  // 0.78%, too slow for CI). Tested: the error decreases from global 0 to 1 and stays below
+  // 4% (0.26 R) and 8% (0.5 R) at global 1 (measured at global 0: 5% to 117% at 0.5 R).
+  const auto [nu, alpha] = GetParam();
+  const auto series = analytic::SphereSeriesSolution::uniform_caps(R, E, nu, F, alpha * pi / 180, 200);
+  const double scale = std::abs(series.axis_stress(0.0)[0]), scale_axial = std::abs(series.axis_stress(0.0)[1]);
+  double prev[2] = {1e300, 1e300}, overall_prev = 1e300;
+  for (unsigned g = 0; g <= 1; ++g) {
+    const GrainResults& r = diametral(3, nu, alpha, 3, g, 0);
+    double worst[2] = {0, 0};  // 0.26 R, 0.5 R
+    for (double f : {-0.5, -0.25, 0.25, 0.5}) {
+      const ProfilePoint& p = at(r, f * R);
+      const auto ref = series.axis_stress(p.s);
+      const double et = std::abs(p.sigma_transverse - ref[0]) / scale, ea = std::abs(p.sigma_axial - ref[1]) / scale_axial;
+      std::printf("sphere nu %g, cap %g deg, g %u, s/R %+.3f: sigma_t %.6g (series %.6g, err %.2e), sigma_z %.6g (series %.6g, err %.2e)\n",
+                  nu, alpha, g, p.s / R, p.sigma_transverse, ref[0], et, p.sigma_axial, ref[1], ea);
+      double& w = worst[std::abs(f) < 0.4 ? 0 : 1];
+      w = std::max({w, et, ea});
+    }
+    // Convergence in the largest error over the four points (the 32-cell mesh of global 0 is
+    // pre-asymptotic: single points can be right by chance, e.g. 2.5% at 0.26 R for nu 0.25).
+    const double all = std::max(worst[0], worst[1]);
+    EXPECT_LT(all, 0.5 * overall_prev) << "largest axis-profile error must decrease, g " << g;
+    overall_prev = all;
+    prev[0] = worst[0];
+    prev[1] = worst[1];
+  }
+  EXPECT_LT(prev[0], 0.04);
+  EXPECT_LT(prev[1], 0.08);
+}
+
+INSTANTIATE_TEST_SUITE_P(TwoPoissonRatiosTwoCaps, SphereCaps,
+                         ::testing::Values(SphereCase{0.08, 10}, SphereCase{0.08, 15}, SphereCase{0.25, 10},
+                                           SphereCase{0.25, 15}),
+                         [](const auto& info) {
+                           return "nu_" + std::to_string(int(std::round(100 * info.param.nu))) + "_cap_" +
+                                  std::to_string(int(info.param.alpha_deg)) + "deg";
+                         });
+
+// ---- Patch test and rigid-body motion ------------------------------------------------------
+GrainResults prescribed(unsigned dim, const std::array<double, 9>& A, const std::array<double, 3>& b,
+                        const std::array<double, 6>& expected) {
+  GrainProblemParameters p;
+  p.dim = dim;
+  p.diameter = D;
+  p.thickness = T;
+  p.youngs_modulus = E;
+  p.poisson_ratio = 0.25;
+  p.fe_degree = p.mapping_degree = 2;
+  p.global_refinements = dim == 3 ? 0 : 1;
+  p.local_refinements = 0;
+  p.boundary_mode = BoundaryMode::prescribed_linear;
+  p.linear_A = A;
+  p.linear_b = b;
+  p.check_uniform_stress = true;
+  p.expected_stress = expected;
+  return solve_grain_problem(p);
+}
+
+// sigma = lambda tr(eps) I + 2 mu eps (plane stress: lambda -> 2 lambda mu/(lambda + 2 mu)).
+std::array<double, 6> hooke(unsigned dim, const std::array<double, 9>& A, double nu) {
+  const double mu = E / (2 * (1 + nu));
+  double lambda = E * nu / ((1 + nu) * (1 - 2 * nu));
+  if (dim == 2) lambda = 2 * lambda * mu / (lambda + 2 * mu);
+  auto eps = [&](int i, int j) { return i < int(dim) && j < int(dim) ? 0.5 * (A[3 * i + j] + A[3 * j + i]) : 0.0; };
+  const double tr = eps(0, 0) + eps(1, 1) + eps(2, 2);
+  const int vi[6] = {0, 1, 2, 1, 0, 0}, vj[6] = {0, 1, 2, 2, 2, 1};
+  std::array<double, 6> s{};
+  for (int c = 0; c < 6; ++c) s[c] = 2 * mu * eps(vi[c], vj[c]) + (vi[c] == vj[c] && vi[c] < int(dim) ? lambda * tr : 0.0);
+  return s;
+}
+
+TEST(Patch, LinearDisplacementGivesExactUniformStress) {
+  const std::array<double, 9> A = {1e-4, 2e-5, -3e-5, 4e-5, -2e-4, 1e-5, 5e-6, -6e-5, 3e-4};
+  const std::array<double, 3> b = {1e-6, -2e-6, 3e-6};
+  for (unsigned dim : {2u, 3u}) {
+    const auto expected = hooke(dim, A, 0.25);
+    double smax = 0;
+    for (double s : expected) smax = std::max(smax, std::abs(s));
+    const GrainResults r = prescribed(dim, A, b, expected);
+    std::printf("patch dim %u: %u dofs, max |sigma - sigma_exact| / max|sigma|: quadrature %.2e, recovered %.2e\n", dim,
+                r.n_dofs, r.max_uniform_stress_deviation / smax, r.max_uniform_stress_deviation_recovered / smax);
+    EXPECT_LT(r.max_uniform_stress_deviation, 1e-8 * smax);
+    EXPECT_LT(r.max_uniform_stress_deviation_recovered, 1e-8 * smax);
+    for (int c = 0; c < 6; ++c) EXPECT_NEAR(r.centre_stress[c], expected[c], 1e-8 * smax) << "component " << c;
+  }
+}
+
+TEST(Patch, RigidBodyMotionGivesNoStress) {
+  // u = b + omega x x (an infinitesimal rotation is linear and skew), E |omega| = 9 MPa scale.
+  const double w1 = 1e-4, w2 = -2e-4, w3 = 3e-4;
+  const std::array<double, 9> A = {0, -w3, w2, w3, 0, -w1, -w2, w1, 0};
+  const std::array<double, 3> b = {1e-5, -2e-5, 3e-5};
+  for (unsigned dim : {2u, 3u}) {
+    const GrainResults r = prescribed(dim, A, b, {});
+    const double scale = E * w3;
+    std::printf("rigid dim %u: max |sigma| / (E |omega|): quadrature %.2e, recovered %.2e\n", dim,
+                r.max_uniform_stress_deviation / scale, r.max_uniform_stress_deviation_recovered / scale);
+    EXPECT_LT(r.max_uniform_stress_deviation, 1e-9 * scale);
+    EXPECT_LT(r.max_uniform_stress_deviation_recovered, 1e-9 * scale);
+  }
+}
+
+// ---- The series solution itself (no FEM) ---------------------------------------------------
+TEST(SphereSeries, SatisfiesTractionBoundaryConditions) {
+  for (double nu : {0.08, 0.25}) {
+    const double alpha = 10 * pi / 180;
+    const auto s = analytic::SphereSeriesSolution::uniform_caps(R, E, nu, F, alpha, 60);
+    const double q = F / (pi * R * R * std::sin(alpha) * std::sin(alpha));
+    for (double theta : {0.1, 0.5, 1.0, 1.4, 2.0, 2.9}) {
+      // The displacement fields' traction at r = R equals the Legendre series of the load, and
+      // the shear traction vanishes (these come from the fields, not from the coefficients A_n).
+      const analytic::SphericalStress st = s.stress(R, theta);
+      EXPECT_NEAR(st.rr, s.surface_traction(theta), 1e-9 * q) << "theta " << theta;
+      EXPECT_NEAR(st.rt, 0.0, 1e-9 * q) << "theta " << theta;
+    }
+    // Far from the cap edge the truncated series approaches the cap pressure (-q inside, 0 outside).
+    const auto fine = analytic::SphereSeriesSolution::uniform_caps(R, E, nu, F, alpha, 400);
+    EXPECT_NEAR(fine.surface_traction(0.02), -q, 0.02 * q);
+    EXPECT_NEAR(fine.surface_traction(pi / 2), 0.0, 0.01 * q);
+    EXPECT_NEAR(fine.surface_traction(pi - 0.02), -q, 0.02 * q);
+  }
+}
+
+TEST(SphereSeries, CarriesTheCapForceAcrossTheEquator) {
+  // Free body of the upper half: the axial force through the equatorial plane,
+  // int_0^R sigma_zz(r, pi/2) 2 pi r dr with sigma_zz = sigma_theta_theta there, equals -F.
+  // This uses the interior field (displacement solutions), not the load coefficients.
+  for (double nu : {0.08, 0.25})
+    for (double alpha_deg : {5.0, 15.0}) {
+      const auto s = analytic::SphereSeriesSolution::uniform_caps(R, E, nu, F, alpha_deg * pi / 180, 200);
+      const int n = 4000;  // Simpson
+      double sum = 0;
+      for (int k = 0; k <= n; ++k) {
+        const double r = R * k / n, w = (k == 0 || k == n) ? 1 : (k % 2 ? 4 : 2);
+        sum += w * s.stress(r, pi / 2).tt * 2 * pi * r;
+      }
+      sum *= R / n / 3;
+      EXPECT_NEAR(sum, -F, 1e-4 * F) << "nu " << nu << " cap " << alpha_deg;
+    }
+}
+
+TEST(SphereSeries, SurfaceTractionConvergesToTheCapPressure) {
+  // The axial resultant of the truncated Legendre series over the upper hemisphere tends to
+  // -F as the degree grows (Gibbs oscillations at the cap edge aside).
+  const double alpha = 15 * pi / 180;
+  double previous = 1e300;
+  for (int nmax : {40, 160, 640}) {
+    const auto s = analytic::SphereSeriesSolution::uniform_caps(R, E, 0.08, F, alpha, nmax);
+    const int n = 40000;
+    double sum = 0;
+    for (int k = 0; k < n; ++k) {
+      const double theta = (k + 0.5) * (pi / 2) / n;
+      sum += s.surface_traction(theta) * std::cos(theta) * 2 * pi * R * R * std::sin(theta) * (pi / 2) / n;
+    }
+    const double err = std::abs(sum + F) / F;
+    std::printf("series traction resultant, nmax %d: %.8f N (error %.2e)\n", nmax, -sum, err);
+    EXPECT_LT(err, previous);
+    previous = err;
+  }
+  EXPECT_LT(previous, 1e-3);
+}
+
+TEST(SphereSeries, SatisfiesEquilibriumInside) {
+  // Axisymmetric equilibrium in spherical coordinates, by central differences:
+  //   d(rr)/dr + (1/r) d(rt)/dt + (2 rr - tt - pp + rt cot t)/r = 0
+  //   d(rt)/dr + (1/r) d(tt)/dt + ((tt - pp) cot t + 3 rt)/r = 0
+  const auto s = analytic::SphereSeriesSolution::uniform_caps(R, E, 0.25, F, 10 * pi / 180, 30);
+  const double q = F / (pi * R * R);
+  for (double r : {0.3 * R, 0.6 * R, 0.9 * R})
+    for (double t : {0.3, 0.8, 1.3, 2.2}) {
+      const double hr = 1e-5 * R, ht = 1e-5;
+      const auto c = s.stress(r, t);
+      const auto rp = s.stress(r + hr, t), rm = s.stress(r - hr, t), tp = s.stress(r, t + ht), tm = s.stress(r, t - ht);
+      const double cot = 1 / std::tan(t);
+      const double eq1 = (rp.rr - rm.rr) / (2 * hr) + (tp.rt - tm.rt) / (2 * ht * r) + (2 * c.rr - c.tt - c.pp + c.rt * cot) / r;
+      const double eq2 = (rp.rt - rm.rt) / (2 * hr) + (tp.tt - tm.tt) / (2 * ht * r) + ((c.tt - c.pp) * cot + 3 * c.rt) / r;
+      EXPECT_NEAR(eq1 * R, 0.0, 1e-5 * q) << "r/R " << r / R << " theta " << t;
+      EXPECT_NEAR(eq2 * R, 0.0, 1e-5 * q) << "r/R " << r / R << " theta " << t;
+    }
+}
+
+TEST(SphereSeries, PointLoadLimitIsTheClosedForm) {
+  for (double nu : {0.0, 0.08, 0.1, 0.25, 0.4}) {
+    const double closed = analytic::sphere_point_load_centre_coefficient(nu);
+    EXPECT_NEAR(closed, 21.0 / (pi * (7 + 5 * nu)), 1e-15);
+    const auto s = analytic::SphereSeriesSolution::uniform_caps(R, E, nu, F, 0.01 * pi / 180, 2);
+    EXPECT_NEAR(s.axis_stress(0.0)[0] * D * D / F, closed, 1e-6 * closed) << "nu " << nu;
+  }
+  // Hiramatsu & Oka: about 0.9 F/d^2 at nu ~ 0.1.
+  EXPECT_NEAR(analytic::sphere_point_load_centre_coefficient(0.1), 0.891, 0.001);
+  // Larger caps lower the centre tension (the load spreads over the surface).
+  const double c10 = analytic::SphereSeriesSolution::uniform_caps(R, E, 0.08, F, 10 * pi / 180, 2).axis_stress(0)[0];
+  const double c20 = analytic::SphereSeriesSolution::uniform_caps(R, E, 0.08, F, 20 * pi / 180, 2).axis_stress(0)[0];
+  EXPECT_LT(c20, c10);
+  EXPECT_LT(c10 * D * D / F, analytic::sphere_point_load_centre_coefficient(0.08));
+}
+
+TEST(Hondros, PointLoadLimitAndCentreClosedForm) {
+  for (double s : {0.0, 0.3 * R, -0.6 * R}) {
+    const auto h = analytic::hondros_loaded_diameter(F, R, T, 1e-5, s);
+    const auto p = analytic::brazilian_point_load_loaded_diameter(F, R, T, s);
+    EXPECT_NEAR(h[0], p[0], 1e-6 * std::abs(p[0]));
+    EXPECT_NEAR(h[1], p[1], 1e-6 * std::abs(p[1]));
+  }
+  EXPECT_NEAR(analytic::brazilian_point_load_loaded_diameter(F, R, T, 0)[0], 2 * F / (pi * D * T), 1e-9);
+  EXPECT_NEAR(analytic::brazilian_point_load_loaded_diameter(F, R, T, 0)[1], -6 * F / (pi * D * T), 1e-9);
+  // Centre under an arc: sigma_x = (2p/pi)(sin 2a - a), p = P/(2 R t sin a).
+  const double a = 12 * pi / 180, p = F / (2 * R * T * std::sin(a));
+  EXPECT_NEAR(analytic::hondros_loaded_diameter(F, R, T, a, 0)[0], 2 * p / pi * (std::sin(2 * a) - a), 1e-9 * p);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  MpiSession mpi(argc, argv);
+  ::testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
 }
