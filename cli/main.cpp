@@ -4,6 +4,7 @@
 //   crushlab check <case.toml>             validate a case file, write nothing
 //   crushlab generate <grain.toml> [--output FILE] [--overwrite]   macrograin (report §2)
 //   crushlab crush <series.toml> [--tests N] [--workers N] [--output DIR] [--overwrite] [--quiet]
+//   crushlab size-effect <series dir> <series dir>... --output DIR [--overwrite]
 //   crushlab bench contacts [--packing FILE] [--steps N] [--warmup N] [--threads N]
 //   crushlab help | --help | version
 //
@@ -21,6 +22,7 @@
 #include "bench/contact_bench.hpp"
 #include "experiments/crush_series.hpp"
 #include "experiments/macrograin_generation.hpp"
+#include "experiments/size_effect_report.hpp"
 #include "io/crush_case.hpp"
 #include "io/generation_case.hpp"
 #include "io/grain_file.hpp"
@@ -48,6 +50,9 @@ const char* kUsage =
     "  crushlab crush <series.toml> [--tests N] [--workers N] [--output DIR] [--overwrite] [--quiet]\n"
     "      single-grain crushing test series (report §3): per-test curves, tests.csv, Weibull fit\n"
     "      in summary.json, plots (SVG); results go to [output] directory (default results/<name>)\n"
+    "  crushlab size-effect <series dir> <series dir>... --output DIR [--overwrite]\n"
+    "      Weibull fit per crushing series and the size effect sigma0 ~ D^b across them\n"
+    "      (report §3.4.6) against Weibull's -3/m; writes summary.json and SVG plots\n"
     "  crushlab bench contacts [--packing FILE] [--steps N] [--warmup N] [--threads N]\n"
     "      Hertz-Mindlin benchmark on the 25,000-sphere packing (default\n"
     "      ../shared/bench/packing_25k.txt); prints particle-steps per second\n"
@@ -215,7 +220,11 @@ int main(int argc, char** argv) {
     if (cmd == "bench") return cmd_bench(a);
     if (cmd == "generate") return cmd_generate(a);
     if (cmd == "crush") return cmd_crush(a);
-    throw CaseError("command line: unknown command '" + cmd + "' (commands: run, check, generate, crush, bench, help)");
+    if (cmd == "size-effect") {
+      run_size_effect(a.positional, a.output, a.overwrite);
+      return 0;
+    }
+    throw CaseError("command line: unknown command '" + cmd + "' (commands: run, check, generate, crush, size-effect, bench, help)");
   } catch (const CaseError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 1;

@@ -32,6 +32,7 @@ add_library(crushlab_dem
   analysis/crush_validity.cpp
   experiments/crushing_test.cpp
   experiments/crush_series.cpp
+  experiments/size_effect_report.cpp
 )
 target_include_directories(crushlab_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # The engine's hot loops gain from FMA/AVX on the build machine; switch off for portable binaries.

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <numeric>
 
 #include <unistd.h>
@@ -15,6 +16,7 @@
 #include "analysis/crush_validity.hpp"
 #include "experiments/crush_series.hpp"
 #include "experiments/crushing_test.hpp"
+#include "experiments/size_effect_report.hpp"
 #include "io/case_error.hpp"
 #include "io/crush_case.hpp"
 
@@ -210,6 +212,42 @@ TEST(CrushTest, RateAndTimeStepIndependentUpToThePeak) {
     EXPECT_GT(compared, 5);
     EXPECT_NEAR(r.peak_force, ref.peak_force, 0.05 * ref.peak_force);
   }
+}
+
+// The size-effect command reads tests.csv folders: two series whose valid forces lie exactly on
+// Weibull lines with sigma0 = 20 MPa (D = 2 mm) and 10 MPa (D = 4 mm) give b = log(1/2)/log(2) = -1.
+TEST(SizeEffect, ReadsSeriesFoldersAndFitsTheExponent) {
+  const std::string root = (fs::temp_directory_path() / ("crushlab_test_size_" + std::to_string(::getpid()))).string();
+  fs::remove_all(root);
+  const double m = 4.0;
+  std::vector<std::string> dirs;
+  for (const auto& [D, sigma0] : std::vector<std::pair<double, double>>{{2e-3, 20e6}, {4e-3, 10e6}}) {
+    const std::string d = root + "/D" + std::to_string(int(D * 1e3 + 0.5));
+    fs::create_directories(d);
+    std::ofstream f(d + "/tests.csv");
+    f << "test,peak_force_N,strength_Pa,valid,reason\n";
+    const int n = 20;
+    for (int i = 1; i <= n; ++i) {  // P_s(i) = 1 - i/(n+1) exactly on F = F0 (ln(1/P_s))^(1/m)
+      const double F = sigma0 * D * D * std::pow(std::log(1.0 / (1.0 - double(i) / (n + 1))), 1.0 / m);
+      f << i << "," << std::setprecision(17) << F << "," << F / (D * D) << ",1,\"valid\"\n";
+    }
+    f << "99,1.0," << 1.0 / (D * D) << ",0,\"no prominent post-peak drop, say\"\n";  // rejected: not fitted
+    dirs.push_back(d);
+  }
+  const SeriesTable t = read_series_table(dirs[1]);
+  EXPECT_NEAR(t.diameter, 4e-3, 1e-15);
+  EXPECT_EQ(t.valid_forces.size(), 20u);
+  EXPECT_EQ(t.tests, 21);
+  run_size_effect(dirs, root + "/out", false);
+  std::ifstream js(root + "/out/summary.json");
+  const std::string text((std::istreambuf_iterator<char>(js)), std::istreambuf_iterator<char>());
+  const auto pos = text.find("\"b\": ");
+  ASSERT_NE(pos, std::string::npos) << text;
+  EXPECT_NEAR(std::stod(text.substr(pos + 5)), -1.0, 1e-9);
+  EXPECT_TRUE(fs::exists(root + "/out/size_effect.svg"));
+  EXPECT_THROW(run_size_effect(dirs, root + "/out", false), CaseError);  // never overwritten silently
+  EXPECT_THROW(read_series_table(root + "/nothing"), CaseError);
+  fs::remove_all(root);
 }
 
 }  // namespace

@@ -1,0 +1,147 @@
+#include "experiments/size_effect_report.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include "analysis/weibull.hpp"
+#include "io/case_error.hpp"
+#include "io/crush_plots.hpp"
+#include "io/json_writer.hpp"
+
+namespace crushlab {
+namespace fs = std::filesystem;
+namespace {
+
+// Splits one CSV line (fields may be double-quoted with "" for a quote).
+std::vector<std::string> split_csv(const std::string& line) {
+  std::vector<std::string> out(1);
+  bool quoted = false;
+  for (std::size_t k = 0; k < line.size(); ++k) {
+    const char c = line[k];
+    if (quoted) {
+      if (c == '"' && k + 1 < line.size() && line[k + 1] == '"') out.back() += '"', ++k;
+      else if (c == '"') quoted = false;
+      else out.back() += c;
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      out.emplace_back();
+    } else {
+      out.back() += c;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+SeriesTable read_series_table(const std::string& directory) {
+  SeriesTable t;
+  t.directory = directory;
+  const std::string path = directory + "/tests.csv";
+  std::ifstream f(path);
+  if (!f) throw CaseError(path + ": cannot open (not a crushing series folder from `crushlab crush`?)");
+  std::string line;
+  std::getline(f, line);
+  const std::vector<std::string> head = split_csv(line);
+  std::map<std::string, std::size_t> col;
+  for (std::size_t k = 0; k < head.size(); ++k) col[head[k]] = k;
+  for (const char* need : {"peak_force_N", "strength_Pa", "valid"})
+    if (!col.count(need)) throw CaseError(path + ": line 1: column '" + need + "' missing");
+  long lineno = 1;
+  std::vector<double> diameters;
+  while (std::getline(f, line)) {
+    ++lineno;
+    if (line.empty()) continue;
+    const std::vector<std::string> v = split_csv(line);
+    if (v.size() != head.size())
+      throw CaseError(path + ": line " + std::to_string(lineno) + ": " + std::to_string(v.size()) + " fields, header has " +
+                      std::to_string(head.size()));
+    ++t.tests;
+    try {
+      const double F = std::stod(v[col["peak_force_N"]]), s = std::stod(v[col["strength_Pa"]]);
+      if (F > 0 && s > 0) diameters.push_back(std::sqrt(F / s));  // strength = F / D^2
+      if (v[col["valid"]] == "1") t.valid_forces.push_back(F);
+    } catch (const std::exception&) {
+      throw CaseError(path + ": line " + std::to_string(lineno) + ": not a number in peak_force_N or strength_Pa");
+    }
+  }
+  if (diameters.empty()) throw CaseError(path + ": no test with a positive peak force");
+  std::sort(diameters.begin(), diameters.end());
+  t.diameter = diameters[diameters.size() / 2];
+  return t;
+}
+
+void run_size_effect(const std::vector<std::string>& directories, const std::string& output, bool overwrite) {
+  if (directories.size() < 2) throw CaseError("command line: size-effect needs at least two series folders");
+  if (output.empty()) throw CaseError("command line: size-effect needs --output DIR");
+  if (fs::exists(output) && !overwrite)
+    throw CaseError(output + ": results folder exists already; pass --overwrite to replace it");
+  std::vector<SeriesTable> series;
+  std::vector<WeibullFit> fits;
+  for (const std::string& d : directories) {
+    series.push_back(read_series_table(d));
+    if (series.back().valid_forces.size() < 2)
+      throw CaseError(d + "/tests.csv: fewer than 2 valid tests, no Weibull fit possible");
+    fits.push_back(fit_weibull(series.back().valid_forces, series.back().diameter));
+  }
+  std::vector<double> D, s0, forces_m;
+  std::vector<std::vector<double>> forces;
+  std::vector<std::string> names;
+  double m_mean = 0;
+  std::printf("%-40s %8s %5s %10s %10s %7s %7s %7s\n", "series", "D [mm]", "n", "s_mean MPa", "s0 [MPa]", "m", "R2 Ps", "R2 Wp");
+  for (std::size_t k = 0; k < series.size(); ++k) {
+    const WeibullFit& w = fits[k];
+    std::printf("%-40s %8.3f %5zu %10.3f %10.3f %7.3f %7.3f %7.3f\n", series[k].directory.c_str(), series[k].diameter * 1e3,
+                w.n, w.sigma_mean * 1e-6, w.sigma0 * 1e-6, w.m, w.r2_survival, w.r2_weibull_plot);
+    D.push_back(series[k].diameter);
+    s0.push_back(w.sigma0);
+    forces.push_back(series[k].valid_forces);
+    char b[32];
+    std::snprintf(b, sizeof b, "%.3g mm", series[k].diameter * 1e3);
+    names.push_back(b);
+    m_mean += w.m / series.size();
+  }
+  const SizeEffectFit se = fit_size_effect(D, s0);
+  std::printf("size effect: sigma0 = A D^b with b = %.3f (R^2 %.3f); Weibull predicts b = -3/m = %.3f (mean m %.3f)\n", se.b,
+              se.r2, weibull_size_exponent(m_mean), m_mean);
+
+  const fs::path target(output);
+  if (target.has_parent_path()) fs::create_directories(target.parent_path());
+  const std::string tmp = output + ".partial-" + std::to_string(::getpid());
+  fs::remove_all(tmp);
+  fs::create_directories(tmp);
+  try {
+    plot_size_effect(D, s0, m_mean, tmp + "/size_effect.svg", "Size effect of the characteristic strength");
+    plot_survival_sizes(forces, D, names, tmp + "/survival_sizes.svg", "Survival probability by grain size");
+    JsonWriter j;
+    j.begin_object().value("crushlab_version", "0.1.0");
+    j.begin_array("series");
+    for (std::size_t k = 0; k < series.size(); ++k) {
+      const WeibullFit& w = fits[k];
+      j.begin_object().value("directory", series[k].directory).value("diameter_m", series[k].diameter);
+      j.value("tests", series[k].tests).value("valid", static_cast<long>(w.n)).value("m", w.m).value("sigma0_Pa", w.sigma0);
+      j.value("sigma_mean_Pa", w.sigma_mean).value("sigma_sem_Pa", w.sigma_sem);
+      j.value("r2_survival", w.r2_survival).value("r2_weibull_plot", w.r2_weibull_plot).end_object();
+    }
+    j.end_array();
+    j.begin_object("size_effect").value("b", se.b).value("prefactor", se.prefactor).value("r2", se.r2);
+    j.value("mean_m", m_mean).value("weibull_b", weibull_size_exponent(m_mean)).end_object();
+    j.end_object();
+    std::ofstream(tmp + "/summary.json") << j.str();
+    if (fs::exists(target)) fs::remove_all(target);
+    fs::rename(tmp, target);
+  } catch (...) {
+    fs::remove_all(tmp);
+    throw;
+  }
+  std::printf("results: %s/{summary.json, size_effect.svg, survival_sizes.svg}\n", output.c_str());
+}
+
+}  // namespace crushlab
