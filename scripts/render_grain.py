@@ -1,14 +1,36 @@
 #!/usr/bin/env python3
-"""Renders a crushlab grain file (balls and bonds) to a PNG picture, with only the Python
-standard library: orthographic view along a chosen direction, z-buffered shaded spheres, bonds
-drawn as thin dark sticks through the cut-away half (x > 0 removed when --cut is given).
+"""Renders a crushlab grain (balls and bonds) to a PNG picture, with only the Python standard
+library: orthographic view, z-buffered shaded spheres, bonds drawn as thin sticks through the
+cut-away half (x > 0 removed when --cut is given). Input: a ParaView snapshot written by crushlab
+(.vtp: balls with `radius`, bonds as lines with `bond_state`, 0 intact / 1 tension / 2 shear;
+broken bonds are drawn red / blue) or a grain file (.txt).
 
-usage: scripts/render_grain.py GRAIN.txt OUT.png [--size 600] [--cut]
+usage: scripts/render_grain.py GRAIN.vtp|GRAIN.txt OUT.png [--size 600] [--cut]
 """
 import math
 import struct
 import sys
+import xml.etree.ElementTree as ET
 import zlib
+
+
+def read_vtp(path):
+    """Balls (x, y, z, r) and bonds (i, j, state) of a crushlab VTK XML PolyData file (ascii)."""
+    piece = ET.parse(path).getroot().find('PolyData/Piece')
+    def numbers(node, cast):
+        return [cast(t) for t in node.text.split()]
+    pts = numbers(piece.find('Points/DataArray'), float)
+    arrays = {a.get('Name'): a for a in piece.iter('DataArray') if a.get('Name')}
+    radius = numbers(piece.find("PointData/DataArray[@Name='radius']"), float)
+    balls = [(pts[3 * k], pts[3 * k + 1], pts[3 * k + 2], radius[k]) for k in range(len(radius))]
+    bonds = []
+    lines = piece.find('Lines')
+    if lines is not None:
+        conn = numbers(lines.find("DataArray[@Name='connectivity']"), int)
+        state_node = piece.find("CellData/DataArray[@Name='bond_state']")
+        state = numbers(state_node, int) if state_node is not None else [0] * (len(conn) // 2)
+        bonds = [(conn[2 * k], conn[2 * k + 1], state[k]) for k in range(len(conn) // 2)]
+    return balls, bonds
 
 
 def read_grain(path):
@@ -21,7 +43,7 @@ def read_grain(path):
             if t[0] == 'ball':
                 balls.append(tuple(float(v) for v in t[1:5]))
             elif t[0] == 'bond':
-                bonds.append((int(t[1]), int(t[2])))
+                bonds.append((int(t[1]), int(t[2]), 0))
     return balls, bonds
 
 
@@ -42,7 +64,10 @@ def main():
         sys.exit(__doc__)
     size = int(args[args.index('--size') + 1]) if '--size' in args else 600
     cut = '--cut' in args
-    balls, bonds = read_grain(args[0])
+    balls, bonds = read_vtp(args[0]) if args[0].endswith('.vtp') else read_grain(args[0])
+    # centre the picture on the balls' centroid (a crushed grain sits on its platen at z = 0)
+    c = [sum(b[k] for b in balls) / len(balls) for k in range(3)]
+    balls = [(x - c[0], y - c[1], z - c[2], r) for x, y, z, r in balls]
     # view from (1, 0.6, 0.8): screen axes u, v and depth
     view = (1.0, 0.6, 0.8)
     n = math.sqrt(sum(c * c for c in view))
@@ -86,7 +111,8 @@ def main():
                 shade = 0.25 + 0.75 * max(0.0, dot(nrm, light))
                 rgb[3 * i:3 * i + 3] = bytes(min(255, int(255 * c * shade)) for c in base)
     if cut:  # bonds of the removed half, seen in front of the cut face
-        for i, j in bonds:
+        colour = {0: b'\x30\x30\x80', 1: b'\xd0\x20\x20', 2: b'\x20\x90\xd0'}
+        for i, j, state in bonds:
             if shown[i] and shown[j]:
                 continue
             a, b = balls[i], balls[j]
@@ -98,7 +124,7 @@ def main():
                     for oy in (0, 1):
                         q = (py + oy) * size + px + ox
                         if 0 <= px + ox < size and 0 <= py + oy < size and dot(p, d) + 1e-9 > zbuf[q] - 2 * rmax:
-                            rgb[3 * q:3 * q + 3] = b'\x30\x30\x80'
+                            rgb[3 * q:3 * q + 3] = colour.get(state, colour[0])
     write_png(args[1], size, size, rgb)
     print(f"{args[1]}: {sum(shown)} of {len(balls)} balls, {len(bonds)} bonds")
 

@@ -17,6 +17,7 @@
 #include "io/crush_plots.hpp"
 #include "io/hdf5_file.hpp"
 #include "io/json_writer.hpp"
+#include "io/vtk_writer.hpp"
 
 namespace crushlab {
 namespace fs = std::filesystem;
@@ -217,6 +218,13 @@ CrushSeriesResult run_crush_series(const CrushCase& c, const CrushOptions& o) {
       const CrushTestResult* ex = &out.tests[0];
       for (const CrushTestResult& r : out.tests)
         if (r.error.empty() && r.judgement.valid) { ex = &r; break; }
+      if (ex->error.empty() && !ex->final_position.empty()) {
+        // ParaView snapshot of that test at the end: micrograins and bonds with bond_state
+        std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
+        for (const auto& [i, j] : spec.grain.bonds) pairs.push_back({std::min(i, j), std::max(i, j)});
+        write_bonded_vtp(tmp + "/crushed_example.vtp", ex->final_position, spec.grain.radii, pairs, ex->bond_state);
+        files.push_back("crushed_example.vtp");
+      }
       if (ex->error.empty() && !ex->series.strain.empty()) {
         plot_force_strain(ex->series.strain, ex->series.force_top, ex->series.broken_tension,
                           ex->series.broken_shear, tmp + "/force_strain.svg",

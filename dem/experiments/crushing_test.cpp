@@ -271,6 +271,9 @@ CrushTestResult run_crushing_test(const CrushTestSpec& spec, long index, std::ui
 
   // --- 6. fragments over the intact bonds ---
   const Fragments fr = find_fragments(n, sim.bonds);
+  r.final_position = sim.particles.position;  // never sorted here: grain-file order
+  r.bond_state.resize(sim.bonds.size());
+  for (std::size_t b = 0; b < sim.bonds.size(); ++b) r.bond_state[b] = static_cast<std::uint8_t>(sim.bonds.failure[b]);
   r.fragment_sizes = fr.size;
   std::sort(r.fragment_sizes.begin(), r.fragment_sizes.end(), std::greater<>());
   r.particle_steps = drop_particle_steps + static_cast<double>(n) * steps;

@@ -53,6 +53,8 @@ struct CrushTestResult {
   double energy_relative_error = 0;
   double wall_seconds = 0;
   double particle_steps = 0;                // drop + compression
+  std::vector<Vec3> final_position;         // micrograins at the end (grain-file order)
+  std::vector<std::uint8_t> bond_state;     // per bond at the end: 0 intact, 1 tension, 2 shear
   std::string error;                        // non-empty: the test could not be run
   CrushSeries series;
 };
