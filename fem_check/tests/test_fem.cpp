@@ -12,8 +12,9 @@
 //     the prescribed cap pressure and has no shear, it satisfies the equilibrium equations in
 //     the interior, it carries F across the equatorial plane, its Legendre traction series converges to the cap load, and its point-load limit is the closed form
 //     21/(pi (7 + 5 nu)) F/d^2.
-// The meshes are the small CI meshes (all FEM tests in about a minute on one core); the
-// converged studies are made with `crushlab fem` and a [study] case (docs/fem_check.md).
+// The meshes are the small CI meshes (all FEM tests: 45 s in one process, 105-205 s under
+// ctest with one process per test, on a shared 2-core machine); the converged studies are
+// made with `crushlab-fem` and the [study] cases in fem_check/studies (docs/fem_check.md).
 #include "analytic.hpp"
 #include "grain_problem.hpp"
 
