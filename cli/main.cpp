@@ -5,11 +5,13 @@
 //   crushlab generate <grain.toml> [--output FILE] [--overwrite]   macrograin (report §2)
 //   crushlab crush <series.toml> [--tests N] [--workers N] [--output DIR] [--overwrite] [--quiet]
 //   crushlab size-effect <series dir> <series dir>... --output DIR [--overwrite]
+//   crushlab fem <case.toml> [--output DIR] [--overwrite]   FEM grain stress verifier (runs crushlab-fem)
 //   crushlab bench contacts [--packing FILE] [--steps N] [--warmup N] [--threads N]
 //   crushlab help | --help | version
 //
 // Exit codes: 0 success, 1 bad input (case file, packing, CLI arguments), 3 internal error.
 #include <omp.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
@@ -53,6 +55,8 @@ const char* kUsage =
     "  crushlab size-effect <series dir> <series dir>... --output DIR [--overwrite]\n"
     "      Weibull fit per crushing series and the size effect sigma0 ~ D^b across them\n"
     "      (report §3.4.6) against Weibull's -3/m; writes summary.json and SVG plots\n"
+    "  crushlab fem <case.toml> [--output DIR] [--overwrite]\n"
+    "      FEM grain stress verifier (deal.II): runs build/bin/crushlab-fem; keys docs/fem_check.md\n"
     "  crushlab bench contacts [--packing FILE] [--steps N] [--warmup N] [--threads N]\n"
     "      Hertz-Mindlin benchmark on the 25,000-sphere packing (default\n"
     "      ../shared/bench/packing_25k.txt); prints particle-steps per second\n"
@@ -214,6 +218,17 @@ int main(int argc, char** argv) {
       std::puts("crushlab 0.1.0");
       return 0;
     }
+    if (cmd == "fem") {
+      // The FEM verifier is its own executable next to this one (it links deal.II, PETSc and
+      // MPI, which the DEM commands do not need): replace this process by it.
+      const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
+      const std::string fem = (std::filesystem::path(self).parent_path() / "crushlab-fem").string();
+      std::vector<char*> args{const_cast<char*>(fem.c_str())};
+      for (int i = 2; i < argc; ++i) args.push_back(argv[i]);
+      args.push_back(nullptr);
+      execv(fem.c_str(), args.data());
+      throw std::runtime_error("cannot start " + fem + " (build the crushlab-fem target)");
+    }
     const Args a = parse(argc, argv, 2);
     if (cmd == "run") return cmd_run(a, false);
     if (cmd == "check") return cmd_run(a, true);
@@ -224,7 +239,7 @@ int main(int argc, char** argv) {
       run_size_effect(a.positional, a.output, a.overwrite);
       return 0;
     }
-    throw CaseError("command line: unknown command '" + cmd + "' (commands: run, check, generate, crush, size-effect, bench, help)");
+    throw CaseError("command line: unknown command '" + cmd + "' (commands: run, check, generate, crush, size-effect, fem, bench, help)");
   } catch (const CaseError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 1;

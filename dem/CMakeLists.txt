@@ -29,6 +29,7 @@ add_library(crushlab_dem
   io/grain_file.cpp
   io/generation_case.cpp
   io/crush_case.cpp
+  io/results_folder.cpp
   analysis/crush_validity.cpp
   experiments/crushing_test.cpp
   experiments/crush_series.cpp

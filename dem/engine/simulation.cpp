@@ -124,17 +124,22 @@ void Simulation::initialize() {
   time_ = 0.0;
   steps_ = 0;
   energy_ = EnergyLedger{};
+  // Initial forces at x0: springs of contacts present at the start begin unstretched.
+  reevaluate_contacts();
+  energy_.initial = kinetic_translation() + kinetic_rotation() + energy_.strain_contacts + energy_.strain_bonds;
+  phase_times_ = PhaseTimes{};
+  initialized_ = true;
+}
+
+void Simulation::reevaluate_contacts() {
   rebuild_contact_lists();
-  // Initial forces at x0, evaluated with a zero increment (dt = 0): springs of contacts present
-  // at the start begin unstretched and nothing is booked as dissipated.
+  // Forces at the current positions with a zero increment (dt = 0): nothing is booked as
+  // dissipated and no shear spring is stretched.
   const double dt = settings.time_step;
   settings.time_step = 0.0;
   compute_forces();
   settings.time_step = dt;
   for (std::size_t w = 0; w < walls.size(); ++w) wall_force_prev_[w] = -walls[w].force;
-  energy_.initial = kinetic_translation() + kinetic_rotation() + energy_.strain_contacts + energy_.strain_bonds;
-  phase_times_ = PhaseTimes{};
-  initialized_ = true;
 }
 
 void Simulation::release_clump(std::size_t c, bool stop_motion) {
@@ -143,14 +148,8 @@ void Simulation::release_clump(std::size_t c, bool stop_motion) {
     clumps.velocity[c] = clumps.angular_momentum[c] = clumps.angular_velocity[c] = Vec3{};
   }
   clumps.release(particles, c);
-  rebuild_contact_lists();
-  // Forces at the unchanged positions with a zero increment (as in initialize()): contacts
-  // between former members that overlap now push with their full elastic force.
-  const double dt = settings.time_step;
-  settings.time_step = 0.0;
-  compute_forces();
-  settings.time_step = dt;
-  for (std::size_t w = 0; w < walls.size(); ++w) wall_force_prev_[w] = -walls[w].force;
+  // contacts between former members that overlap now push with their full elastic force
+  reevaluate_contacts();
   energy_.initial += kinetic_translation() + kinetic_rotation() + energy_.strain_contacts + energy_.strain_bonds - before;
 }
 

@@ -103,6 +103,7 @@ class Simulation {
 
  private:
   void rebuild_contact_lists();
+  void reevaluate_contacts();  // contact lists and forces at the current state, zero increment
   void build_wall_candidates(Wall& w);
   void compute_forces();
   void update_servo_walls();

@@ -17,19 +17,12 @@
 #include "io/crush_plots.hpp"
 #include "io/hdf5_file.hpp"
 #include "io/json_writer.hpp"
+#include "io/results_folder.hpp"
 #include "io/vtk_writer.hpp"
 
 namespace crushlab {
 namespace fs = std::filesystem;
 namespace {
-
-std::string fmt_time(double s) {
-  char b[32];
-  if (s < 120) std::snprintf(b, sizeof b, "%.0f s", s);
-  else if (s < 7200) std::snprintf(b, sizeof b, "%.1f min", s / 60);
-  else std::snprintf(b, sizeof b, "%.1f h", s / 3600);
-  return b;
-}
 
 std::string test_name(long i) {
   char b[32];
@@ -123,8 +116,7 @@ void write_csv(const std::string& path, const CrushCase& c, const std::vector<Cr
 CrushSeriesResult run_crush_series(const CrushCase& c, const CrushOptions& o) {
   CrushSeriesResult out;
   const std::string dir = o.output_dir.empty() ? c.output_directory : o.output_dir;
-  if (fs::exists(dir) && !o.overwrite)
-    throw CaseError(dir + ": results folder exists already; pass --overwrite to replace it, or set [output] directory");
+  check_results_folder(dir, o.overwrite);
   const long n = o.tests > 0 ? o.tests : c.tests;
   unsigned hw = std::thread::hardware_concurrency();
   int workers = o.workers > 0 ? o.workers : (c.workers > 0 ? c.workers : static_cast<int>(hw ? hw : 1));
@@ -162,7 +154,7 @@ CrushSeriesResult run_crush_series(const CrushCase& c, const CrushOptions& o) {
         const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         std::fprintf(stderr, "[%3ld/%ld] test %4ld: peak %.4g N at strain %.4f, %s; elapsed %s, ETA %s, %.3g particle-steps/s\n",
                      k, n, i, r.peak_force, r.peak_strain, r.error.empty() ? r.judgement.reason.c_str() : r.error.c_str(),
-                     fmt_time(el).c_str(), fmt_time(el * (n - k) / k).c_str(), psteps.load() / std::max(el, 1e-9));
+                     format_duration(el).c_str(), format_duration(el * (n - k) / k).c_str(), psteps.load() / std::max(el, 1e-9));
       }
       out.tests[i] = std::move(r);
     }
@@ -192,7 +184,7 @@ CrushSeriesResult run_crush_series(const CrushCase& c, const CrushOptions& o) {
     }
   }
   std::printf("finished %ld tests in %s (%.3g particle-steps/s over %d workers): %ld valid, %ld rejected, %ld errors\n", n,
-              fmt_time(out.wall_seconds).c_str(), out.particle_steps / std::max(out.wall_seconds, 1e-9), workers,
+              format_duration(out.wall_seconds).c_str(), out.particle_steps / std::max(out.wall_seconds, 1e-9), workers,
               out.valid, n - out.valid - errors, errors);
   if (have_fit) {
     std::printf("Weibull (valid tests, n = %zu): m = %.3f, F0 = %.4g N, sigma0 = F0/D^2 = %.4g MPa, sigma_mean = %.4g MPa "
@@ -203,14 +195,8 @@ CrushSeriesResult run_crush_series(const CrushCase& c, const CrushOptions& o) {
     std::printf("Weibull: fewer than 2 valid tests, no fit\n");
   }
 
-  // Write into a temporary folder, then move it into place.
-  const fs::path target(dir);
-  if (target.has_parent_path()) fs::create_directories(target.parent_path());
-  const std::string tmp = dir + ".partial-" + std::to_string(::getpid());
-  fs::remove_all(tmp);
-  fs::create_directories(tmp);
   std::vector<std::string> files = {"results.h5", "tests.csv", "summary.json"};
-  try {
+  write_results_folder(dir, o.overwrite, [&](const std::string& tmp) {
     write_h5(tmp + "/results.h5", c, out.tests);
     write_csv(tmp + "/tests.csv", c, out.tests);
     if (c.plots) {
@@ -275,12 +261,7 @@ CrushSeriesResult run_crush_series(const CrushCase& c, const CrushOptions& o) {
     j.end_array();
     j.end_object();
     std::ofstream(tmp + "/summary.json") << j.str();
-    if (fs::exists(target)) fs::remove_all(target);  // only reached with --overwrite
-    fs::rename(tmp, target);
-  } catch (...) {
-    fs::remove_all(tmp);
-    throw;
-  }
+  });
   out.directory = dir;
   std::printf("results: %s/{", dir.c_str());
   for (std::size_t k = 0; k < files.size(); ++k) std::printf("%s%s", k ? ", " : "", files[k].c_str());

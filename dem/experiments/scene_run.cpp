@@ -13,6 +13,7 @@
 #include "io/case_error.hpp"
 #include "io/hdf5_file.hpp"
 #include "io/json_writer.hpp"
+#include "io/results_folder.hpp"
 #include "io/vtk_writer.hpp"
 
 namespace crushlab {
@@ -86,14 +87,6 @@ void sample(const SceneCase& c, const Simulation& s, double dt, Series& out) {
     out.add(p + "normal_force", st.normal_force, "N");
     out.add(p + "overlap", st.overlap, "m");
   }
-}
-
-std::string fmt_time(double s) {
-  char b[32];
-  if (s < 120) std::snprintf(b, sizeof b, "%.0f s", s);
-  else if (s < 7200) std::snprintf(b, sizeof b, "%.1f min", s / 60);
-  else std::snprintf(b, sizeof b, "%.1f h", s / 3600);
-  return b;
 }
 
 void write_results(const std::string& dir, const SceneCase& c, const Simulation& s, const Series& series,
@@ -205,8 +198,7 @@ void print_balance(const Simulation& s) {
 
 std::string run_scene(SceneCase& c, const RunOptions& o) {
   const std::string dir = o.output_dir.empty() ? c.output.directory : o.output_dir;
-  if (fs::exists(dir) && !o.overwrite)
-    throw CaseError(dir + ": results folder exists already; pass --overwrite to replace it, or set [output] directory");
+  check_results_folder(dir, o.overwrite);
   const int threads = o.threads > 0 ? o.threads : (c.threads > 0 ? c.threads : omp_get_num_procs());
   omp_set_num_threads(threads);
 
@@ -270,8 +262,8 @@ std::string run_scene(SceneCase& c, const RunOptions& o) {
       const double frac = s.time() / c.duration;
       const EquilibriumMeasures q = s.equilibrium();
       std::fprintf(stderr, "[%5.1f%%] step %ld  t = %.4e s  unbalanced/contact max %.2e mean %.2e  elapsed %s  ETA %s\n",
-                   100 * frac, n, s.time(), q.max_ratio(), q.mean_ratio(), fmt_time(elapsed).c_str(),
-                   fmt_time(elapsed * (1 - frac) / std::max(frac, 1e-9)).c_str());
+                   100 * frac, n, s.time(), q.max_ratio(), q.mean_ratio(), format_duration(elapsed).c_str(),
+                   format_duration(elapsed * (1 - frac) / std::max(frac, 1e-9)).c_str());
     }
   }
   if (s.step_count() % c.output.interval != 0) sample(c, s, s.settings.time_step, series);
@@ -289,20 +281,9 @@ std::string run_scene(SceneCase& c, const RunOptions& o) {
     std::printf("wall %-10s force (%.5e, %.5e, %.5e) N, %d contacts\n", w.name.c_str(), w.force.x, w.force.y, w.force.z, w.contacts);
   print_balance(s);
 
-  // Write everything into a temporary folder, then move it into place.
-  const fs::path target(dir);
-  if (target.has_parent_path()) fs::create_directories(target.parent_path());
-  const std::string tmp = dir + ".partial-" + std::to_string(::getpid());
-  fs::remove_all(tmp);
-  fs::create_directories(tmp);
-  try {
+  write_results_folder(dir, o.overwrite, [&](const std::string& tmp) {
     write_results(tmp, c, s, series, est, wall_seconds, stop_reason);
-    if (fs::exists(target)) fs::remove_all(target);  // only reached with --overwrite
-    fs::rename(tmp, target);
-  } catch (...) {
-    fs::remove_all(tmp);
-    throw;
-  }
+  });
   std::printf("results: %s/{results.h5, summary.json, particles_final.vtp}\n", dir.c_str());
   return dir;
 }

@@ -13,6 +13,7 @@
 #include "io/case_error.hpp"
 #include "io/crush_plots.hpp"
 #include "io/json_writer.hpp"
+#include "io/results_folder.hpp"
 
 namespace crushlab {
 namespace fs = std::filesystem;
@@ -81,8 +82,7 @@ SeriesTable read_series_table(const std::string& directory) {
 void run_size_effect(const std::vector<std::string>& directories, const std::string& output, bool overwrite) {
   if (directories.size() < 2) throw CaseError("command line: size-effect needs at least two series folders");
   if (output.empty()) throw CaseError("command line: size-effect needs --output DIR");
-  if (fs::exists(output) && !overwrite)
-    throw CaseError(output + ": results folder exists already; pass --overwrite to replace it");
+  check_results_folder(output, overwrite);
   std::vector<SeriesTable> series;
   std::vector<WeibullFit> fits;
   for (const std::string& d : directories) {
@@ -112,12 +112,7 @@ void run_size_effect(const std::vector<std::string>& directories, const std::str
   std::printf("size effect: sigma0 = A D^b with b = %.3f (R^2 %.3f); Weibull predicts b = -3/m = %.3f (mean m %.3f)\n", se.b,
               se.r2, weibull_size_exponent(m_mean), m_mean);
 
-  const fs::path target(output);
-  if (target.has_parent_path()) fs::create_directories(target.parent_path());
-  const std::string tmp = output + ".partial-" + std::to_string(::getpid());
-  fs::remove_all(tmp);
-  fs::create_directories(tmp);
-  try {
+  write_results_folder(output, overwrite, [&](const std::string& tmp) {
     plot_size_effect(D, s0, m_mean, tmp + "/size_effect.svg", "Size effect of the characteristic strength");
     plot_survival_sizes(forces, D, names, tmp + "/survival_sizes.svg", "Survival probability by grain size");
     JsonWriter j;
@@ -135,12 +130,7 @@ void run_size_effect(const std::vector<std::string>& directories, const std::str
     j.value("mean_m", m_mean).value("weibull_b", weibull_size_exponent(m_mean)).end_object();
     j.end_object();
     std::ofstream(tmp + "/summary.json") << j.str();
-    if (fs::exists(target)) fs::remove_all(target);
-    fs::rename(tmp, target);
-  } catch (...) {
-    fs::remove_all(tmp);
-    throw;
-  }
+  });
   std::printf("results: %s/{summary.json, size_effect.svg, survival_sizes.svg}\n", output.c_str());
 }
 
