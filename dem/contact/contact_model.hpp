@@ -76,7 +76,8 @@ struct ContactResult {
 };
 
 // Evaluates the composed law for one contact and updates its history. U > 0 is required.
-inline ContactResult evaluate_contact(const ContactModel& model, const PairProperties& p,
+// Forced inline: it is the body of the engine's pair loop (a call per contact cost ~30%).
+[[gnu::always_inline]] inline ContactResult evaluate_contact(const ContactModel& model, const PairProperties& p,
                                       const ContactGeometry& g, ContactHistory& h) {
   ContactResult r;
   const Vec3& n = g.normal;
