@@ -3,7 +3,7 @@
 //   crushlab run <case.toml> [--overwrite] [--threads N] [--output DIR] [--quiet]
 //   crushlab check <case.toml>             validate a case file, write nothing
 //   crushlab generate <grain.toml> [--output FILE] [--overwrite]   macrograin (report §2)
-//   crushlab crush <series.toml> [--tests N] [--workers N] [--output DIR] [--overwrite] [--quiet]
+//   crushlab crush <series.toml> [--tests N] [--workers N] [--output DIR] [--overwrite] [--resume] [--quiet]
 //   crushlab size-effect <series dir> <series dir>... --output DIR [--overwrite]
 //   crushlab fem <case.toml> [--output DIR] [--overwrite]   FEM grain stress verifier (runs crushlab-fem)
 //   crushlab bench contacts [--packing FILE] [--steps N] [--warmup N] [--threads N]
@@ -49,9 +49,10 @@ const char* kUsage =
     "  crushlab generate <grain.toml> [--output FILE] [--overwrite]\n"
     "      generate a bonded macrograin (report §2 steps 1-6); writes FILE (grain file),\n"
     "      FILE.json (its properties) and FILE.vtp (ParaView: balls and bonds)\n"
-    "  crushlab crush <series.toml> [--tests N] [--workers N] [--output DIR] [--overwrite] [--quiet]\n"
+    "  crushlab crush <series.toml> [--tests N] [--workers N] [--output DIR] [--overwrite] [--resume] [--quiet]\n"
     "      single-grain crushing test series (report §3): per-test curves, tests.csv, Weibull fit\n"
-    "      in summary.json, plots (SVG); results go to [output] directory (default results/<name>)\n"
+    "      in summary.json, plots (SVG); results go to [output] directory (default results/<name>);\n"
+    "      finished tests are checkpointed in <dir>.checkpoint, --resume continues an interrupted series\n"
     "  crushlab size-effect <series dir> <series dir>... --output DIR [--overwrite]\n"
     "      Weibull fit per crushing series and the size effect sigma0 ~ D^b across them\n"
     "      (report §3.4.6) against Weibull's -3/m; writes summary.json and SVG plots\n"
@@ -66,7 +67,7 @@ const char* kUsage =
 
 struct Args {
   std::vector<std::string> positional;
-  bool overwrite = false, quiet = false;
+  bool overwrite = false, quiet = false, resume = false;
   int threads = -1;
   long steps = 2000, warmup = 200;
   long tests = 0;
@@ -93,6 +94,7 @@ Args parse(int argc, char** argv, int from) {
     };
     if (s == "--overwrite") a.overwrite = true;
     else if (s == "--quiet") a.quiet = true;
+    else if (s == "--resume") a.resume = true;
     else if (s == "--threads") a.threads = static_cast<int>(parse_long(s, next(), 1, 256));
     else if (s == "--steps") a.steps = parse_long(s, next(), 1, 1'000'000'000);
     else if (s == "--warmup") a.warmup = parse_long(s, next(), 0, 1'000'000'000);
@@ -140,6 +142,7 @@ int cmd_crush(const Args& a) {
   o.overwrite = a.overwrite;
   o.workers = a.workers;
   o.tests = a.tests;
+  o.resume = a.resume;
   o.output_dir = a.output;
   o.progress = !a.quiet;
   run_crush_series(c, o);

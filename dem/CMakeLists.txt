@@ -30,6 +30,7 @@ add_library(crushlab_dem
   io/generation_case.cpp
   io/crush_case.cpp
   io/results_folder.cpp
+  io/crush_checkpoint.cpp
   analysis/crush_validity.cpp
   experiments/crushing_test.cpp
   experiments/crush_series.cpp

@@ -18,6 +18,7 @@
 #include "experiments/crushing_test.hpp"
 #include "experiments/size_effect_report.hpp"
 #include "io/case_error.hpp"
+#include "io/crush_checkpoint.hpp"
 #include "io/crush_case.hpp"
 
 namespace crushlab {
@@ -248,6 +249,54 @@ TEST(SizeEffect, ReadsSeriesFoldersAndFitsTheExponent) {
   EXPECT_THROW(run_size_effect(dirs, root + "/out", false), CaseError);  // never overwritten silently
   EXPECT_THROW(read_series_table(root + "/nothing"), CaseError);
   fs::remove_all(root);
+}
+
+// An interrupted series resumes from its checkpoints: a finished test is loaded (marked by a
+// wall time no run can have), the missing one is run, the checkpoint folder goes when complete.
+TEST(CrushSeries, ResumesFromCheckpointsOfFinishedTests) {
+  const CrushCase c = read_crush_case(kCases + "short_2mm.toml");
+  const std::string dir = (fs::temp_directory_path() / ("crushlab_test_resume_" + std::to_string(::getpid()))).string();
+  const std::string ck = dir + ".checkpoint";
+  fs::remove_all(dir);
+  fs::remove_all(ck);
+  CrushTestResult r0 = run_crushing_test(c.test, 0, crush_test_seed(c.seed, 0));
+  r0.wall_seconds = 12345.0;
+  fs::create_directories(ck);
+  std::ofstream(ck + "/case.toml") << c.text;
+  write_test_checkpoint(ck + "/test_0000.bin", r0);
+  // the round trip keeps every number
+  const CrushTestResult back = read_test_checkpoint(ck + "/test_0000.bin");
+  EXPECT_EQ(back.series.force_top, r0.series.force_top);
+  EXPECT_EQ(back.series.energy_residual, r0.series.energy_residual);
+  EXPECT_EQ(back.final_position.size(), r0.final_position.size());
+  EXPECT_EQ(back.bond_state, r0.bond_state);
+  EXPECT_EQ(back.judgement.reason, r0.judgement.reason);
+  EXPECT_EQ(back.alpha, r0.alpha);
+  EXPECT_EQ(back.fragment_sizes, r0.fragment_sizes);
+  // a truncated checkpoint is recognised
+  {
+    std::ifstream in(ck + "/test_0000.bin", std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::ofstream(ck + "/broken.bin", std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+    EXPECT_THROW(read_test_checkpoint(ck + "/broken.bin"), std::runtime_error);
+    fs::remove(ck + "/broken.bin");
+  }
+  CrushOptions o;
+  o.output_dir = dir;
+  o.tests = 2;
+  o.workers = 1;
+  o.progress = false;
+  EXPECT_THROW(run_crush_series(c, o), CaseError);  // not without --resume
+  o.resume = true;
+  const CrushSeriesResult s = run_crush_series(c, o);
+  ASSERT_EQ(s.tests.size(), 2u);
+  EXPECT_EQ(s.tests[0].wall_seconds, 12345.0);  // loaded, not re-run
+  EXPECT_EQ(s.tests[0].series.force_top, r0.series.force_top);
+  EXPECT_NE(s.tests[1].wall_seconds, 12345.0);
+  EXPECT_GT(s.tests[1].peak_force, 0.0);
+  EXPECT_FALSE(fs::exists(ck));
+  EXPECT_TRUE(fs::exists(dir + "/tests.csv"));
+  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -14,6 +14,7 @@
 
 #include "analysis/weibull.hpp"
 #include "io/case_error.hpp"
+#include "io/crush_checkpoint.hpp"
 #include "io/crush_plots.hpp"
 #include "io/hdf5_file.hpp"
 #include "io/json_writer.hpp"
@@ -130,12 +131,45 @@ CrushSeriesResult run_crush_series(const CrushCase& c, const CrushOptions& o) {
   std::fflush(stdout);
 
   out.tests.resize(n);
+  // Checkpoints: finished tests of an interrupted run of this series are loaded, not re-run.
+  const std::string ck = dir + ".checkpoint";
+  std::vector<long> todo;
+  {
+    std::string started_with;
+    if (fs::exists(ck + "/case.toml")) {
+      std::ifstream f(ck + "/case.toml");
+      started_with.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+    }
+    if (fs::exists(ck) && !o.resume)
+      throw CaseError(ck + ": an interrupted run of this series left its finished tests here; pass --resume to continue it, or remove the folder");
+    if (fs::exists(ck) && started_with != c.text)
+      throw CaseError(ck + ": was started from a different case text than " + c.file + "; remove it to start afresh");
+    fs::create_directories(ck);
+    if (!fs::exists(ck + "/case.toml")) std::ofstream(ck + "/case.toml") << c.text;
+    long loaded = 0;
+    for (long i = 0; i < n; ++i) {
+      const std::string f = ck + "/" + test_name(i) + ".bin";
+      if (fs::exists(f)) {
+        try {
+          out.tests[i] = read_test_checkpoint(f);
+          ++loaded;
+          continue;
+        } catch (const std::runtime_error& e) {
+          std::fprintf(stderr, "%s; running that test again\n", e.what());
+        }
+      }
+      todo.push_back(i);
+    }
+    if (loaded > 0) std::printf("resuming: %ld of %ld tests loaded from %s\n", loaded, n, ck.c_str());
+  }
+  const long n_run = static_cast<long>(todo.size());
   std::atomic<long> next{0}, done{0};
   std::atomic<double> psteps{0.0};
   std::mutex print_mutex;
   const auto t0 = std::chrono::steady_clock::now();
   auto worker = [&]() {
-    for (long i = next++; i < n; i = next++) {
+    for (long t = next++; t < n_run; t = next++) {
+      const long i = todo[t];
       CrushTestResult r;
       try {
         r = run_crushing_test(spec, i, crush_test_seed(c.seed, i));
@@ -148,19 +182,21 @@ CrushSeriesResult run_crush_series(const CrushCase& c, const CrushOptions& o) {
       double cur = psteps.load();
       while (!psteps.compare_exchange_weak(cur, cur + r.particle_steps)) {
       }
+      if (r.error.empty()) write_test_checkpoint(ck + "/" + test_name(i) + ".bin", r);
       const long k = ++done;
       if (o.progress) {
         std::lock_guard<std::mutex> lock(print_mutex);
         const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         std::fprintf(stderr, "[%3ld/%ld] test %4ld: peak %.4g N at strain %.4f, %s; elapsed %s, ETA %s, %.3g particle-steps/s\n",
-                     k, n, i, r.peak_force, r.peak_strain, r.error.empty() ? r.judgement.reason.c_str() : r.error.c_str(),
-                     format_duration(el).c_str(), format_duration(el * (n - k) / k).c_str(), psteps.load() / std::max(el, 1e-9));
+                     k, n_run, i, r.peak_force, r.peak_strain, r.error.empty() ? r.judgement.reason.c_str() : r.error.c_str(),
+                     format_duration(el).c_str(), format_duration(el * (n_run - k) / k).c_str(), psteps.load() / std::max(el, 1e-9));
       }
       out.tests[i] = std::move(r);
     }
   };
   std::vector<std::thread> pool;
-  for (int w = 0; w < workers; ++w) pool.emplace_back(worker);
+  workers = static_cast<int>(std::max<long>(1, std::min<long>(workers, n_run)));
+  for (int w = 0; w < workers && n_run > 0; ++w) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
   out.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   out.particle_steps = psteps.load();
@@ -262,6 +298,7 @@ CrushSeriesResult run_crush_series(const CrushCase& c, const CrushOptions& o) {
     j.end_object();
     std::ofstream(tmp + "/summary.json") << j.str();
   });
+  fs::remove_all(ck);  // the results are complete
   out.directory = dir;
   std::printf("results: %s/{", dir.c_str());
   for (std::size_t k = 0; k < files.size(); ++k) std::printf("%s%s", k ? ", " : "", files[k].c_str());

@@ -7,6 +7,8 @@
 //   summary.json  Weibull fit of the valid tests (m, F0, sigma0, sigma_mean, s/sqrt(n), R^2),
 //                 counts, performance
 //   *.svg         force-strain with broken bonds, survival probability, Weibull plot, (alpha, beta) map
+// While it runs, every finished test is checkpointed in "<dir>.checkpoint/" (io/crush_checkpoint.hpp);
+// an interrupted series continues with resume = true (`--resume`) and runs only the missing tests.
 #pragma once
 #include <string>
 #include <vector>
@@ -22,6 +24,7 @@ struct CrushOptions {
   long tests = 0;           // > 0 overrides the case
   std::string output_dir;   // non-empty overrides the case
   bool progress = true;
+  bool resume = false;      // continue an interrupted series from its checkpoint folder
 };
 
 struct CrushSeriesResult {
