@@ -250,7 +250,10 @@ CrushTestResult run_crushing_test(const CrushTestSpec& spec, long index, std::ui
     }
     if (strain >= spec.max_strain) break;
     if (f <= (1 - spec.min_drop) * r.peak_force) dropped = true;
-    if (spec.stop_below_peak > 0 && dropped && f < spec.stop_below_peak * r.peak_force) {
+    // early stop only after a fracture (an asperity breaking off also drops the force, but the
+    // grain is still whole and its main peak is to come)
+    if (spec.stop_below_peak > 0 && dropped && f < spec.stop_below_peak * r.peak_force &&
+        sim.bonds.broken(BondFailure::kTension) + sim.bonds.broken(BondFailure::kShear) >= spec.min_broken * nbonds) {
       if (s.strain.back() < strain) sample(strain);
       break;
     }

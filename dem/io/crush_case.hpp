@@ -48,7 +48,8 @@ struct CrushTestSpec {
   bool force_time_step = false;
   double sample_strain = 1e-4;     // strain between samples of the series
   double stop_below_peak = 0.0;    // > 0: stop once the force fell below this fraction of the peak
-                                   //       after the post-peak drop (saves time; 0 = to max_strain)
+                                   //       after the post-peak drop with at least min_broken of the
+                                   //       bonds broken (saves time; 0 = to max_strain)
   // validity (§3.1; analysis/crush_validity.hpp)
   double min_drop = 0.5;           // post-peak force must fall to (1 - min_drop) x peak
   double min_broken = 0.02;        // broken-bond ratio needed at the end of the drop
