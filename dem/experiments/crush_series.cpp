@@ -92,7 +92,7 @@ void write_h5(const std::string& path, const CrushCase& c, const std::vector<Cru
   h5.write("/table/largest_fragment_fraction", largest, 1, "-");
 }
 
-void write_csv(const std::string& path, const CrushCase& c, const std::vector<CrushTestResult>& tests) {
+void write_csv(const std::string& path, const std::vector<CrushTestResult>& tests) {
   std::ofstream f(path);
   f << "test,seed,alpha0_rad,beta0_rad,alpha_rad,beta_rad,gamma_rad,peak_force_N,strain_at_peak,strength_Pa,"
        "valid,reason,broken_tension,broken_shear,bonds,fragments,largest_fragment_micrograins,drop_settled,"
@@ -109,7 +109,6 @@ void write_csv(const std::string& path, const CrushCase& c, const std::vector<Cr
                   r.energy_relative_error, r.wall_seconds);
     f << b;
   }
-  (void)c;
 }
 
 }  // namespace
@@ -234,7 +233,7 @@ CrushSeriesResult run_crush_series(const CrushCase& c, const CrushOptions& o) {
   std::vector<std::string> files = {"results.h5", "tests.csv", "summary.json"};
   write_results_folder(dir, o.overwrite, [&](const std::string& tmp) {
     write_h5(tmp + "/results.h5", c, out.tests);
-    write_csv(tmp + "/tests.csv", c, out.tests);
+    write_csv(tmp + "/tests.csv", out.tests);
     if (c.plots) {
       // force-strain of the first valid test (else the first test)
       const CrushTestResult* ex = &out.tests[0];
