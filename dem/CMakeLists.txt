@@ -11,9 +11,11 @@ add_library(crushlab_dem
   neighbor/neighbor_list.cpp
   engine/energy_ledger.cpp
   engine/simulation.cpp
+  engine/time_step_policy.cpp
   io/packing_file.cpp
   io/checked_table.cpp
   io/scene_case.cpp
+  io/shared_keys.cpp
   io/hdf5_file.cpp
   io/json_writer.cpp
   io/vtk_writer.cpp

@@ -195,8 +195,8 @@ TEST(CrushTest, RateAndTimeStepIndependentUpToThePeak) {
   CrushTestSpec slow = c.test;
   slow.platen_velocity /= 5;
   CrushTestSpec fine = c.test;
-  fine.auto_time_step = false;
-  fine.time_step = 0.25 * ref.time_step_min;
+  fine.time_step.automatic = false;
+  fine.time_step.fixed = 0.25 * ref.time_step_min;
   for (const CrushTestSpec* v : {&slow, &fine}) {
     const CrushTestResult r = run_crushing_test(*v, 0, seed);
     SCOPED_TRACE(v == &slow ? "slow platen" : "small time step");

@@ -126,7 +126,7 @@ CrushSeriesResult run_crush_series(const CrushCase& c, const CrushOptions& o) {
               spec.grain_file.c_str(), spec.grain_diameter * 1e3, spec.grain.radii.size(), spec.grain.bonds.size(),
               workers);
   std::printf("platen %.4g mm/s to strain %.3g, local damping %.2f, time step %s\n", spec.platen_velocity * 1e3,
-              spec.max_strain, spec.local_damping, spec.auto_time_step ? "auto" : "fixed");
+              spec.max_strain, spec.local_damping, spec.time_step.automatic ? "auto" : "fixed");
   std::fflush(stdout);
 
   out.tests.resize(n);

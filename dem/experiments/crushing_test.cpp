@@ -13,6 +13,7 @@
 #include "analysis/fragments.hpp"
 #include "bonds/bond_modifiers.hpp"
 #include "engine/simulation.hpp"
+#include "engine/time_step_policy.hpp"
 
 namespace crushlab {
 namespace {
@@ -142,7 +143,7 @@ CrushTestResult run_crushing_test(const CrushTestSpec& spec, long index, std::ui
     const double F_ref = 1000 * M * std::max(spec.gravity, 1e-3);
     const double U = std::pow(3 * F_ref / (4 * E_star * std::sqrt(rmax)), 2.0 / 3.0);
     const double k = 2 * E_star * std::sqrt(rmax * U);
-    r.drop_time_step = spec.time_step_safety * std::sqrt(0.4 * M / k);
+    r.drop_time_step = spec.time_step.safety * std::sqrt(0.4 * M / k);
   }
   sim.settings.time_step = r.drop_time_step;
   sim.initialize();
@@ -193,17 +194,12 @@ CrushTestResult run_crushing_test(const CrushTestSpec& spec, long index, std::ui
   sim.release_clump(0, true);
 
   auto time_step_check = [&]() {
-    const TimeStepEstimate est = sim.critical_time_step();
-    if (!std::isfinite(est.critical)) return;
-    if (spec.auto_time_step) {
-      sim.set_time_step(spec.time_step_safety * est.critical);
-    } else if (spec.time_step > est.critical && !spec.force_time_step) {
-      char b[200];
-      std::snprintf(b, sizeof b, "compression.time_step = %g s exceeds the ", spec.time_step);
-      throw std::runtime_error(b + est.describe(sim.particles) + "; lower it, use \"auto\", or set force_time_step = true");
+    try {
+      apply_time_step_policy(sim, spec.time_step, "compression.time_step");
+    } catch (const TimeStepError& e) {
+      throw std::runtime_error(e.what());
     }
   };
-  if (!spec.auto_time_step) sim.set_time_step(spec.time_step);
   time_step_check();
   r.time_step_min = r.time_step_max = sim.settings.time_step;
 

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <map>
 
+#include "engine/time_step_policy.hpp"
 #include "io/case_error.hpp"
 #include "io/hdf5_file.hpp"
 #include "io/json_writer.hpp"
@@ -135,7 +136,7 @@ void write_results(const std::string& dir, const SceneCase& c, const Simulation&
   j.value("steps", s.step_count());
   j.value("simulated_time_s", s.time());
   j.value("time_step_s", s.settings.time_step);
-  j.value("time_step_mode", c.auto_time_step ? "auto" : "fixed");
+  j.value("time_step_mode", c.time_step.automatic ? "auto" : "fixed");
   j.value("critical_time_step_s", est.critical);
   j.value("critical_time_step_limited_by_particle", est.limiting_particle >= 0 ? static_cast<long>(s.particles.id[est.limiting_particle]) : -1L);
   j.value("contact_model", std::string(to_string(s.settings.model.normal)) + "/" + to_string(s.settings.model.tangential) + "/" + to_string(s.settings.model.damping));
@@ -207,7 +208,7 @@ std::string run_scene(SceneCase& c, const RunOptions& o) {
   // plain ball scenes are sorted.
   if (s.bonds.size() == 0 && c.clumps_to_make.empty()) s.sort_spatially();
   for (const auto& members : c.clumps_to_make) s.clumps.make_clump(s.particles, members);
-  if (c.auto_time_step) s.settings.time_step = 1.0;  // replaced below, once contacts are known
+  if (c.time_step.automatic) s.settings.time_step = 1.0;  // replaced below, once contacts are known
   try {
     s.initialize();
   } catch (const std::invalid_argument& e) {
@@ -215,24 +216,19 @@ std::string run_scene(SceneCase& c, const RunOptions& o) {
   }
   TimeStepEstimate est = s.critical_time_step();
   auto check_time_step = [&]() {
-    est = s.critical_time_step();
-    if (!std::isfinite(est.critical)) return;
-    if (c.auto_time_step) {
-      s.set_time_step(c.time_step_safety * est.critical);
-    } else if (s.settings.time_step > est.critical && !c.force_time_step) {
-      char b[160];
-      std::snprintf(b, sizeof b, ": simulation.time_step = %g s exceeds the ", s.settings.time_step);
-      throw CaseError(c.file + b + est.describe(s.particles) + " at t = " + std::to_string(s.time()) +
-                      " s; lower it, use time_step = \"auto\", or set force_time_step = true");
+    try {
+      est = apply_time_step_policy(s, c.time_step, "simulation.time_step");
+    } catch (const TimeStepError& e) {
+      throw CaseError(c.file + ": " + e.what());
     }
   };
   check_time_step();
-  if (!std::isfinite(est.critical) && c.auto_time_step)
+  if (!std::isfinite(est.critical) && c.time_step.automatic)
     throw CaseError(c.file + ": simulation.time_step = \"auto\" needs contact stiffnesses; give a time step");
   std::printf("case %s: %zu particles, %zu walls, %zu materials, contact %s/%s/%s, %d thread(s)\n", c.name.c_str(),
               s.particles.size(), s.walls.size(), s.materials.size(), to_string(s.settings.model.normal),
               to_string(s.settings.model.tangential), to_string(s.settings.model.damping), threads);
-  std::printf("time step %g s (%s); %s\n", s.settings.time_step, c.auto_time_step ? "auto" : "fixed",
+  std::printf("time step %g s (%s); %s\n", s.settings.time_step, c.time_step.automatic ? "auto" : "fixed",
               est.describe(s.particles).c_str());
   std::fflush(stdout);
 

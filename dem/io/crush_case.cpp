@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "io/checked_table.hpp"
+#include "io/shared_keys.hpp"
 
 namespace crushlab {
 
@@ -35,10 +36,7 @@ CrushCase read_crush_case(const std::string& path) {
   auto mt = top.table("material");
   if (!mt) top.fail("", "missing required table [material]");
   t.material.name = "micrograin";
-  t.material.young_modulus = mt->number("young_modulus", positive());
-  t.material.poisson_ratio = mt->number("poisson_ratio", open(-1.0, 0.5));
-  t.material.density = mt->number("density", positive());
-  t.material.friction = mt->number("friction", non_negative());
+  read_elastic_material(*mt, t.material, std::nullopt);
   mt->finish();
 
   // [bond]: reference parallel bonds (report Table 3)
@@ -86,12 +84,7 @@ CrushCase read_crush_case(const std::string& path) {
   t.local_damping = ct->number("local_damping", left_closed(0.0, 1.0), t.local_damping);
   t.platen_friction = ct->number("platen_friction", non_negative(), 0.0);
   t.lateral_walls = ct->boolean("lateral_walls", false);
-  if (const toml::node* n = ct->raw("time_step"); n && !(n->is_string() && *n->value<std::string>() == "auto")) {
-    t.auto_time_step = false;
-    t.time_step = ct->number("time_step", positive());
-  }
-  t.time_step_safety = ct->number("time_step_safety", right_closed(0.0, 1.0), 0.5);
-  t.force_time_step = ct->boolean("force_time_step", false);
+  t.time_step = read_time_step_policy(*ct);
   t.sample_strain = ct->number("sample_strain", open(0.0, 0.1), t.sample_strain);
   if (t.sample_strain > t.max_strain / 10)
     ct->fail("sample_strain", "must be at most max_strain / 10 (a curve needs points)");

@@ -8,6 +8,7 @@
 
 #include "bonds/bond_store.hpp"
 #include "core/material.hpp"
+#include "engine/time_step_policy.hpp"
 #include "io/grain_file.hpp"
 
 namespace crushlab {
@@ -42,10 +43,7 @@ struct CrushTestSpec {
   double local_damping = 0.7;      // during compression
   double platen_friction = 0.0;
   bool lateral_walls = false;      // §3.4.5: four fixed frictionless walls touching the grain
-  bool auto_time_step = true;
-  double time_step = 0;            // fixed [s] if !auto_time_step
-  double time_step_safety = 0.5;
-  bool force_time_step = false;
+  TimeStepPolicy time_step;        // compression (and the drop's safety factor)
   double sample_strain = 1e-4;     // strain between samples of the series
   double stop_below_peak = 0.0;    // > 0: stop once the force fell below this fraction of the peak
                                    //       after the post-peak drop with at least min_broken of the

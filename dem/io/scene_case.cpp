@@ -10,6 +10,7 @@
 #include "io/checked_table.hpp"
 #include "io/grain_file.hpp"
 #include "io/packing_file.hpp"
+#include "io/shared_keys.hpp"
 
 namespace crushlab {
 namespace {
@@ -17,10 +18,7 @@ namespace {
 Material read_material(CheckedTable& t, const ContactModel& model) {
   Material m;
   m.name = t.string("name");
-  m.young_modulus = t.number("young_modulus", positive());
-  m.poisson_ratio = t.number("poisson_ratio", open(-1.0, 0.5));
-  m.density = t.number("density", positive());
-  m.friction = t.number("friction", non_negative(), 0.0);
+  read_elastic_material(t, m, 0.0);
   const bool has_ratio = t.has("damping_ratio"), has_e = t.has("restitution");
   if (has_ratio && has_e) t.fail("restitution", "give either damping_ratio or restitution, not both");
   if ((has_ratio || has_e) && model.damping == DampingLaw::kNone)
@@ -121,12 +119,8 @@ SceneCase read_scene_case(const std::string& path) {
   auto st = top.table("simulation");
   if (!st) top.fail("", "missing required table [simulation]");
   c.duration = st->number("duration", positive());
-  if (const toml::node* n = st->raw("time_step"); n && !(n->is_string() && *n->value<std::string>() == "auto")) {
-    c.auto_time_step = false;
-    c.sim.settings.time_step = st->number("time_step", positive());
-  }
-  c.time_step_safety = st->number("time_step_safety", right_closed(0.0, 1.0), 0.5);
-  c.force_time_step = st->boolean("force_time_step", false);
+  c.time_step = read_time_step_policy(*st);
+  if (!c.time_step.automatic) c.sim.settings.time_step = c.time_step.fixed;
   c.time_step_check_interval = st->integer("time_step_check_interval", 1, 1'000'000'000, 1000);
   c.sim.settings.gravity = st->vec3("gravity", Vec3{0, 0, -9.81});
   c.sim.settings.local_damping = st->number("local_damping", left_closed(0.0, 1.0), 0.0);

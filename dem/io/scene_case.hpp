@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "engine/simulation.hpp"
+#include "engine/time_step_policy.hpp"
 
 namespace crushlab {
 
@@ -22,9 +23,7 @@ struct SceneCase {
   std::string name;               // case name (file stem unless given)
   std::string text;               // the case file's text, stored with the results
   Simulation sim;                 // materials, particles, walls, settings (time step set later)
-  bool auto_time_step = true;
-  double time_step_safety = 0.5;  // auto: dt = safety * critical estimate
-  bool force_time_step = false;   // allow a user dt above the critical estimate
+  TimeStepPolicy time_step;       // automatic (safety x critical estimate) or fixed
   long time_step_check_interval = 1000;
   double duration = 0.0;          // simulated time [s]
   double stop_at_equilibrium = 0.0;  // > 0: stop when max or mean unbalanced/contact ratio below it

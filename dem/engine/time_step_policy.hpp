@@ -1,0 +1,33 @@
+// How a run chooses its time step; shared by scene runs (experiments/scene_run.cpp) and
+// crushing tests (experiments/crushing_test.cpp).
+//   automatic: dt = safety x the critical estimate of Simulation::critical_time_step(),
+//              re-evaluated during the run as the contact stiffnesses change;
+//   fixed:     the user's dt, rejected when it exceeds the critical estimate unless forced.
+// Central-difference stability needs dt < 2/omega_max; the estimate sqrt(m/k) per ball (and the
+// Rayleigh step for Hertz) is the usual conservative DEM bound (O'Sullivan & Bray 2004).
+#pragma once
+#include <stdexcept>
+#include <string>
+
+#include "engine/simulation.hpp"
+
+namespace crushlab {
+
+struct TimeStepPolicy {
+  bool automatic = true;
+  double safety = 0.5;   // automatic: fraction of the critical estimate
+  double fixed = 0.0;    // [s], when !automatic
+  bool force = false;    // allow a fixed dt above the estimate
+};
+
+// A fixed time step above the critical estimate (the message names the case key and the ball).
+struct TimeStepError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Sets sim's time step by the policy and returns the estimate it used. `key` is the case key of
+// the time step (e.g. "compression.time_step"), quoted in the error. Without any stiffness yet
+// (estimate infinite) an automatic policy leaves the step unchanged and a fixed one sets it.
+TimeStepEstimate apply_time_step_policy(Simulation& sim, const TimeStepPolicy& policy, const std::string& key);
+
+}  // namespace crushlab
