@@ -52,9 +52,15 @@ const KeyDoc key_docs[] = {
     {"grain.poisson_ratio", "number", "0.08", "(-1, 0.5)", "Poisson's ratio"},
     {"mesh.fe_degree", "integer", "3", "[1, 4]", "polynomial degree of the displacement (Q_p)"},
     {"mesh.mapping_degree", "integer", "fe_degree", "[1, 4]", "degree of the curved-cell mapping"},
-    {"mesh.global_refinements", "integer", "1", "[0, 6]", "global refinements of hyper_ball_balanced"},
+    {"mesh.generator", "string", "\"hyper_ball\"", "hyper_ball, gmsh", "hyper_ball: deal.II's hexahedral ball (more accurate per DOF, docs/fem_check.md); gmsh: meshes/sphere.geo / disc.geo graded toward the loads"},
+    {"mesh.global_refinements", "integer", "1 (gmsh: 0)", "[0, 6]", "uniform refinements of the coarse mesh"},
     {"mesh.local_refinements", "integer", "0", "[0, 12]", "graded refinement cycles toward each load (load point, cap edge circle)"},
     {"mesh.local_refinement_factor", "number", "1.0", "(0, 10]", "refine cells whose centre is within factor x own diameter of the load point / cap edge (and cells overlapping a cap larger than its radius)"},
+    {"mesh.gmsh_size_far", "number", "0.35 d (2D: 0.125 d)", "(0, d]", "gmsh: requested element size away from the loads [m] (cells after subdivision: about half)"},
+    {"mesh.gmsh_size_load", "number", "0.1 d (2D: 0.025 d)", "(0, gmsh_size_far]", "gmsh: requested element size within a + size of each load point [m]"},
+    {"mesh.gmsh_grading_distance", "number", "0.25 d", "[0, 2 d]", "gmsh: distance over which the size grows from gmsh_size_load to gmsh_size_far [m]"},
+    {"mesh.gmsh_geo", "string", "meshes/sphere.geo (2D: disc.geo)", "existing file", "gmsh geometry (relative to the case file)"},
+    {"mesh.gmsh_executable", "string", "\"gmsh\"", "", "gmsh program (searched in PATH)"},
     {"load.type", "string", "\"diametral\"", "diametral, contacts", "two opposite loads along load.axis, or the list [[load.contact]]"},
     {"load.force", "number", "required (diametral)", "(0, inf)", "force F on each of the two contacts [N]"},
     {"load.axis", "[3 numbers]", "[0, 0, 1] (2D: [0, 1, 0])", "non-zero", "loading axis (diametral)"},
@@ -282,10 +288,33 @@ Case read_case(const std::string& file) {
   const double R = p.diameter / 2;
 
   const toml::table* mesh = r.table(root, "mesh", "mesh");
-  if (mesh) r.only(*mesh, "mesh.", {"fe_degree", "mapping_degree", "global_refinements", "local_refinements", "local_refinement_factor"});
+  if (mesh)
+    r.only(*mesh, "mesh.", {"fe_degree", "mapping_degree", "generator", "global_refinements", "local_refinements",
+                            "local_refinement_factor", "gmsh_size_far", "gmsh_size_load", "gmsh_grading_distance", "gmsh_geo",
+                            "gmsh_executable"});
   p.fe_degree = r.integer(mesh, "fe_degree", "mesh.fe_degree", 3, 1, 4);
   p.mapping_degree = r.integer(mesh, "mapping_degree", "mesh.mapping_degree", p.fe_degree, 1, 4);
-  p.global_refinements = r.integer(mesh, "global_refinements", "mesh.global_refinements", 1, 0, 6);
+  const bool gmsh = r.choice(mesh, "generator", "mesh.generator", "hyper_ball", {"hyper_ball", "gmsh"}) == "gmsh";
+  p.mesh_generator = gmsh ? MeshGenerator::gmsh : MeshGenerator::hyper_ball;
+  if (gmsh) {
+    const double d = p.diameter;
+    p.gmsh_size_far = r.number(mesh, "gmsh_size_far", "mesh.gmsh_size_far", (p.dim == 3 ? 0.35 : 0.125) * d, 0, d, true, false);
+    p.gmsh_size_load = r.number(mesh, "gmsh_size_load", "mesh.gmsh_size_load", std::min(p.gmsh_size_far, (p.dim == 3 ? 0.1 : 0.025) * d),
+                                0, p.gmsh_size_far, true, false);
+    p.gmsh_grading_distance = r.number(mesh, "gmsh_grading_distance", "mesh.gmsh_grading_distance", 0.25 * d, 0, 2 * d, false, false);
+    p.gmsh_executable = r.string(mesh, "gmsh_executable", "mesh.gmsh_executable", "gmsh");
+    if (p.gmsh_executable.empty()) r.fail(mesh->get("gmsh_executable"), "mesh.gmsh_executable", "must not be empty", "program name or path");
+    if (mesh && mesh->get("gmsh_geo")) {
+      fs::path geo(r.string(mesh, "gmsh_geo", "mesh.gmsh_geo", ""));
+      if (geo.is_relative()) geo = fs::path(file).parent_path() / geo;
+      if (!fs::is_regular_file(geo)) r.fail(mesh->get("gmsh_geo"), "mesh.gmsh_geo", "no such file: " + geo.string(), "an existing .geo file");
+      p.gmsh_geo_file = fs::absolute(geo).string();
+    }
+  } else if (mesh) {
+    for (const char* k : {"gmsh_size_far", "gmsh_size_load", "gmsh_grading_distance", "gmsh_geo", "gmsh_executable"})
+      if (mesh->get(k)) r.fail(mesh->get(k), std::string("mesh.") + k, "only with mesh.generator = \"gmsh\"", "gmsh");
+  }
+  p.global_refinements = r.integer(mesh, "global_refinements", "mesh.global_refinements", gmsh ? 0 : 1, 0, 6);
   p.local_refinements = r.integer(mesh, "local_refinements", "mesh.local_refinements", 0, 0, 12);
   p.local_refinement_factor = r.number(mesh, "local_refinement_factor", "mesh.local_refinement_factor", 1.0, 0, 10, true, false);
 
@@ -437,7 +466,12 @@ void write_run(Json& j, const RunSpec& run, const GrainResults& r, const Referen
     j.close('}');
   }
   j.close(']');
-  j.open("mesh", '{').num("cells", r.n_cells).num("dofs", r.n_dofs).num("h_min", r.h_min).num("h_max", r.h_max).close('}');
+  j.open("mesh", '{').str("generator", p.mesh_generator == MeshGenerator::gmsh ? "gmsh" : "hyper_ball");
+  if (p.mesh_generator == MeshGenerator::gmsh) {
+    j.num("gmsh_size_far", p.gmsh_size_far).num("gmsh_size_load", p.gmsh_size_load).num("gmsh_grading_distance", p.gmsh_grading_distance);
+    j.str("msh_file", r.mesh_file.empty() ? "" : fs::path(r.mesh_file).filename().string());
+  }
+  j.num("cells", r.n_cells).num("dofs", r.n_dofs).num("h_min", r.h_min).num("h_max", r.h_max).close('}');
   j.open("solver", '{').str("type", r.direct_solver ? "MUMPS direct" : "CG + BoomerAMG").num("cg_iterations", r.cg_iterations).num("mpi_ranks", r.n_mpi_ranks).num("assemble_seconds", r.assemble_seconds);
   j.num("solve_seconds", r.solve_seconds).num("total_seconds", r.total_seconds).num("peak_rss_mb_per_rank", r.peak_rss_mb).close('}');
   j.open("equilibrium", '{').arr("resultant_force", {r.applied_force[0], r.applied_force[1], r.applied_force[2]});

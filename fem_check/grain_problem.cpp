@@ -29,6 +29,8 @@
 // References: deal.II tutorials step-8, step-17, step-18; Zienkiewicz & Zhu 1992 (recovery).
 #include "grain_problem.hpp"
 
+#include "gmsh_mesh.hpp"
+
 #include <deal.II/base/conditional_ostream.h>
 #include <deal.II/base/index_set.h>
 #include <deal.II/base/mpi.h>
@@ -43,6 +45,7 @@
 #include <deal.II/fe/fe_values.h>
 #include <deal.II/fe/mapping_q.h>
 #include <deal.II/grid/grid_generator.h>
+#include <deal.II/grid/grid_in.h>
 #include <deal.II/grid/grid_tools.h>
 #include <deal.II/grid/grid_tools_cache.h>
 #include <deal.II/grid/manifold_lib.h>
@@ -58,6 +61,9 @@
 #include <deal.II/numerics/vector_tools.h>
 
 #include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <unistd.h>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -123,6 +129,16 @@ std::array<double, 4> global_max_with_location(const std::array<double, 4>& loca
   return best;
 }
 
+// Rank 0's string on every rank.
+std::string broadcast_string(const std::string& s, MPI_Comm comm) {
+  int n = s.size();
+  MPI_Bcast(&n, 1, MPI_INT, 0, comm);
+  std::vector<char> buf(s.begin(), s.end());
+  buf.resize(n);
+  MPI_Bcast(buf.data(), n, MPI_CHAR, 0, comm);
+  return std::string(buf.begin(), buf.end());
+}
+
 }  // namespace
 
 template <int dim>
@@ -133,6 +149,7 @@ class ElasticGrainProblem {
 
  private:
   void make_grid();
+  void read_gmsh_grid();
   void setup_system();
   void assemble_system();
   void solve();
@@ -253,14 +270,92 @@ typename ElasticGrainProblem<dim>::FaceCut ElasticGrainProblem<dim>::classify_fa
 }
 
 template <int dim>
-void ElasticGrainProblem<dim>::make_grid() {
-  GridGenerator::hyper_ball_balanced(triangulation, Point<dim>(), radius);
-  // Spherical boundary, transfinite interpolation in the cells touching it (ids as set by
-  // hyper_ball_balanced: 0 on boundary faces, 1 on boundary cells).
+void ElasticGrainProblem<dim>::read_gmsh_grid() {
+  // Rank 0 runs gmsh (meshes/sphere.geo or disc.geo, graded toward every load point), all
+  // ranks read the same MSH 2.2 file (the coarse mesh of a distributed triangulation is
+  // replicated).
+  GmshRequest request;
+  request.dim = dim;
+  request.diameter = prm.diameter;
+  request.size_far = prm.gmsh_size_far;
+  request.size_load = prm.gmsh_size_load;
+  request.grading_distance = prm.gmsh_grading_distance;
+  request.geo_file = prm.gmsh_geo_file;
+  request.executable = prm.gmsh_executable;
+  for (unsigned int i = 0; i < prm.loads.size(); ++i) {
+    const Tensor<1, dim> n = load_direction(i);
+    const double a = prm.loads[i].profile == PressureProfile::point ? 0.0 : prm.loads[i].contact_radius;
+    request.load_points.push_back({n[0], n[1], dim == 3 ? n[dim - 1] : 0.0, a});
+  }
+  const bool temporary = prm.output_directory.empty();
+  std::pair<std::string, std::string> msh_or_error;  // {msh file, error}
+  if (Utilities::MPI::this_mpi_process(mpi_communicator) == 0) {
+    try {
+      request.directory = temporary ? (std::filesystem::temp_directory_path() /
+                                       ("crushlab-gmsh-" + std::to_string(::getpid()) + "-" + std::to_string(std::rand())))
+                                          .string()
+                                    : prm.output_directory;
+      msh_or_error.first = run_gmsh(request);
+    } catch (const std::exception& e) {
+      msh_or_error.second = e.what();
+    }
+  }
+  msh_or_error.first = broadcast_string(msh_or_error.first, mpi_communicator);
+  msh_or_error.second = broadcast_string(msh_or_error.second, mpi_communicator);
+  if (!msh_or_error.second.empty()) {
+    if (temporary && Utilities::MPI::this_mpi_process(mpi_communicator) == 0 && !request.directory.empty()) {
+      std::error_code ec;
+      std::filesystem::remove_all(request.directory, ec);
+    }
+    throw std::runtime_error(msh_or_error.second);
+  }
+  try {
+    GridIn<dim> grid_in;
+    grid_in.attach_triangulation(triangulation);
+    std::ifstream in(msh_or_error.first);
+    grid_in.read_msh(in);
+  } catch (const std::exception& e) {
+    throw std::runtime_error("cannot read the gmsh mesh " + msh_or_error.first + ": " + e.what());
+  }
+  MPI_Barrier(mpi_communicator);
+  if (temporary && Utilities::MPI::this_mpi_process(mpi_communicator) == 0) {
+    std::error_code ec;
+    std::filesystem::remove_all(std::filesystem::path(msh_or_error.first).parent_path(), ec);
+  } else if (!temporary) {
+    results.mesh_file = msh_or_error.first;
+  }
+  // The gmsh nodes on the surface lie on the sphere / circle |x| = R; the faces and edges of the
+  // boundary get the SphericalManifold (id 0), so that refinement and MappingQ follow the true
+  // surface; the cells stay flat (MappingQ places their interior points by transfinite
+  // interpolation of the curved boundary).
+  double rmax = 0;
+  for (const auto& cell : triangulation.active_cell_iterators()) {
+    for (const unsigned int v : cell->vertex_indices()) rmax = std::max(rmax, cell->vertex(v).norm());
+    for (const unsigned int f : cell->face_indices())
+      if (cell->face(f)->at_boundary()) {
+        cell->face(f)->set_boundary_id(0);
+        cell->face(f)->set_all_manifold_ids(0);
+      }
+  }
+  if (triangulation.n_active_cells() == 0 || std::abs(rmax / radius - 1) > 1e-6)
+    throw std::runtime_error("the gmsh mesh " + msh_or_error.first + " is not a ball/disc of radius " + std::to_string(radius) +
+                             " m (largest |x| = " + std::to_string(rmax) + " m): check mesh.gmsh_geo");
   triangulation.set_manifold(0, SphericalManifold<dim>(Point<dim>()));
-  TransfiniteInterpolationManifold<dim> transfinite;
-  transfinite.initialize(triangulation);
-  triangulation.set_manifold(1, transfinite);
+}
+
+template <int dim>
+void ElasticGrainProblem<dim>::make_grid() {
+  if (prm.mesh_generator == MeshGenerator::gmsh) {
+    read_gmsh_grid();
+  } else {
+    GridGenerator::hyper_ball_balanced(triangulation, Point<dim>(), radius);
+    // Spherical boundary, transfinite interpolation in the cells touching it (ids as set by
+    // hyper_ball_balanced: 0 on boundary faces, 1 on boundary cells).
+    triangulation.set_manifold(0, SphericalManifold<dim>(Point<dim>()));
+    TransfiniteInterpolationManifold<dim> transfinite;
+    transfinite.initialize(triangulation);
+    triangulation.set_manifold(1, transfinite);
+  }
   triangulation.refine_global(prm.global_refinements);
 
   // Graded refinement: each cycle refines the cells close to the singular set of a load (the

@@ -35,6 +35,11 @@ enum class SolverType {
   direct,     // MUMPS sparse Cholesky
 };
 
+enum class MeshGenerator {
+  hyper_ball,  // deal.II's hexahedral GridGenerator::hyper_ball_balanced (graded by local refinement)
+  gmsh,        // meshes/sphere.geo or meshes/disc.geo through the gmsh executable (graded by gmsh)
+};
+
 struct GrainProblemParameters {
   unsigned int dim = 3;
   double diameter = 4e-3;
@@ -44,6 +49,13 @@ struct GrainProblemParameters {
   unsigned int fe_degree = 2;
   unsigned int mapping_degree = 2;
   unsigned int global_refinements = 2;
+  MeshGenerator mesh_generator = MeshGenerator::hyper_ball;
+  // gmsh path (fem_check/gmsh_mesh.hpp): requested element sizes far from / at the loads and the
+  // grading distance between them [m]; the .geo file (empty: meshes/sphere.geo or disc.geo) and
+  // the executable. The .msh is written into output_directory (or a temporary folder).
+  double gmsh_size_far = 1e-3, gmsh_size_load = 0.3e-3, gmsh_grading_distance = 1e-3;
+  std::string gmsh_geo_file;
+  std::string gmsh_executable = "gmsh";
   // Graded refinement toward each load: `local_refinements` cycles, each refining every cell
   // whose centre lies within `local_refinement_factor` x its own diameter of the load's
   // singular set (the load point of a point load, the edge circle of a cap), and every cell
@@ -100,6 +112,7 @@ struct GrainResults {
   double max_uniform_stress_deviation = 0;  // if check_uniform_stress: raw (quadrature point) stress
   double max_uniform_stress_deviation_recovered = 0;
   std::vector<std::string> files_written;
+  std::string mesh_file;  // gmsh path: the .msh read (empty if it was in a temporary folder)
 };
 
 // Solve one grain problem. MPI (and PETSc) must be initialised (MpiSession or the command);

@@ -23,10 +23,12 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <map>
 #include <ostream>
 #include <sstream>
 #include <string>
+#include <unistd.h>
 
 using namespace crushlab::fem;
 
@@ -215,6 +217,267 @@ INSTANTIATE_TEST_SUITE_P(TwoPoissonRatiosTwoCaps, SphereCaps,
                            return "nu_" + std::to_string(int(std::round(100 * info.param.nu))) + "_cap_" +
                                   std::to_string(int(info.param.alpha_deg)) + "deg";
                          });
+
+// ---- gmsh mesh path (meshes/disc.geo, meshes/sphere.geo) ------------------------------------
+// Two opposite loads on a gmsh mesh graded toward them: requested size h_far away from the
+// loads, h_far/4 at the loads, grading over 1 mm (the subdivided cells are about half of it).
+GrainResults gmsh_diametral(unsigned dim, double nu, double alpha_deg, unsigned degree, double h_far, double h_load,
+                            unsigned global = 0) {
+  GrainProblemParameters p;
+  p.dim = dim;
+  p.diameter = D;
+  p.thickness = T;
+  p.youngs_modulus = E;
+  p.poisson_ratio = nu;
+  p.fe_degree = p.mapping_degree = degree;
+  p.global_refinements = global;
+  p.local_refinements = 0;
+  p.mesh_generator = MeshGenerator::gmsh;
+  p.gmsh_size_far = h_far;
+  p.gmsh_size_load = h_load;
+  p.gmsh_grading_distance = 1e-3;
+  p.profile_points = 101;
+  if (dim == 2) p.solver_type = SolverType::direct;  // 2D sparse Cholesky is fast up to 1e5 DOFs
+  ContactLoad l;
+  l.force = F;
+  l.profile = alpha_deg > 0 ? PressureProfile::uniform : PressureProfile::point;
+  l.contact_radius = alpha_deg > 0 ? R * std::sin(alpha_deg * pi / 180) : 0.0;
+  l.direction = dim == 3 ? std::array<double, 3>{0, 0, 1} : std::array<double, 3>{0, 1, 0};
+  p.loads.push_back(l);
+  for (auto& x : l.direction) x = -x;
+  p.loads.push_back(l);
+  return solve_grain_problem(p);
+}
+
+class GmshDisc : public ::testing::TestWithParam<double> {};
+
+TEST_P(GmshDisc, CentreStressConvergesToHondros) {
+  // Q2 on all-quadrilateral gmsh meshes, h_far = 0.5, 0.25, 0.125 mm. Measured (nu = 0.25):
+  // point load 1.55%, 0.43%, 0.12%; 15 deg arcs 1.50%, 0.38%, 0.13% (factor ~3.5 per halving).
+  const double alpha = GetParam();
+  const auto ref = disc_reference(alpha, 0.0);
+  double previous = 1e300;
+  for (double h : {0.5e-3, 0.25e-3, 0.125e-3}) {
+    const GrainResults r = gmsh_diametral(2, 0.25, alpha, 2, h, h / 4);
+    const double ex = std::abs(r.centre_stress[0] / ref[0] - 1), ey = std::abs(r.centre_stress[1] / ref[1] - 1);
+    std::printf("gmsh disc alpha %g deg, h_far %g mm: %u cells, %u dofs, centre sigma_x err %.3e, sigma_y err %.3e\n", alpha,
+                h * 1e3, r.n_cells, r.n_dofs, ex, ey);
+    EXPECT_LT(ex, 0.6 * previous) << "centre sigma_x error must decrease with refinement (h_far " << h << ")";
+    previous = ex;
+    EXPECT_LT(r.relative_imbalance, 1e-10);
+  }
+  EXPECT_LT(previous, 5e-3) << "centre sigma_x at the finest CI gmsh mesh";
+}
+
+INSTANTIATE_TEST_SUITE_P(PointLoadAndArc, GmshDisc, ::testing::Values(0.0, 15.0), [](const auto& info) {
+  return info.param == 0.0 ? std::string("point") : "arc_" + std::to_string(int(info.param)) + "deg";
+});
+
+TEST(GmshSphere, CentreStressConvergesToSeries) {
+  // Two opposite 10 deg caps (nu = 0.08) on the coarsest gmsh ball (h_far = h_load = d: 184
+  // hexahedra from the subdivided tetrahedra), Q2, refined globally by deal.II (0, 1: the
+  // boundary follows the SphericalManifold). Measured: 5.4k DOFs +9.8%, 39k DOFs +4.6%
+  // (hyper_ball, Q3: 22k DOFs +0.34%). The graded gmsh meshes need many more DOFs for < 1%
+  // (Q3, h_far 1.4 mm, h_load 0.42 mm: 221k DOFs, +0.41%; docs/fem_check.md), too slow for CI.
+  const double nu = 0.08, alpha = 10;
+  const auto ref = analytic::SphereSeriesSolution::uniform_caps(R, E, nu, F, alpha * pi / 180, 2).axis_stress(0.0);
+  double previous = 1e300;
+  for (unsigned g = 0; g <= 1; ++g) {
+    const GrainResults r = gmsh_diametral(3, nu, alpha, 2, D, D, g);
+    const double et = std::abs(r.centre_transverse / ref[0] - 1), ea = std::abs(r.centre_axial / ref[1] - 1);
+    std::printf("gmsh sphere g %u: %u cells, %u dofs, centre sigma_t %.4f F/d^2 (series %.4f, err %.3e), sigma_z err %.3e\n", g,
+                r.n_cells, r.n_dofs, r.centre_transverse * D * D / F, ref[0] * D * D / F, et, ea);
+    EXPECT_LT(et, 0.6 * previous) << "centre error must decrease with refinement (g = " << g << ")";
+    previous = et;
+    EXPECT_LT(r.relative_imbalance, 1e-10);
+  }
+  EXPECT_LT(previous, 6e-2) << "centre transverse stress at the finest CI gmsh mesh";
+}
+
+TEST(GmshMesh, MissingExecutableAndBadGeometryAreClearErrors) {
+  GrainProblemParameters p;
+  p.dim = 2;
+  p.diameter = D;
+  p.thickness = T;
+  p.mesh_generator = MeshGenerator::gmsh;
+  p.gmsh_size_far = 1e-3;
+  p.gmsh_size_load = 0.5e-3;
+  p.loads = {ContactLoad{{0, 1, 0}, F, 0.0, PressureProfile::point}, ContactLoad{{0, -1, 0}, F, 0.0, PressureProfile::point}};
+  p.gmsh_executable = "/nonexistent/gmsh";
+  try {
+    solve_grain_problem(p);
+    ADD_FAILURE() << "a missing gmsh must be an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("not found"), std::string::npos) << e.what();
+  }
+  p.gmsh_executable = "gmsh";
+  p.gmsh_geo_file = (std::filesystem::temp_directory_path() / ("crushlab-bad-" + std::to_string(::getpid()) + ".geo")).string();
+  std::FILE* f = std::fopen(p.gmsh_geo_file.c_str(), "w");
+  std::fputs("Point(1) = {0, 0, 0};\nThis is not gmsh syntax;\n", f);
+  std::fclose(f);
+  try {
+    solve_grain_problem(p);
+    ADD_FAILURE() << "a failing gmsh run must be an error";
+  } catch (const std::runtime_error& e) {
+    std::printf("bad geo: %s\n", e.what());
+    EXPECT_NE(std::string(e.what()).find("gmsh failed"), std::string::npos) << e.what();
+  }
+  std::remove(p.gmsh_geo_file.c_str());
+}
+
+// ---- Hertzian caps and arbitrary contact sets (hyper_ball, Q3) -------------------------------
+GrainProblemParameters sphere_parameters(double nu, unsigned global) {
+  GrainProblemParameters p;
+  p.dim = 3;
+  p.diameter = D;
+  p.youngs_modulus = E;
+  p.poisson_ratio = nu;
+  p.fe_degree = p.mapping_degree = 3;
+  p.global_refinements = global;
+  p.local_refinements = 0;
+  p.profile_points = 101;
+  return p;
+}
+
+ContactLoad cap(std::array<double, 3> direction, double force, double a, PressureProfile profile = PressureProfile::uniform) {
+  ContactLoad l;
+  l.direction = direction;
+  l.force = force;
+  l.contact_radius = a;
+  l.profile = profile;
+  return l;
+}
+
+TEST(SphereHertz, CentreStressConvergesToSeries) {
+  // Two opposite Hertzian caps p0 sqrt(1 - rho^2/a^2), a = R sin 10 deg, against the series
+  // (SphereSeriesSolution::hertz_caps: Legendre coefficients of the Hertz pressure by
+  // Gauss-Legendre quadrature, independent of the FEM load assembly). Global 0 -> 1; measured
+  // 5.2% -> 0.45% (sigma_t), 10% -> 0.40% (sigma_z) at nu = 0.08 (nu = 0.25: 11.9% -> 0.03%,
+  // 16% -> 0.58%; not in CI for time).
+  const double a = R * std::sin(10 * pi / 180);
+  for (double nu : {0.08}) {
+    const auto ref = analytic::SphereSeriesSolution::hertz_caps(R, E, nu, F, a, 2).axis_stress(0.0);
+    double previous = 1e300;
+    for (unsigned g = 0; g <= 1; ++g) {
+      GrainProblemParameters p = sphere_parameters(nu, g);
+      p.loads = {cap({0, 0, 1}, F, a, PressureProfile::hertz), cap({0, 0, -1}, F, a, PressureProfile::hertz)};
+      const GrainResults r = solve_grain_problem(p);
+      const double et = std::abs(r.centre_transverse / ref[0] - 1), ea = std::abs(r.centre_axial / ref[1] - 1);
+      std::printf("hertz nu %g, g %u: %u dofs, centre sigma_t %.4f F/d^2 (series %.4f, err %.3e), sigma_z err %.3e\n", nu, g,
+                  r.n_dofs, r.centre_transverse * D * D / F, ref[0] * D * D / F, et, ea);
+      EXPECT_LT(et, 0.5 * previous);
+      previous = et;
+      if (g == 1) {
+        EXPECT_LT(et, 1e-2);
+        EXPECT_LT(ea, 1e-2);
+      }
+    }
+  }
+}
+
+TEST(SphereContacts, RotatedDiametralPairMatchesRotatedSeries) {
+  // A diametral pair of 10 deg caps given as a contact list along n = (1, 2, 2)/3 (not a mesh
+  // symmetry axis, so the mesh is not aligned with the load): the centre stress tensor must be
+  // the axisymmetric series solution rotated onto n, sigma = s_t (I - n n) + s_a n n, and the
+  // reported transverse/axial values must be the series' (invariance of the load assembly and
+  // metrics under rotation). Q3, global 1, no local refinement.
+  const double nu = 0.08, a = R * std::sin(10 * pi / 180);
+  const auto ref = analytic::SphereSeriesSolution::uniform_caps(R, E, nu, F, std::asin(a / R), 2).axis_stress(0.0);
+  const std::array<double, 3> n = {1.0 / 3, 2.0 / 3, 2.0 / 3};
+  GrainProblemParameters p = sphere_parameters(nu, 1);
+  p.loads = {cap(n, F, a), cap({-n[0], -n[1], -n[2]}, F, a)};
+  const GrainResults r = solve_grain_problem(p);
+  const int vi[6] = {0, 1, 2, 1, 0, 0}, vj[6] = {0, 1, 2, 2, 2, 1};
+  double worst = 0;
+  for (int c = 0; c < 6; ++c) {
+    const double expected = ref[0] * ((vi[c] == vj[c]) - n[vi[c]] * n[vj[c]]) + ref[1] * n[vi[c]] * n[vj[c]];
+    worst = std::max(worst, std::abs(r.centre_stress[c] - expected) / std::abs(ref[1]));
+  }
+  std::printf("rotated pair: %u dofs, centre sigma_t %.4f (series %.4f), sigma_a %.4f (series %.4f) F/d^2, largest tensor "
+              "error / |s_a| %.2e, imbalance %.1e\n",
+              r.n_dofs, r.centre_transverse * D * D / F, ref[0] * D * D / F, r.centre_axial * D * D / F, ref[1] * D * D / F, worst,
+              r.relative_imbalance);
+  EXPECT_LT(std::abs(r.centre_transverse / ref[0] - 1), 1e-2);
+  EXPECT_LT(std::abs(r.centre_axial / ref[1] - 1), 1e-2);
+  EXPECT_LT(worst, 1e-2);
+  EXPECT_LT(r.relative_imbalance, 1e-3);
+}
+
+TEST(SphereContacts, UnbalancedSetIsRejectedWithItsImbalance) {
+  // Three equal caps 120 deg apart in the x-y plane are balanced; moving one of them up by 20
+  // deg leaves a net force: the solver must refuse the case and report the imbalance.
+  GrainProblemParameters p = sphere_parameters(0.08, 0);
+  p.fe_degree = p.mapping_degree = 2;
+  const double a = R * std::sin(10 * pi / 180), c = std::cos(20 * pi / 180), s = std::sin(20 * pi / 180);
+  p.loads = {cap({1, 0, 0}, F, a), cap({-0.5, std::sqrt(0.75), 0}, F, a), cap({-0.5 * c, -std::sqrt(0.75) * c, s}, F, a)};
+  try {
+    solve_grain_problem(p);
+    ADD_FAILURE() << "an unbalanced contact set must be rejected";
+  } catch (const std::runtime_error& e) {
+    const std::string msg = e.what();
+    std::printf("unbalanced: %s\n", msg.c_str());
+    EXPECT_NE(msg.find("not in equilibrium"), std::string::npos) << msg;
+    // The caps push along -n_i with resultant F each and no moment about the centre (radial
+    // pressure), so the relative imbalance is |sum_i n_i| (computed here by hand); the discrete
+    // cap resultants on this coarse Q2 mesh deviate slightly from the axis: 1%.
+    const double sx = 1 - 0.5 - 0.5 * c, sy = std::sqrt(0.75) * (1 - c), sz = s;
+    const double expected = std::sqrt(sx * sx + sy * sy + sz * sz);
+    const double reported = std::stod(msg.substr(msg.find("= ") + 2));
+    EXPECT_NEAR(reported, expected, 1e-2 * expected);
+  }
+  // The balanced set solves. Its discrete imbalance is not zero: each cap's resultant is exact
+  // along its axis, but the discrete surface and quadrature leave a small transverse part on
+  // caps not aligned with the mesh (measured 2.3e-3 x F on this 32-cell Q2 mesh, above the
+  // default limit 1e-3; it falls with refinement).
+  p.loads[2] = cap({-0.5, -std::sqrt(0.75), 0}, F, a);
+  p.max_relative_imbalance = 1e-2;
+  GrainResults r;
+  EXPECT_NO_THROW(r = solve_grain_problem(p));
+  std::printf("balanced three caps, g 0: imbalance %.2e\n", r.relative_imbalance);
+  EXPECT_LT(r.relative_imbalance, 5e-3);
+}
+
+TEST(SphereContacts, SixCapsAreHydrostaticAndSuperposeThreeDiametralPairs) {
+  // Six equal 10 deg caps on +-x, +-y, +-z. (1) By linearity the solution equals the sum of the
+  // three diametral solutions on the same mesh (no local refinement, so the mesh is the same):
+  // checked on the centre stress tensor to 1e-7 of sigma_xx.
+  // (2) By superposition of the series, the centre stress is hydrostatic, sigma_xx = sigma_yy =
+  // sigma_zz = 2 s_t + s_a (s_t, s_a: the diametral centre values): within 1% at global 1.
+  const double nu = 0.25, a = R * std::sin(10 * pi / 180);
+  const std::array<std::array<double, 3>, 3> axes = {{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}};
+  auto six = [&](unsigned g) {
+    GrainProblemParameters p = sphere_parameters(nu, g);
+    for (const auto& e : axes) {
+      p.loads.push_back(cap(e, F, a));
+      p.loads.push_back(cap({-e[0], -e[1], -e[2]}, F, a));
+    }
+    return solve_grain_problem(p);
+  };
+  {
+    const GrainResults all = six(0);
+    std::array<double, 6> sum{};
+    for (const auto& e : axes) {
+      GrainProblemParameters p = sphere_parameters(nu, 0);
+      p.loads = {cap(e, F, a), cap({-e[0], -e[1], -e[2]}, F, a)};
+      const GrainResults r = solve_grain_problem(p);
+      for (int c = 0; c < 6; ++c) sum[c] += r.centre_stress[c];
+    }
+    double worst = 0;
+    for (int c = 0; c < 6; ++c) worst = std::max(worst, std::abs(all.centre_stress[c] - sum[c]));
+    std::printf("six caps g 0: centre %.6g %.6g %.6g, sum of pairs %.6g %.6g %.6g, largest difference %.2e Pa\n",
+                all.centre_stress[0], all.centre_stress[1], all.centre_stress[2], sum[0], sum[1], sum[2], worst);
+    EXPECT_LT(worst, 1e-7 * std::abs(sum[0]));
+  }
+  const auto ref = analytic::SphereSeriesSolution::uniform_caps(R, E, nu, F, std::asin(a / R), 2).axis_stress(0.0);
+  const double expected = 2 * ref[0] + ref[1];
+  const GrainResults r = six(1);
+  std::printf("six caps g 1: %u dofs, centre %.5f %.5f %.5f F/d^2 (series 2 s_t + s_a = %.5f), shear %.1e %.1e %.1e\n", r.n_dofs,
+              r.centre_stress[0] * D * D / F, r.centre_stress[1] * D * D / F, r.centre_stress[2] * D * D / F, expected * D * D / F,
+              r.centre_stress[3] * D * D / F, r.centre_stress[4] * D * D / F, r.centre_stress[5] * D * D / F);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(r.centre_stress[c], expected, 1e-2 * std::abs(expected)) << "component " << c;
+  for (int c = 3; c < 6; ++c) EXPECT_NEAR(r.centre_stress[c], 0.0, 1e-3 * std::abs(expected)) << "component " << c;
+  EXPECT_LT(r.relative_imbalance, 1e-10);
+}
 
 // ---- Patch test and rigid-body motion ------------------------------------------------------
 GrainResults prescribed(unsigned dim, const std::array<double, 9>& A, const std::array<double, 3>& b,
