@@ -6,6 +6,12 @@
 //     diameter against the point-load solution and Hondros (1959) for arcs 2 alpha;
 //   - sphere under two opposite uniform caps: centre and loading-axis stresses against the
 //     series solution (analytic.hpp) for nu = 0.08 and 0.25 and two cap sizes;
+//   - sphere under two opposite Hertzian caps against the series of the Hertz pressure;
+//   - arbitrary contact sets: a diametral pair along a rotated axis against the rotated series,
+//     an unbalanced set rejected with its imbalance, six caps = sum of three diametral pairs
+//     and hydrostatic at the centre (2 s_t + s_a from the series);
+//   - the gmsh mesh path (meshes/*.geo): disc centre vs Hondros, sphere centre vs the series,
+//     clear errors for a missing gmsh or a failing .geo;
 //   - a patch test (linear displacement -> exactly uniform stress) and rigid-body motions
 //     (no stress);
 //   - the series solution itself, independently of the FEM: its traction at r = R reproduces
