@@ -79,7 +79,7 @@ const KeyDoc key_docs[] = {
     {"output.vtu", "bool", "true", "", "write grain.pvtu/.vtu (displacement, stress, principal stresses)"},
     {"output.profile_points", "integer", "101", "[3, 100001]", "points of the loading-axis profile"},
     {"output.exclusion_distance", "number", "0.1 d", "[0, d)", "points closer than a + this to a load point are excluded from the away-from-load maximum"},
-    {"output.max_relative_imbalance", "number", "1e-3", "[0, 1]", "largest allowed |sum F|/max F of the contact loads"},
+    {"output.max_relative_imbalance", "number", "1e-3", "[0, 1]", "largest allowed |sum F_i n_i|/max F of the given contact loads (the discrete resultant is reported, not checked)"},
     {"study.global_refinements", "[integers]", "-", "[0, 6] each", "benchmark mode: run every combination of the study lists"},
     {"study.local_refinements", "[integers]", "-", "[0, 12] each", ""},
     {"study.fe_degrees", "[integers]", "-", "[1, 4] each", ""},
@@ -475,7 +475,7 @@ void write_run(Json& j, const RunSpec& run, const GrainResults& r, const Referen
   j.open("solver", '{').str("type", r.direct_solver ? "MUMPS direct" : "CG + BoomerAMG").num("cg_iterations", r.cg_iterations).num("mpi_ranks", r.n_mpi_ranks).num("assemble_seconds", r.assemble_seconds);
   j.num("solve_seconds", r.solve_seconds).num("total_seconds", r.total_seconds).num("peak_rss_mb_per_rank", r.peak_rss_mb).close('}');
   j.open("equilibrium", '{').arr("resultant_force", {r.applied_force[0], r.applied_force[1], r.applied_force[2]});
-  j.arr("resultant_moment", {r.applied_moment[0], r.applied_moment[1], r.applied_moment[2]}).num("relative_imbalance", r.relative_imbalance).close('}');
+  j.arr("resultant_moment", {r.applied_moment[0], r.applied_moment[1], r.applied_moment[2]}).num("relative_imbalance", r.relative_imbalance).num("nominal_relative_imbalance", r.nominal_relative_imbalance).close('}');
   j.num("reference_force_F", r.reference_force).num("jaeger_stress", J);
   j.str("jaeger_definition", p.dim == 3 ? "F/d^2" : "F/(d t)");
   j.open("centre", '{').arr("stress_voigt_xx_yy_zz_yz_xz_xy", {r.centre_stress.begin(), r.centre_stress.end()});

@@ -633,10 +633,16 @@ void ElasticGrainProblem<dim>::assemble_system() {
   const Tensor<1, 3> F = vec3(results.applied_force[0], results.applied_force[1], results.applied_force[2]);
   const Tensor<1, 3> M = vec3(results.applied_moment[0], results.applied_moment[1], results.applied_moment[2]);
   results.relative_imbalance = fmax > 0 ? std::max(F.norm(), M.norm() / radius) / fmax : 0.0;
+  // The set as given: normal loads F_i along -n_i act through the centre (no moment), so its
+  // imbalance is |sum_i F_i n_i| / max F. This is what is checked; the discrete resultants above
+  // differ from it by the quadrature / surface error only (reported, carried by the 3-2-1 pins).
+  Tensor<1, dim> nominal;
+  for (unsigned int i = 0; i < prm.loads.size(); ++i) nominal += prm.loads[i].force * load_direction(i);
+  results.nominal_relative_imbalance = fmax > 0 ? nominal.norm() / fmax : 0.0;
   results.assemble_seconds = seconds_since(t0);
-  if (prm.boundary_mode == BoundaryMode::contact_loads && results.relative_imbalance > prm.max_relative_imbalance) {
+  if (prm.boundary_mode == BoundaryMode::contact_loads && results.nominal_relative_imbalance > prm.max_relative_imbalance) {
     std::ostringstream msg;
-    msg << "contact loads are not in equilibrium: |sum F| or |sum M|/R = " << results.relative_imbalance
+    msg << "contact loads are not in equilibrium: |sum F_i n_i| = " << results.nominal_relative_imbalance
         << " x largest force (allowed up to " << prm.max_relative_imbalance << ")";
     throw std::runtime_error(msg.str());
   }

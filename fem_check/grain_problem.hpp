@@ -98,7 +98,8 @@ struct GrainResults {
   double h_min = 0, h_max = 0;
   double assemble_seconds = 0, solve_seconds = 0, total_seconds = 0, peak_rss_mb = 0;
   std::array<double, 3> applied_force{}, applied_moment{};  // discrete resultants (reaction the pins would carry)
-  double relative_imbalance = 0;
+  double relative_imbalance = 0;          // discrete: max(|sum F|, |sum M|/R) / max F
+  double nominal_relative_imbalance = 0;  // of the given set: |sum F_i n_i| / max F (checked)
   double reference_force = 0;        // F: mean magnitude of the loads [N]
   double jaeger_stress = 0;          // F/d^2 (3D) or F/(d t) (2D) [Pa]
   std::array<double, 6> centre_stress{};  // Voigt xx, yy, zz, yz, xz, xy

@@ -424,22 +424,22 @@ TEST(SphereContacts, UnbalancedSetIsRejectedWithItsImbalance) {
     std::printf("unbalanced: %s\n", msg.c_str());
     EXPECT_NE(msg.find("not in equilibrium"), std::string::npos) << msg;
     // The caps push along -n_i with resultant F each and no moment about the centre (radial
-    // pressure), so the relative imbalance is |sum_i n_i| (computed here by hand); the discrete
-    // cap resultants on this coarse Q2 mesh deviate slightly from the axis: 1%.
+    // pressure), so the relative imbalance of the set is |sum_i n_i| (computed here by hand).
     const double sx = 1 - 0.5 - 0.5 * c, sy = std::sqrt(0.75) * (1 - c), sz = s;
     const double expected = std::sqrt(sx * sx + sy * sy + sz * sz);
     const double reported = std::stod(msg.substr(msg.find("= ") + 2));
-    EXPECT_NEAR(reported, expected, 1e-2 * expected);
+    EXPECT_NEAR(reported, expected, 1e-5 * expected);  // the message prints 6 digits
   }
-  // The balanced set solves. Its discrete imbalance is not zero: each cap's resultant is exact
-  // along its axis, but the discrete surface and quadrature leave a small transverse part on
-  // caps not aligned with the mesh (measured 2.3e-3 x F on this 32-cell Q2 mesh, above the
-  // default limit 1e-3; it falls with refinement).
+  // The balanced set solves with the default limit. Its discrete resultant is not zero: each
+  // cap's resultant is exact along its axis, but the discrete surface and quadrature leave a
+  // small transverse part on caps not aligned with the mesh (2.3e-3 x F on this 32-cell Q2
+  // mesh; it falls with refinement). It is reported, not checked.
   p.loads[2] = cap({-0.5, -std::sqrt(0.75), 0}, F, a);
-  p.max_relative_imbalance = 1e-2;
   GrainResults r;
   EXPECT_NO_THROW(r = solve_grain_problem(p));
-  std::printf("balanced three caps, g 0: imbalance %.2e\n", r.relative_imbalance);
+  std::printf("balanced three caps, g 0: nominal imbalance %.2e, discrete %.2e\n", r.nominal_relative_imbalance,
+              r.relative_imbalance);
+  EXPECT_LT(r.nominal_relative_imbalance, 1e-12);
   EXPECT_LT(r.relative_imbalance, 5e-3);
 }
 
