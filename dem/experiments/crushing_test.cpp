@@ -247,8 +247,11 @@ CrushTestResult run_crushing_test(const CrushTestSpec& spec, long index, std::ui
     if (strain >= spec.max_strain) break;
     if (f <= (1 - spec.min_drop) * r.peak_force) dropped = true;
     // early stop only after a fracture (an asperity breaking off also drops the force, but the
-    // grain is still whole and its main peak is to come)
+    // grain is still whole and its main peak is to come), and not on the first touch: bonds that
+    // break on release under the locked-in overlap forces (depleted bonds) can push the grain
+    // off the platen before any load builds up, which is not a peak (needs >= 2 samples before it)
     if (spec.stop_below_peak > 0 && dropped && f < spec.stop_below_peak * r.peak_force &&
+        r.peak_strain >= 2 * spec.sample_strain &&
         sim.bonds.broken(BondFailure::kTension) + sim.bonds.broken(BondFailure::kShear) >= spec.min_broken * nbonds) {
       if (s.strain.back() < strain) sample(strain);
       break;
