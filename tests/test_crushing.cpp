@@ -49,7 +49,33 @@ TEST(CrushValidity, TypicalBrittleCurveIsValid) {
   EXPECT_DOUBLE_EQ(j.peak_force, 300);
   EXPECT_EQ(j.peak_strain, 26 / 2000.0);
   EXPECT_NEAR(j.drop, 0.8, 1e-12);
-  EXPECT_NEAR(j.break_jump, (0.08 - 0.01) / 0.08, 1e-12);
+  // breakage counted from the sample before the force first reached 5% of the peak (k = 1)
+  EXPECT_NEAR(j.break_jump, (0.08 - 0.01) / (0.08 - 0.01 / 26), 1e-12);
+}
+
+TEST(CrushValidity, BreakageIsCountedFromTheStartOfLoading) {
+  // Depleted bonds that break on release (before the platen force reaches 5% of the peak) are
+  // not caused by the load: 25% of the bonds break in the first two samples at zero force, then
+  // the typical brittle curve follows (1% more before the peak, 7% in the drop). Counted from
+  // zero, only 0.07 / 0.33 = 21% of the breakage would fall in the drop (rejected).
+  Curve c = crafted(300, 26, 0.2, 0.01, 0.08);
+  for (std::size_t k = 0; k < c.force.size(); ++k) {
+    if (k >= 1) c.broken[k] += 0.25;
+    if (k <= 2) c.force[k] = 0.0;
+  }
+  auto j = judge_crush_curve(c.strain, c.force, c.broken, 0.5, 0.02, 0.25);
+  EXPECT_TRUE(j.valid) << j.reason;
+  const double before = 0.25 + 0.01 * 2 / 26.0;  // at the sample before the force reached 5% (k = 2)
+  EXPECT_NEAR(j.broken_before_load, before, 1e-12);
+  EXPECT_NEAR(j.broken_at_drop, 0.08 + 0.25 - before, 1e-12);
+  EXPECT_NEAR(j.break_jump, 0.07 / (0.08 + 0.25 - before), 1e-12);
+  // The same 25% breaking while the force rises (from 46% of the peak on) precede the peak.
+  c = crafted(300, 26, 0.2, 0.01, 0.08);
+  for (std::size_t k = 0; k < c.force.size(); ++k)
+    if (k >= 12) c.broken[k] += 0.25;
+  j = judge_crush_curve(c.strain, c.force, c.broken, 0.5, 0.02, 0.25);
+  EXPECT_FALSE(j.valid);
+  EXPECT_NE(j.reason.find("do not follow"), std::string::npos) << j.reason;
 }
 
 TEST(CrushValidity, EachCriterionRejectsWithItsReason) {

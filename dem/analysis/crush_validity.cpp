@@ -27,8 +27,14 @@ CrushCurveJudgement judge_crush_curve(const std::vector<double>& strain, const s
     if (j.drop_end < 0 && force[k] <= (1.0 - min_drop) * j.peak_force) j.drop_end = static_cast<long>(k);
   }
   j.drop = j.peak_force > 0 ? (j.peak_force - fmin_after) / j.peak_force : 0.0;
+  {
+    constexpr double kLoadStart = 0.05;
+    std::size_t k0 = 0;
+    while (k0 < j.peak && force[k0] < kLoadStart * j.peak_force) ++k0;
+    j.broken_before_load = k0 > 0 ? broken_ratio[k0 - 1] : broken_ratio[0];
+  }
   if (j.drop_end >= 0) {
-    const double total = broken_ratio[j.drop_end];
+    const double total = broken_ratio[j.drop_end] - j.broken_before_load;
     j.broken_at_drop = total;
     j.break_jump = total > 0 ? (broken_ratio[j.drop_end] - broken_ratio[j.peak]) / total : 0.0;
   }

@@ -240,21 +240,23 @@ CrushTestResult run_crushing_test(const CrushTestSpec& spec, long index, std::ui
       r.peak_force = f;
       r.peak_strain = strain;
     }
+    bool sampled = false;
     if (strain >= next_sample - 1e-12 * spec.sample_strain) {
       sample(strain);
       next_sample += spec.sample_strain;
+      sampled = true;
     }
     if (strain >= spec.max_strain) break;
     if (f <= (1 - spec.min_drop) * r.peak_force) dropped = true;
-    // early stop only after a fracture (an asperity breaking off also drops the force, but the
-    // grain is still whole and its main peak is to come), and not on the first touch: bonds that
-    // break on release under the locked-in overlap forces (depleted bonds) can push the grain
-    // off the platen before any load builds up, which is not a peak (needs >= 2 samples before it)
-    if (spec.stop_below_peak > 0 && dropped && f < spec.stop_below_peak * r.peak_force &&
-        r.peak_strain >= 2 * spec.sample_strain &&
-        sim.bonds.broken(BondFailure::kTension) + sim.bonds.broken(BondFailure::kShear) >= spec.min_broken * nbonds) {
-      if (s.strain.back() < strain) sample(strain);
-      break;
+    // Early stop only after a fracture, as the validity judge sees it on the record so far: an
+    // asperity breaking off also drops the force, but the grain is still whole and its main
+    // peak is to come; bonds that break on release under the locked-in overlap forces
+    // (depleted bonds) are not a fracture; and the first touch is not a peak (>= 2 samples).
+    if (spec.stop_below_peak > 0 && sampled && dropped && f < spec.stop_below_peak * r.peak_force &&
+        r.peak_strain >= 2 * spec.sample_strain) {
+      const CrushCurveJudgement so_far = judge_crush_curve(s.strain, s.force_top, s.broken, spec.min_drop,
+                                                           spec.min_broken, spec.min_break_jump);
+      if (so_far.drop_end >= 0 && so_far.broken_at_drop >= spec.min_broken) break;
     }
     sim.step();
     ++steps;
