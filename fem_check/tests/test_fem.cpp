@@ -43,14 +43,8 @@ namespace {
 constexpr double pi = 3.14159265358979323846;
 constexpr double E = 90e9, D = 4e-3, R = 0.5 * D, F = 100.0, T = 1e-3;
 
-// Two opposite loads along y (2D) or z (3D), solved once per parameter set (tests share them).
-const GrainResults& diametral(unsigned dim, double nu, double alpha_deg, unsigned degree, unsigned global,
-                              unsigned local) {
-  static std::map<std::string, GrainResults> cache;
-  std::ostringstream key;
-  key << dim << "/" << nu << "/" << alpha_deg << "/" << degree << "/" << global << "/" << local;
-  auto it = cache.find(key.str());
-  if (it != cache.end()) return it->second;
+// The test grain (diameter D, thickness T in 2D, modulus E) on a Q_degree hyper_ball mesh.
+GrainProblemParameters grain_parameters(unsigned dim, double nu, unsigned degree, unsigned global, unsigned local) {
   GrainProblemParameters p;
   p.dim = dim;
   p.diameter = D;
@@ -61,14 +55,31 @@ const GrainResults& diametral(unsigned dim, double nu, double alpha_deg, unsigne
   p.global_refinements = global;
   p.local_refinements = local;
   p.profile_points = 101;  // s_k = (k - 50)/50 R (1 - 1e-4): includes 0, +-R/4, +-R/2, ...
+  return p;
+}
+
+// Two opposite loads F along y (2D) or z (3D): point loads, or uniform caps of half-angle alpha.
+void add_diametral_pair(GrainProblemParameters& p, double alpha_deg) {
   ContactLoad l;
   l.force = F;
   l.profile = alpha_deg > 0 ? PressureProfile::uniform : PressureProfile::point;
   l.contact_radius = alpha_deg > 0 ? R * std::sin(alpha_deg * pi / 180) : 0.0;
-  l.direction = dim == 3 ? std::array<double, 3>{0, 0, 1} : std::array<double, 3>{0, 1, 0};
+  l.direction = p.dim == 3 ? std::array<double, 3>{0, 0, 1} : std::array<double, 3>{0, 1, 0};
   p.loads.push_back(l);
   for (auto& x : l.direction) x = -x;
   p.loads.push_back(l);
+}
+
+// Two opposite loads along y (2D) or z (3D), solved once per parameter set (tests share them).
+const GrainResults& diametral(unsigned dim, double nu, double alpha_deg, unsigned degree, unsigned global,
+                              unsigned local) {
+  static std::map<std::string, GrainResults> cache;
+  std::ostringstream key;
+  key << dim << "/" << nu << "/" << alpha_deg << "/" << degree << "/" << global << "/" << local;
+  auto it = cache.find(key.str());
+  if (it != cache.end()) return it->second;
+  GrainProblemParameters p = grain_parameters(dim, nu, degree, global, local);
+  add_diametral_pair(p, alpha_deg);
   return cache.emplace(key.str(), solve_grain_problem(p)).first->second;
 }
 
@@ -229,29 +240,13 @@ INSTANTIATE_TEST_SUITE_P(TwoPoissonRatiosTwoCaps, SphereCaps,
 // loads, h_far/4 at the loads, grading over 1 mm (the subdivided cells are about half of it).
 GrainResults gmsh_diametral(unsigned dim, double nu, double alpha_deg, unsigned degree, double h_far, double h_load,
                             unsigned global = 0) {
-  GrainProblemParameters p;
-  p.dim = dim;
-  p.diameter = D;
-  p.thickness = T;
-  p.youngs_modulus = E;
-  p.poisson_ratio = nu;
-  p.fe_degree = p.mapping_degree = degree;
-  p.global_refinements = global;
-  p.local_refinements = 0;
+  GrainProblemParameters p = grain_parameters(dim, nu, degree, global, 0);
   p.mesh_generator = MeshGenerator::gmsh;
   p.gmsh_size_far = h_far;
   p.gmsh_size_load = h_load;
   p.gmsh_grading_distance = 1e-3;
-  p.profile_points = 101;
   if (dim == 2) p.solver_type = SolverType::direct;  // 2D sparse Cholesky is fast up to 1e5 DOFs
-  ContactLoad l;
-  l.force = F;
-  l.profile = alpha_deg > 0 ? PressureProfile::uniform : PressureProfile::point;
-  l.contact_radius = alpha_deg > 0 ? R * std::sin(alpha_deg * pi / 180) : 0.0;
-  l.direction = dim == 3 ? std::array<double, 3>{0, 0, 1} : std::array<double, 3>{0, 1, 0};
-  p.loads.push_back(l);
-  for (auto& x : l.direction) x = -x;
-  p.loads.push_back(l);
+  add_diametral_pair(p, alpha_deg);
   return solve_grain_problem(p);
 }
 
@@ -332,18 +327,7 @@ TEST(GmshMesh, MissingExecutableAndBadGeometryAreClearErrors) {
 }
 
 // ---- Hertzian caps and arbitrary contact sets (hyper_ball, Q3) -------------------------------
-GrainProblemParameters sphere_parameters(double nu, unsigned global) {
-  GrainProblemParameters p;
-  p.dim = 3;
-  p.diameter = D;
-  p.youngs_modulus = E;
-  p.poisson_ratio = nu;
-  p.fe_degree = p.mapping_degree = 3;
-  p.global_refinements = global;
-  p.local_refinements = 0;
-  p.profile_points = 101;
-  return p;
-}
+GrainProblemParameters sphere_parameters(double nu, unsigned global) { return grain_parameters(3, nu, 3, global, 0); }
 
 ContactLoad cap(std::array<double, 3> direction, double force, double a, PressureProfile profile = PressureProfile::uniform) {
   ContactLoad l;
@@ -488,15 +472,7 @@ TEST(SphereContacts, SixCapsAreHydrostaticAndSuperposeThreeDiametralPairs) {
 // ---- Patch test and rigid-body motion ------------------------------------------------------
 GrainResults prescribed(unsigned dim, const std::array<double, 9>& A, const std::array<double, 3>& b,
                         const std::array<double, 6>& expected) {
-  GrainProblemParameters p;
-  p.dim = dim;
-  p.diameter = D;
-  p.thickness = T;
-  p.youngs_modulus = E;
-  p.poisson_ratio = 0.25;
-  p.fe_degree = p.mapping_degree = 2;
-  p.global_refinements = dim == 3 ? 0 : 1;
-  p.local_refinements = 0;
+  GrainProblemParameters p = grain_parameters(dim, 0.25, 2, dim == 3 ? 0 : 1, 0);
   p.boundary_mode = BoundaryMode::prescribed_linear;
   p.linear_A = A;
   p.linear_b = b;
