@@ -193,13 +193,7 @@ CrushTestResult run_crushing_test(const CrushTestSpec& spec, long index, std::ui
   // at once (locked-in forces, as in PFC); the engine books that strain energy at release.
   sim.release_clump(0, true);
 
-  auto time_step_check = [&]() {
-    try {
-      apply_time_step_policy(sim, spec.time_step, "compression.time_step");
-    } catch (const TimeStepError& e) {
-      throw std::runtime_error(e.what());
-    }
-  };
+  auto time_step_check = [&]() { apply_time_step_policy(sim, spec.time_step, "compression.time_step"); };
   time_step_check();
   r.time_step_min = r.time_step_max = sim.settings.time_step;
 
@@ -232,7 +226,6 @@ CrushTestResult run_crushing_test(const CrushTestSpec& spec, long index, std::ui
   };
   double next_sample = 0.0;
   long steps = 0;
-  bool dropped = false;
   while (true) {
     const double strain = (z_top0 - sim.walls[1].point.z) / D;
     const double f = compressive_force(sim.walls[1]);
@@ -247,12 +240,12 @@ CrushTestResult run_crushing_test(const CrushTestSpec& spec, long index, std::ui
       sampled = true;
     }
     if (strain >= spec.max_strain) break;
-    if (f <= (1 - spec.min_drop) * r.peak_force) dropped = true;
     // Early stop only after a fracture, as the validity judge sees it on the record so far: an
     // asperity breaking off also drops the force, but the grain is still whole and its main
     // peak is to come; bonds that break on release under the locked-in overlap forces
     // (depleted bonds) are not a fracture; and the first touch is not a peak (>= 2 samples).
-    if (spec.stop_below_peak > 0 && sampled && dropped && f < spec.stop_below_peak * r.peak_force &&
+    // (f below stop_below_peak x peak is past the drop: the case requires stop_below_peak <= 1 - min_drop.)
+    if (spec.stop_below_peak > 0 && sampled && f < spec.stop_below_peak * r.peak_force &&
         r.peak_strain >= 2 * spec.sample_strain) {
       const CrushCurveJudgement so_far = judge_crush_curve(s.strain, s.force_top, s.broken, spec.min_drop,
                                                            spec.min_broken, spec.min_break_jump);
