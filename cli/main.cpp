@@ -31,6 +31,7 @@
 #include "generation/generation_study.hpp"
 #include "generation/macrograin_generation.hpp"
 #include "crush/size_effect_report.hpp"
+#include "oedometer/oedometer_report.hpp"
 #include "oedometer/oedometer_run.hpp"
 #include "crush/crush_case.hpp"
 #include "generation/generation_case.hpp"
@@ -75,6 +76,10 @@ const char* kUsage =
     "  crushlab oedometer <case.toml> [--output DIR] [--overwrite] [--resume] [--threads N] [--load-steps N] [--quiet]\n"
     "      high-pressure oedometer test (report §4): specimen from the cell grid, sedimentation,\n"
     "      load steps to 0.375 h0; records, snapshots, checkpoint after every load step (--resume)\n"
+    "  crushlab oedometer-report <results dir> [--points 2,6,15,41,62,69 | --points-stress 27e3,112e3,...]\n"
+    "                            [--output DIR] [--overwrite]\n"
+    "      analysis of an oedometer test (report §5): phases, K0, Bauer fit, GSD of the clusters,\n"
+    "      grading entropy, inter/intra-cluster force histograms, displacements; default <dir>/report\n"
     "  crushlab keys <scene|generation|crush|oedometer|fem>\n"
     "      print every case key of that case kind (type, default, allowed, meaning) as Markdown\n"
     "  crushlab help\n"
@@ -91,7 +96,24 @@ struct Args {
   std::string output, packing, study;
   long seeds = 5;
   long load_steps = 0;
+  std::vector<long> points;
+  std::vector<double> points_stress;
 };
+
+// "2,6,15" -> {2, 6, 15}, every item checked
+std::vector<std::string> split_list(const std::string& opt, const std::string& v) {
+  std::vector<std::string> out;
+  std::size_t at = 0;
+  while (at <= v.size()) {
+    const std::size_t comma = v.find(',', at);
+    out.push_back(v.substr(at, comma == std::string::npos ? std::string::npos : comma - at));
+    if (comma == std::string::npos) break;
+    at = comma + 1;
+  }
+  for (const auto& s : out)
+    if (s.empty()) throw CaseError("command line: " + opt + " expects a comma-separated list without empty items, got '" + v + "'");
+  return out;
+}
 
 long parse_long(const std::string& opt, const std::string& v, long lo, long hi) {
   char* end = nullptr;
@@ -132,6 +154,18 @@ Args parse(int argc, char** argv, int from) {
     }
     else if (s == "--seeds") a.seeds = parse_long(s, next(), 1, 1000);
     else if (s == "--load-steps") a.load_steps = parse_long(s, next(), 1, 100000);
+    else if (s == "--points") {
+      for (const auto& v : split_list(s, next())) a.points.push_back(parse_long(s, v, 0, 100000));
+    }
+    else if (s == "--points-stress") {
+      for (const auto& v : split_list(s, next())) {
+        char* end = nullptr;
+        const double x = std::strtod(v.c_str(), &end);
+        if (*end != '\0' || !(x > 0) || !std::isfinite(x))
+          throw CaseError("command line: --points-stress expects positive stresses in Pa (e.g. 27e3,112e3), got '" + v + "'");
+        a.points_stress.push_back(x);
+      }
+    }
     else if (!s.empty() && s[0] == '-') throw CaseError("command line: unknown option '" + s + "' (see crushlab help)");
     else a.positional.push_back(s);
   }
@@ -220,6 +254,18 @@ int cmd_oedometer(const Args& a) {
   return 0;
 }
 
+int cmd_oedometer_report(const Args& a) {
+  if (a.positional.size() != 1) throw CaseError("command line: oedometer-report expects exactly one results folder");
+  OedometerReportOptions o;
+  o.results_dir = a.positional[0];
+  o.output_dir = a.output;
+  o.overwrite = a.overwrite;
+  o.steps = a.points;
+  o.stresses = a.points_stress;
+  run_oedometer_report(o);
+  return 0;
+}
+
 int cmd_keys(const Args& a) {
   const std::string kind = a.positional.size() == 1 ? a.positional[0] : "";
   if (kind == "scene") std::fputs(scene_case_keys().markdown_all().c_str(), stdout);
@@ -298,11 +344,12 @@ int main(int argc, char** argv) {
     if (cmd == "generate") return cmd_generate(a);
     if (cmd == "crush") return cmd_crush(a);
     if (cmd == "oedometer") return cmd_oedometer(a);
+    if (cmd == "oedometer-report") return cmd_oedometer_report(a);
     if (cmd == "size-effect") {
       run_size_effect(a.positional, a.output, a.overwrite);
       return 0;
     }
-    throw CaseError("command line: unknown command '" + cmd + "' (commands: run, check, generate, crush, oedometer, size-effect, fem, bench, keys, help)");
+    throw CaseError("command line: unknown command '" + cmd + "' (commands: run, check, generate, crush, oedometer, oedometer-report, size-effect, fem, bench, keys, help)");
   } catch (const CaseError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 1;

@@ -76,7 +76,7 @@ crushlab_layer(crushlab_crush
   LINKS crushlab_setup crushlab_analysis)
 
 crushlab_layer(crushlab_oedometer
-  SOURCES oedometer/oedometer_case.cpp oedometer/oedometer_run.cpp
+  SOURCES oedometer/oedometer_case.cpp oedometer/oedometer_run.cpp oedometer/oedometer_report.cpp
   LINKS crushlab_setup crushlab_analysis)
 
 crushlab_layer(crushlab_bench

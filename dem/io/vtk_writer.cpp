@@ -69,4 +69,36 @@ void write_bonded_vtp(const std::string& path, const std::vector<Vec3>& x, const
   if (!o) throw OutputError(path + ": error while writing VTK file (disk full?)");
 }
 
+void write_points_vtp(const std::string& path, const std::vector<Vec3>& x, const std::vector<VtpField>& fields) {
+  std::ofstream o(path);
+  if (!o) throw OutputError(path + ": cannot write VTK file");
+  o.precision(10);
+  const std::size_t n = x.size();
+  o << "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+    << "<PolyData><Piece NumberOfPoints=\"" << n << "\" NumberOfVerts=\"" << n << "\">\n<Points>\n"
+    << "<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+  for (const Vec3& p : x) o << p.x << " " << p.y << " " << p.z << "\n";
+  o << "</DataArray>\n</Points>\n<PointData>\n";
+  for (const VtpField& f : fields) {
+    if (!f.scalar.empty() && f.scalar.size() != n) throw OutputError(path + ": field " + f.name + " has the wrong length");
+    if (!f.vector.empty() && f.vector.size() != n) throw OutputError(path + ": field " + f.name + " has the wrong length");
+    if (!f.scalar.empty()) {
+      o << "<DataArray type=\"Float64\" Name=\"" << f.name << "\" format=\"ascii\">\n";
+      for (double v : f.scalar) o << v << "\n";
+      o << "</DataArray>\n";
+    } else {
+      o << "<DataArray type=\"Float64\" Name=\"" << f.name << "\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+      for (const Vec3& v : f.vector) o << v.x << " " << v.y << " " << v.z << "\n";
+      o << "</DataArray>\n";
+    }
+  }
+  o << "</PointData>\n<Verts>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
+  for (std::size_t i = 0; i < n; ++i) o << i << "\n";
+  o << "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
+  for (std::size_t i = 0; i < n; ++i) o << i + 1 << "\n";
+  o << "</DataArray>\n</Verts>\n</Piece>\n</PolyData>\n</VTKFile>\n";
+  o.flush();
+  if (!o) throw OutputError(path + ": error while writing VTK file (disk full?)");
+}
+
 }  // namespace crushlab

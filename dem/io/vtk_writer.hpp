@@ -19,4 +19,12 @@ void write_bonded_vtp(const std::string& path, const std::vector<Vec3>& centres,
                       const std::vector<std::pair<std::uint32_t, std::uint32_t>>& bonds,
                       const std::vector<std::uint8_t>& state);
 
+// Points with named scalar and 3-vector point data (e.g. grain centroids and their displacements).
+struct VtpField {
+  std::string name;
+  std::vector<double> scalar;  // one per point, or empty
+  std::vector<Vec3> vector;    // one per point, or empty
+};
+void write_points_vtp(const std::string& path, const std::vector<Vec3>& points, const std::vector<VtpField>& fields);
+
 }  // namespace crushlab
