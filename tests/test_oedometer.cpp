@@ -5,7 +5,8 @@
 //  - over the load steps the void ratio falls (the platen only moves down) and the broken-bond
 //    ratio never decreases; the platen loads the specimen (sigma_z > 0 at some record);
 //  - a run killed with SIGKILL after a load step and resumed gives the records (records.csv, all
-//    digits) of a run that never stopped.
+//    digits) of a run that never stopped; so does one killed during the sedimentation (a checkpoint
+//    at every equilibrium check: output.checkpoint_minutes tiny).
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -112,5 +113,39 @@ TEST(Oedometer, TinySpecimenSettlesCompressesAndResumesBitIdentically) {
       << slurp(d / "log2");
   EXPECT_NE(slurp(d / "log2").find("resuming"), std::string::npos);
   EXPECT_EQ(slurp(out / "records.csv"), csv) << "the resumed run differs from the straight run";
+
+  // killed during the sedimentation, resumed: the same case with a checkpoint at every check
+  std::string text = slurp(kCase);
+  const std::string rel = "path = \"../../cases/grains/";
+  ASSERT_NE(text.find(rel), std::string::npos);
+  text.replace(text.find(rel), rel.size(), "path = \"" + std::string(CRUSHLAB_SOURCE_DIR) + "/cases/grains/");
+  ASSERT_EQ(text.find("checkpoint_minutes"), std::string::npos);
+  text += "checkpoint_minutes = 1e-9\n";  // [output] is the case's last table
+  const std::string case2 = (d / "tiny_checkpoints.toml").string();
+  std::ofstream(case2) << text;
+  const fs::path out2 = d / "killed_sedimenting";
+  std::fflush(stdout);
+  const pid_t pid2 = fork();
+  if (pid2 == 0) {
+    freopen("/dev/null", "w", stdout);
+    freopen("/dev/null", "w", stderr);
+    const std::string o = out2.string();
+    execl(kBin.c_str(), kBin.c_str(), "oedometer", case2.c_str(), "--output", o.c_str(), "--load-steps", "3", "--threads",
+          "1", (char*)nullptr);
+    _exit(127);
+  }
+  const auto t1 = std::chrono::steady_clock::now();
+  const std::string state = out2.string() + ".checkpoint/state.bin";
+  while (!fs::exists(state) && std::chrono::steady_clock::now() - t1 < std::chrono::minutes(5))
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));  // a few more checks
+  ::kill(pid2, SIGKILL);
+  ::waitpid(pid2, nullptr, 0);
+  ASSERT_TRUE(fs::exists(state));
+  ASSERT_FALSE(fs::exists(out2.string() + ".checkpoint/step_0000.h5")) << "killed after the sedimentation, not during it";
+  ASSERT_EQ(run("oedometer " + case2 + " --output " + out2.string() + " --load-steps 3 --threads 1 --resume", d / "log3"), 0)
+      << slurp(d / "log3");
+  EXPECT_NE(slurp(d / "log3").find("resuming tiny in the sedimentation"), std::string::npos) << slurp(d / "log3");
+  EXPECT_EQ(slurp(out2 / "records.csv"), csv) << "the run resumed in its sedimentation differs from the straight run";
   fs::remove_all(d);
 }

@@ -50,7 +50,8 @@ const KeySchema& oedometer_case_keys() {
      {"output.directory", "string", "results/<name>", "not empty", "results folder (never replaced without --overwrite)"},
      {"output.record_interval", "integer", "1000", "[1, 1e9]", "steps between records (report: 1000 cycles)"},
      {"output.vtp_every", "integer", "10", "[0, 100000]", "ParaView snapshot every N load steps (0: only the first and the last)"},
-     {"output.plots", "bool", "true", "", "write the SVG compression curves"}},
+     {"output.plots", "bool", "true", "", "write the SVG compression curves"},
+     {"output.checkpoint_minutes", "number", "10", "[0, inf)", "wall-clock minutes between checkpoints during sedimentation and settling (<dir>.checkpoint/state.bin; --resume continues bit-identically); a checkpoint after every load step regardless; 0: none while settling"}},
   }));
   return schema;
 }
@@ -179,6 +180,7 @@ OedometerCase read_oedometer_case(const std::string& path) {
   c.output_directory = out.string("directory", "results/" + c.name);
   if (c.output_directory.empty()) out.fail("directory", "must not be empty");
   c.record_interval = out.integer("record_interval", 1, 1'000'000'000, 1000);
+  c.checkpoint_minutes = out.number("checkpoint_minutes", non_negative(), 10.0);
   c.vtp_every = out.integer("vtp_every", 0, 100000, 10);
   c.plots = out.boolean("plots", true);
   out.finish();

@@ -63,6 +63,7 @@ struct OedometerCase {
   long max_load_steps = 1000;
   // records and output
   long record_interval = 1000;                // steps between records (report: 1000 cycles)
+  double checkpoint_minutes = 10;             // wall-clock minutes between checkpoints while settling (0: none)
   long vtp_every = 10;                        // ParaView snapshot every N load steps (0: only first and last)
   std::string output_directory;
   bool plots = true;

@@ -12,6 +12,7 @@
 #include <numeric>
 #include <random>
 #include <set>
+#include <sstream>
 
 #include "analysis/measurement_sphere.hpp"
 #include "engine/simulation.hpp"
@@ -58,8 +59,14 @@ struct Records {
 };
 
 // --- everything a checkpoint holds --------------------------------------------------------------
+// The protocol phase a checkpoint was written in (a killed run resumes there).
+enum Phase : std::int32_t { kSedimentation = 1, kTopUpSettling = 2, kCompression = 3 };
+
 struct State {
   Simulation sim;
+  std::int32_t phase = kSedimentation;
+  long settle_steps = 0, settle_below_since = -1;  // the equilibrium search in progress
+  std::string rng_state;                            // the generator after the grid (for the top-up)
   std::vector<std::uint32_t> grain_of;  // per micrograin: its grain
   std::vector<std::uint16_t> kind_of;   // per grain: index of its kind (the top-up kind last)
   long load_steps_done = 0;
@@ -74,6 +81,7 @@ struct State {
   template <class IO>
   void visit(IO& io) {
     sim.visit_state(io);
+    io(phase), io(settle_steps), io(settle_below_since), io(rng_state);
     io(grain_of), io(kind_of), io(load_steps_done), io(h0), io(e0), io(e_core0), io(solid_volume), io(mean_diameter);
     io(t_start), io(sedimentation_seconds), io(compression_seconds), io(particle_steps), io(sedimentation_steps);
     io(weight), io(settled_base_force), io(settled_max_ratio), io(settled_mean_ratio);
@@ -84,7 +92,7 @@ struct State {
 };
 
 constexpr int kXMin = 0, kXMax = 1, kYMin = 2, kYMax = 3, kBase = 4, kTop = 5;
-const char kMagic[8] = {'O', 'E', 'D', 'O', 'C', 'K', '0', '1'};
+const char kMagic[8] = {'O', 'E', 'D', 'O', 'C', 'K', '0', '2'};
 
 double extent(const GrainGeometry& g) {
   double e = 0;
@@ -165,16 +173,22 @@ void place_grains_in_cell_grid(const OedometerCase& c, State& s, std::mt19937_64
               per_row, per_row, cell * 1e3, layers, kinds.size(), s.sim.particles.size(), s.sim.bonds.size());
 }
 
+void write_checkpoint(const std::string& ck, State& s);
+
 // Equilibrium (report §4.1): the max or the mean unbalanced / contact force ratio below `ratio`
 // at a check, and at every check during `confirm` more steps; otherwise go on. Returns the steps.
-long settle(const OedometerCase& c, State& s, const char* what, const OedometerOptions& o) {
+// A checkpoint every output.checkpoint_minutes (at a check, so a resumed search is bit-identical).
+long settle(const OedometerCase& c, State& s, const char* what, const std::string& ck, const OedometerOptions& o) {
   Simulation& sim = s.sim;
   const auto t0 = Clock::now();
-  long steps = 0, below_since = -1;
-  auto last_print = t0;
+  const double seconds_before = s.sedimentation_seconds;
+  auto last_print = t0, last_checkpoint = t0;
   while (true) {
     sim.run(c.check_interval);
-    steps += c.check_interval;
+    s.settle_steps += c.check_interval;
+    s.sedimentation_steps += c.check_interval;
+    s.particle_steps += double(c.check_interval) * sim.particles.size();
+    s.sedimentation_seconds = seconds_before + seconds_since(t0);
     const EquilibriumMeasures q = sim.equilibrium();
     s.sed_time.push_back(sim.time());
     s.sed_max_ratio.push_back(q.max_ratio());
@@ -182,26 +196,31 @@ long settle(const OedometerCase& c, State& s, const char* what, const OedometerO
     if (const std::string bad = sim.first_non_finite(); !bad.empty())
       throw RunFailed(c.file + ": " + what + ": non-finite " + bad);
     const bool below = q.contacts > 0 && (q.max_ratio() < c.equilibrium_ratio || q.mean_ratio() < c.equilibrium_ratio);
-    if (!below) below_since = -1;
-    else if (below_since < 0) below_since = steps;
-    if (below_since >= 0 && steps - below_since >= c.confirm_steps) break;
+    if (!below) s.settle_below_since = -1;
+    else if (s.settle_below_since < 0) s.settle_below_since = s.settle_steps;
+    if (s.settle_below_since >= 0 && s.settle_steps - s.settle_below_since >= c.confirm_steps) break;
     if (sim.time() > c.sedimentation_max_time)
       throw RunFailed(c.file + ": " + what + " did not reach equilibrium within sedimentation.max_time = " +
                       std::to_string(c.sedimentation_max_time) + " s (ratios max " + std::to_string(q.max_ratio()) +
                       ", mean " + std::to_string(q.mean_ratio()) + ")");
+    if (c.checkpoint_minutes > 0 && seconds_since(last_checkpoint) > 60 * c.checkpoint_minutes) {
+      write_checkpoint(ck, s);
+      last_checkpoint = Clock::now();
+    }
     if (o.progress && seconds_since(last_print) > 10) {
       last_print = Clock::now();
       std::fprintf(stderr, "  %s: t = %.4f s, unbalanced/contact max %.2e mean %.2e, %.0f s\n", what, sim.time(),
-                   q.max_ratio(), q.mean_ratio(), seconds_since(t0));
+                   q.max_ratio(), q.mean_ratio(), s.sedimentation_seconds);
     }
   }
-  s.sedimentation_steps += steps;
-  s.particle_steps += double(steps) * sim.particles.size();
+  const long steps = s.settle_steps;
+  s.settle_steps = 0;
+  s.settle_below_since = -1;
   return steps;
 }
 
 // --- step 2: sedimentation of the grains as clumps ----------------------------------------------
-void sediment(const OedometerCase& c, State& s, const OedometerOptions& o) {
+void start_sedimentation(const OedometerCase& c, State& s) {
   Simulation& sim = s.sim;
   sim.materials = {c.material};
   sim.materials[0].damping_ratio = c.sedimentation_damping_ratio;
@@ -224,16 +243,21 @@ void sediment(const OedometerCase& c, State& s, const OedometerOptions& o) {
   sim.initialize();
   std::printf("sedimentation: clumps under gravity, time step %.3g s, local damping %.2f, viscous %.2f\n", dt,
               c.sedimentation_local_damping, c.sedimentation_damping_ratio);
-  const long steps = settle(c, s, "sedimentation", o);
+}
+
+void sediment(const OedometerCase& c, State& s, const std::string& ck, const OedometerOptions& o) {
+  const Simulation& sim = s.sim;
+  const long steps = settle(c, s, "sedimentation", ck, o);
   const EquilibriumMeasures q = sim.equilibrium();
   std::printf("  settled after %ld steps (t = %.4f s): unbalanced/contact max %.2e mean %.2e\n", steps, sim.time(),
               q.max_ratio(), q.mean_ratio());
 }
 
 // --- step 3 (optional): more grains at the lowest free places, then settled again ---------------
-void top_up(const OedometerCase& c, State& s, std::mt19937_64& rng, const OedometerOptions& o) {
-  if (c.top_up_count == 0) return;
+void add_top_up_grains(const OedometerCase& c, State& s) {
   Simulation& sim = s.sim;
+  std::mt19937_64 rng;
+  std::istringstream(s.rng_state) >> rng;
   const double R = extent(c.top_up_grain);
   // candidate columns on a grid of spacing R/2; the height at which a sphere of radius R first
   // touches a micrograin or the base when lowered there
@@ -261,7 +285,6 @@ void top_up(const OedometerCase& c, State& s, std::mt19937_64& rng, const Oedome
   }
   sim.initialize();  // the new micrograins, bonds and clumps join the engine (contact histories kept)
   std::printf("top-up: %ld grains of %s added at the lowest free places\n", c.top_up_count, c.top_up_file.c_str());
-  settle(c, s, "top-up settling", o);
 }
 
 double solid_volume(const Particles& p) {
@@ -647,20 +670,33 @@ std::string run_oedometer(const OedometerCase& c, const OedometerOptions& o) {
   if (resume) {
     read_checkpoint_file(ck + "/state.bin", kMagic, "crushlab oedometer checkpoint", [&](BinaryIn& i) { s.visit(i); });
     s.sim.restored();
-    std::printf("resuming %s after load step %ld (h = %.4f mm)\n", c.name.c_str(), s.load_steps_done, height(s.sim) * 1e3);
+    if (s.phase == kCompression)
+      std::printf("resuming %s after load step %ld (h = %.4f mm)\n", c.name.c_str(), s.load_steps_done, height(s.sim) * 1e3);
+    else
+      std::printf("resuming %s in %s at t = %.4f s\n", c.name.c_str(),
+                  s.phase == kSedimentation ? "the sedimentation" : "the top-up settling", s.sim.time());
   } else {
     fs::create_directories(ck);
     write_text_file(ck + "/case.toml", c.text);
     std::printf("oedometer %s: box %.3g mm, %d thread(s)\n", c.name.c_str(), c.side * 1e3, threads);
-    const auto t0 = Clock::now();
     std::mt19937_64 rng(c.seed);
     place_grains_in_cell_grid(c, s, rng);
-    sediment(c, s, o);
-    top_up(c, s, rng, o);
+    std::ostringstream r;
+    r << rng;
+    s.rng_state = r.str();
+    start_sedimentation(c, s);
+  }
+  if (s.phase == kSedimentation) {
+    sediment(c, s, ck, o);
+    if (c.top_up_count > 0) add_top_up_grains(c, s);
+    s.phase = kTopUpSettling;
+  }
+  if (s.phase == kTopUpSettling) {
+    if (c.top_up_count > 0) settle(c, s, "top-up settling", ck, o);
     measure_settled(c, s);
     place_top_platen(c, s);
     release_grains(c, s);
-    s.sedimentation_seconds = seconds_since(t0);
+    s.phase = kCompression;
     write_snapshot(ck + "/" + step_name(0) + ".h5", s);
     write_vtp(ck + "/" + step_name(0) + ".vtp", s);
     write_checkpoint(ck, s);

@@ -20,7 +20,8 @@
 // Bond variations are applied when the grains are set up: while the grains are rigid clumps their
 // bonds carry no force, so this equals the report's "modify, then release" order.
 // Records (one value per record; SI units): see docs/oedometer.md. A killed run continues with
-// resume from the last finished load step (or from the prepared specimen), bit-identically.
+// --resume from its last checkpoint, bit-identically: after every load step, and every
+// output.checkpoint_minutes during the sedimentation and the top-up settling.
 #pragma once
 #include <string>
 
