@@ -6,7 +6,12 @@
 //    ratio never decreases; the platen loads the specimen (sigma_z > 0 at some record);
 //  - a run killed with SIGKILL after a load step and resumed gives the records (records.csv, all
 //    digits) of a run that never stopped; so does one killed during the sedimentation (a checkpoint
-//    at every equilibrium check: output.checkpoint_minutes tiny).
+//    at every equilibrium check: output.checkpoint_minutes tiny);
+//  - crushlab oedometer-report on the straight run: the files; K0 recomputed by least squares from
+//    records.csv; at load step 0 (no bond broken) one cluster per grain and every contact without a
+//    bond between clusters; bad inputs (a missing folder, a load step out of range, both point
+//    options, a damaged records.h5, an existing report) exit non-zero naming what is wrong and
+//    leave nothing half-written.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -65,6 +70,67 @@ int run(const std::string& args, const fs::path& log) {
   return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
 
+// least-squares slope of y on x
+double slope(const std::vector<double>& x, const std::vector<double>& y) {
+  double mx = 0, my = 0;
+  for (std::size_t k = 0; k < x.size(); ++k) mx += x[k] / x.size(), my += y[k] / x.size();
+  double sxy = 0, sxx = 0;
+  for (std::size_t k = 0; k < x.size(); ++k) sxy += (x[k] - mx) * (y[k] - my), sxx += (x[k] - mx) * (x[k] - mx);
+  return sxy / sxx;
+}
+
+void check_report(const fs::path& d, const fs::path& results, const std::string& csv) {
+  const fs::path rep = results / "report";
+  ASSERT_EQ(run("oedometer-report " + results.string(), d / "rlog1"), 0) << slurp(d / "rlog1");
+  for (const char* f : {"report.md", "summary.json", "report.h5", "compression_sigma_z.svg", "compression_3ps.svg",
+                        "gsd_eq9.svg", "grading_entropy.svg", "displacement.pvd"})
+    EXPECT_TRUE(fs::exists(rep / f)) << f;
+  const std::string js = slurp(rep / "summary.json"), run_js = slurp(results / "summary.json");
+  EXPECT_EQ(json_number(js, "load_steps"), 3.0);
+  EXPECT_EQ(json_number(js, "records"), double(column(csv, "time").size()));
+  // at load step 0 ("initial" is the first object holding these keys): every bond intact
+  EXPECT_EQ(json_number(js, "clusters"), 12.0);
+  EXPECT_EQ(json_number(js, "micrograins"), json_number(run_js, "micrograins"));
+  EXPECT_EQ(json_number(js, "contacts_inside_clusters"), 0.0);
+  EXPECT_EQ(json_number(js, "contacts_between_clusters"), json_number(js, "contacts_without_bond"));
+  // K0: the slope of (sigma_x + sigma_y)/2 on sigma_z over the records with sigma_z > 0 from the
+  // end of the dilatancy branch on
+  const std::vector<double> sx = column(csv, "sigma_x"), sy = column(csv, "sigma_y"), sz = column(csv, "sigma_z");
+  const std::size_t first = static_cast<std::size_t>(json_number(js, "end_record"));
+  std::vector<double> z, m;
+  for (std::size_t k = first; k < sz.size(); ++k)
+    if (sz[k] > 0) z.push_back(sz[k]), m.push_back(0.5 * (sx[k] + sy[k]));
+  ASSERT_GE(z.size(), 3u);
+  const double k0 = slope(z, m);
+  std::printf("  report K0 %.9g, recomputed %.9g over %zu records\n", json_number(js, "K0"), k0, z.size());
+  EXPECT_NEAR(json_number(js, "K0"), k0, 1e-6 * std::abs(k0));
+
+  // bad inputs
+  const std::string md = slurp(rep / "report.md");
+  EXPECT_NE(run("oedometer-report " + results.string(), d / "rlog2"), 0);
+  EXPECT_NE(slurp(d / "rlog2").find("--overwrite"), std::string::npos) << slurp(d / "rlog2");
+  EXPECT_EQ(slurp(rep / "report.md"), md) << "an existing report was touched";
+  EXPECT_NE(run("oedometer-report " + (d / "nowhere").string(), d / "rlog3"), 0);
+  EXPECT_NE(slurp(d / "rlog3").find((d / "nowhere").string() + ": no such folder"), std::string::npos) << slurp(d / "rlog3");
+  EXPECT_NE(run("oedometer-report " + results.string() + " --points 2,9 --output " + (d / "r9").string(), d / "rlog4"), 0);
+  EXPECT_NE(slurp(d / "rlog4").find("load step 9 outside 0..3"), std::string::npos) << slurp(d / "rlog4");
+  EXPECT_FALSE(fs::exists(d / "r9"));
+  EXPECT_NE(run("oedometer-report " + results.string() + " --points 2 --points-stress 1e5 --output " + (d / "r2").string(), d / "rlog5"), 0);
+  EXPECT_NE(slurp(d / "rlog5").find("not both"), std::string::npos) << slurp(d / "rlog5");
+  const fs::path damaged = d / "damaged";
+  fs::copy(results, damaged, fs::copy_options::recursive);
+  fs::remove_all(damaged / "report");
+  fs::resize_file(damaged / "records.h5", 200);
+  EXPECT_NE(run("oedometer-report " + damaged.string(), d / "rlog6"), 0);
+  EXPECT_NE(slurp(d / "rlog6").find("records.h5"), std::string::npos) << slurp(d / "rlog6");
+  EXPECT_FALSE(fs::exists(damaged / "report"));
+  // chosen points by load step, into another folder, and --overwrite replaces
+  ASSERT_EQ(run("oedometer-report " + results.string() + " --points 1,3 --output " + (d / "r13").string(), d / "rlog7"), 0)
+      << slurp(d / "rlog7");
+  EXPECT_NE(slurp(d / "r13" / "summary.json").find("\"load_step\": 3"), std::string::npos);
+  EXPECT_EQ(run("oedometer-report " + results.string() + " --overwrite", d / "rlog8"), 0) << slurp(d / "rlog8");
+}
+
 }  // namespace
 
 TEST(Oedometer, TinySpecimenSettlesCompressesAndResumesBitIdentically) {
@@ -90,6 +156,7 @@ TEST(Oedometer, TinySpecimenSettlesCompressesAndResumesBitIdentically) {
   EXPECT_EQ(step.back(), 3.0);
   EXPECT_GT(*std::max_element(sz.begin(), sz.end()), 0.0);
   EXPECT_TRUE(fs::exists(d / "straight" / "snapshots" / "step_0003.h5"));
+  check_report(d, d / "straight", csv);
 
   // killed after a load step, resumed
   const fs::path out = d / "killed";
