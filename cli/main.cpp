@@ -31,6 +31,7 @@
 #include "generation/generation_study.hpp"
 #include "generation/macrograin_generation.hpp"
 #include "crush/size_effect_report.hpp"
+#include "calibration/calibration_run.hpp"
 #include "oedometer/oedometer_report.hpp"
 #include "oedometer/oedometer_run.hpp"
 #include "crush/crush_case.hpp"
@@ -80,7 +81,10 @@ const char* kUsage =
     "                            [--output DIR] [--overwrite]\n"
     "      analysis of an oedometer test (report §5): phases, K0, Bauer fit, GSD of the clusters,\n"
     "      grading entropy, inter/intra-cluster force histograms, displacements; default <dir>/report\n"
-    "  crushlab keys <scene|generation|crush|oedometer|fem>\n"
+    "  crushlab calibrate <case.toml> [--output DIR] [--overwrite] [--threads N] [--quiet]\n"
+    "      virtual material test on the bonded micrograin material (uniaxial or Brazilian):\n"
+    "      E, nu, strength, sigma_t = 2P/(pi D t), stress on the loaded diameter vs Hondros\n"
+    "  crushlab keys <scene|generation|crush|oedometer|calibration|fem>\n"
     "      print every case key of that case kind (type, default, allowed, meaning) as Markdown\n"
     "  crushlab help\n"
     "\n"
@@ -254,6 +258,18 @@ int cmd_oedometer(const Args& a) {
   return 0;
 }
 
+int cmd_calibrate(const Args& a) {
+  if (a.positional.size() != 1) throw CaseError("command line: calibrate expects exactly one case file");
+  const CalibrationCase c = read_calibration_case(a.positional[0]);
+  CalibrationOptions o;
+  o.overwrite = a.overwrite;
+  o.progress = !a.quiet;
+  o.threads = a.threads > 0 ? a.threads : 0;
+  o.output_dir = a.output;
+  run_calibration(c, o);
+  return 0;
+}
+
 int cmd_oedometer_report(const Args& a) {
   if (a.positional.size() != 1) throw CaseError("command line: oedometer-report expects exactly one results folder");
   OedometerReportOptions o;
@@ -272,7 +288,8 @@ int cmd_keys(const Args& a) {
   else if (kind == "generation") std::fputs(generation_case_keys().markdown_all().c_str(), stdout);
   else if (kind == "crush") std::fputs(crush_case_keys().markdown_all().c_str(), stdout);
   else if (kind == "oedometer") std::fputs(oedometer_case_keys().markdown_all().c_str(), stdout);
-  else throw CaseError("command line: keys expects one case kind: scene, generation, crush, oedometer, fem");
+  else if (kind == "calibration") std::fputs(calibration_case_keys().markdown_all().c_str(), stdout);
+  else throw CaseError("command line: keys expects one case kind: scene, generation, crush, oedometer, calibration, fem");
   return 0;
 }
 
@@ -345,11 +362,12 @@ int main(int argc, char** argv) {
     if (cmd == "crush") return cmd_crush(a);
     if (cmd == "oedometer") return cmd_oedometer(a);
     if (cmd == "oedometer-report") return cmd_oedometer_report(a);
+    if (cmd == "calibrate") return cmd_calibrate(a);
     if (cmd == "size-effect") {
       run_size_effect(a.positional, a.output, a.overwrite);
       return 0;
     }
-    throw CaseError("command line: unknown command '" + cmd + "' (commands: run, check, generate, crush, oedometer, oedometer-report, size-effect, fem, bench, keys, help)");
+    throw CaseError("command line: unknown command '" + cmd + "' (commands: run, check, generate, crush, oedometer, oedometer-report, calibrate, size-effect, fem, bench, keys, help)");
   } catch (const CaseError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 1;

@@ -11,7 +11,7 @@
 #   analysis           -> models          fragments, measurement sphere, Weibull statistics
 #   engine             -> models          the time loop, energy ledger, time-step policy, servo box
 #   setup              -> engine, io      readers of the case keys that several protocols share
-#   protocols          -> setup, analysis scene/ generation/ crush/ oedometer/ bench/ (one folder each; a
+#   protocols          -> setup, analysis scene/ generation/ crush/ oedometer/ calibration/ bench/ (one folder each; a
 #                                         protocol does not include another)
 #   cli (../cli)       -> protocols
 # The engine's hot loops gain from FMA/AVX on the build machine; switch off for portable binaries.
@@ -49,7 +49,7 @@ crushlab_layer(crushlab_models
 
 crushlab_layer(crushlab_analysis
   SOURCES analysis/fragments.cpp analysis/measurement_sphere.cpp analysis/weibull.cpp analysis/fits.cpp
-          analysis/clusters.cpp
+          analysis/clusters.cpp analysis/stress_average.cpp
   LINKS crushlab_models)
 
 crushlab_layer(crushlab_engine
@@ -79,10 +79,14 @@ crushlab_layer(crushlab_oedometer
   SOURCES oedometer/oedometer_case.cpp oedometer/oedometer_run.cpp oedometer/oedometer_report.cpp
   LINKS crushlab_setup crushlab_analysis)
 
+crushlab_layer(crushlab_calibration
+  SOURCES calibration/calibration_case.cpp calibration/calibration_run.cpp
+  LINKS crushlab_setup crushlab_analysis)
+
 crushlab_layer(crushlab_bench
   SOURCES bench/contact_bench.cpp
   LINKS crushlab_setup)
 
 # Everything of the DEM side, for the CLI and the tests.
 add_library(crushlab_dem INTERFACE)
-target_link_libraries(crushlab_dem INTERFACE crushlab_scene crushlab_generation crushlab_crush crushlab_oedometer crushlab_bench)
+target_link_libraries(crushlab_dem INTERFACE crushlab_scene crushlab_generation crushlab_crush crushlab_oedometer crushlab_calibration crushlab_bench)

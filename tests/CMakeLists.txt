@@ -50,5 +50,9 @@ add_dependencies(test_robustness crushlab)
 # --- oedometer (report §4): tiny specimen end to end, resume ---
 crushlab_test(test_oedometer)
 crushlab_test(test_oedometer_analysis)
+# --- calibration (issue 15): Love–Weber stress, virtual material tests ---
+crushlab_test(test_calibration)
+target_compile_definitions(test_calibration PRIVATE CRUSHLAB_BINARY="$<TARGET_FILE:crushlab>")
+add_dependencies(test_calibration crushlab)
 target_compile_definitions(test_oedometer PRIVATE CRUSHLAB_BINARY="$<TARGET_FILE:crushlab>")
 add_dependencies(test_oedometer crushlab)

@@ -13,6 +13,7 @@
 #include <string>
 
 #include "crush/crush_case.hpp"
+#include "calibration/calibration_case.hpp"
 #include "oedometer/oedometer_case.hpp"
 #include "generation/generation_case.hpp"
 #include "io/case_error.hpp"
@@ -248,6 +249,10 @@ TEST(CaseFiles, DocsListExactlyTheKeysTheReadersRead) {
     if (e.path().extension() == ".toml") {
       EXPECT_NO_THROW(read_generation_case(e.path().string())) << e.path();
     }
+  for (const auto& e : fs::directory_iterator(src + "/cases/specimens"))
+    if (e.path().extension() == ".toml") {
+      EXPECT_NO_THROW(read_generation_case(e.path().string())) << e.path();
+    }
   for (const auto& e : fs::directory_iterator(src + "/cases/crush"))
     if (e.path().extension() == ".toml") {
       EXPECT_NO_THROW(read_crush_case(e.path().string())) << e.path();
@@ -265,6 +270,14 @@ TEST(CaseFiles, DocsListExactlyTheKeysTheReadersRead) {
   EXPECT_NO_THROW(read_oedometer_case(src + "/tests/cases_full/oedometer_full.toml"));
   expect_all_keys_read(oedometer_case_keys());
   expect_docs_match(oedometer_case_keys(), "docs/oedometer.md");
+  for (const auto& e : fs::directory_iterator(src + "/cases/calibration"))
+    if (e.path().extension() == ".toml") {
+      EXPECT_NO_THROW(read_calibration_case(e.path().string())) << e.path();
+    }
+  for (const char* f : {"tests/cases_full/calibration_full_lattice.toml", "tests/cases_full/calibration_full_disc.toml"})
+    EXPECT_NO_THROW(read_calibration_case(src + "/" + f)) << f;
+  expect_all_keys_read(calibration_case_keys());
+  expect_docs_match(calibration_case_keys(), "docs/calibration.md");
 }
 
 TEST(CaseFiles, ReaderRefusesAKeyItsTableDoesNotDeclare) {

@@ -64,6 +64,7 @@ CrushCase read_crush_case(const std::string& path) {
   t.grain_file = gf.string();
   if (t.grain.bonds.empty()) gt->fail("path", gf.string() + " holds no bonds: not a macrograin");
   if (!(t.grain.diameter > 0)) gt->fail("path", gf.string() + ": metadata 'diameter_m' missing (the grain's D_macro)");
+  if (t.grain.cylinder) gt->fail("path", gf.string() + " is a cylinder specimen (metadata shape = cylinder, for crushlab calibrate), not a macrograin");
   t.grain_diameter = t.grain.diameter;
   gt->finish();
 

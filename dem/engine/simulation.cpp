@@ -958,6 +958,22 @@ Simulation::ContactList Simulation::ball_ball_contact_list() const {
   return c;
 }
 
+Simulation::BondForceList Simulation::bond_force_list() const {
+  BondForceList c;
+  const Particles& p = particles;
+  for (std::size_t b = 0; b < bonds.size(); ++b) {
+    if (bonds.failure[b] != BondFailure::kIntact) continue;
+    const std::uint32_t i = bonds.first[b], j = bonds.second[b];
+    const Vec3 d = p.position[j] - p.position[i];
+    const double dist = norm(d), U = p.radius[i] + p.radius[j] - dist;
+    c.first.push_back(i);
+    c.second.push_back(j);
+    c.force_on_first.push_back(bond_force_[b]);
+    c.point.push_back(p.position[i] + ((p.radius[i] - 0.5 * U) / dist) * d);
+  }
+  return c;
+}
+
 Simulation::WallContactList Simulation::wall_contact_list() const {
   WallContactList c;
   const Particles& p = particles;

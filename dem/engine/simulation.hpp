@@ -134,6 +134,13 @@ class Simulation {
     std::vector<double> overlap;
   };
   WallContactList wall_contact_list() const;
+  // The intact parallel bonds at the last force evaluation: particles (internal indices), the
+  // bond force on the first ball (the couple left out) and the bond centre x_i + (R_i - U/2) n.
+  struct BondForceList {
+    std::vector<std::uint32_t> first, second;
+    std::vector<Vec3> force_on_first, point;
+  };
+  BondForceList bond_force_list() const;
 
   // Checkpoints: every field of the state, so that a run continued from a checkpoint is
   // bit-identical to one that never stopped. The visitor (io/checkpoint_file.hpp's BinaryOut /

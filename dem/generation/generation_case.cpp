@@ -18,6 +18,8 @@ const KeySchema& generation_case_keys() {
     {"grain.isotropic_stress", "number", "1000", "(0, inf)", "servo stress of step 2 [Pa]"},
     {"grain.core_diameter", "number", "D/2", "(0, D]", "measurement sphere for the core void ratio [m]"},
     {"grain.box_margin", "number", "0", "[0, inf)", "box side = D + 2 d_max + margin [m]"},
+    {"grain.shape", "string", "\"sphere\"", "\"sphere\", \"cylinder\"", "step 5 trims to a sphere of diameter D (a macrograin), or to a cylinder of diameter D and height `height` along z (a material specimen for `crushlab calibrate`: uniaxial test, Brazilian disc)"},
+    {"grain.height", "number", "D", "(2 d_max, D]", "cylinder height [m] (the box of step 1 is a cube of side D + 2 d_max + margin, so at most D)"},
     {"grain.trim", "string", "\"inside\"", "\"inside\", \"centre\"", "step 5: remove balls not entirely inside the sphere (report text), or keep those whose centre is inside"},
     {"grain.seed", "integer", "1", "[0, 2^62]", "every random choice of the procedure"},
     {"grain.isotropic_stress_method", "string", "\"radius_scaling\"", "\"walls\", \"radius_scaling\"", "step 2: servo walls move until the stress is isotropic (report §2 text), or the box of step 1 stays fixed and all radii are scaled by one factor per servo step (Potyondy & Cundall 2004, §3.1)"},
@@ -51,6 +53,10 @@ GenerationCase read_generation_case(const std::string& path) {
   g.box_margin = gt->number("box_margin", non_negative(), 0.0);
   g.seed = static_cast<std::uint64_t>(gt->integer("seed", 0, 1L << 62, 1));
   g.trim_by_centre = gt->string("trim", "inside", {"inside", "centre"}) == "centre";
+  g.cylinder = gt->string("shape", "sphere", {"sphere", "cylinder"}) == "cylinder";
+  if (gt->has("height") && !g.cylinder) gt->fail("height", "is only for shape = \"cylinder\"");
+  g.height = g.cylinder ? gt->number("height", right_closed(2 * g.d_max, g.diameter), g.diameter) : 0.0;
+  if (g.cylinder && g.core_diameter > g.height) gt->fail("core_diameter", "must not exceed the cylinder height");
   g.isotropic_method = gt->string("isotropic_stress_method", "radius_scaling", {"walls", "radius_scaling"}) == "walls"
                            ? GenerationSpec::IsotropicMethod::kWalls
                            : GenerationSpec::IsotropicMethod::kRadiusScaling;

@@ -30,6 +30,8 @@ std::string properties_json(const GenerationCase& c, const GenerationReport& r, 
   j.value("axis_stress_Pa", std::vector<double>{r.axis_stress.x, r.axis_stress.y, r.axis_stress.z});
   j.value("radius_factor", r.radius_factor);
   j.value("trim", c.spec.trim_by_centre ? "centre" : "inside");
+  j.value("shape", c.spec.cylinder ? "cylinder" : "sphere");
+  if (c.spec.cylinder) j.value("height_m", c.spec.height);
   j.value("volume_equivalent_diameter_m",
           r.micrograins > 0 ? std::cbrt(6 * r.micrograin_volume / (M_PI * r.micrograins)) : 0.0);
   j.value("steps", r.steps).value("wall_time_s", secs).end_object();

@@ -250,7 +250,9 @@ void bond_and_trim(const GenerationSpec& g, const Simulation& s, GrainGeometry& 
   std::vector<long> map(p.size(), -1);
   for (std::size_t i = 0; i < p.size(); ++i) {
     const double reach = g.trim_by_centre ? 0.0 : p.radius[i];
-    if (norm(p.position[i] - centre) + reach > R) continue;
+    const Vec3 d = p.position[i] - centre;
+    if (g.cylinder ? (std::hypot(d.x, d.y) + reach > R || std::abs(d.z) + reach > 0.5 * g.height) : norm(d) + reach > R)
+      continue;
     map[i] = static_cast<long>(out.radii.size());
     out.centres.push_back(p.position[i] - centre);
     out.radii.push_back(p.radius[i]);
@@ -264,7 +266,7 @@ void bond_and_trim(const GenerationSpec& g, const Simulation& s, GrainGeometry& 
   rep.micrograins = static_cast<long>(out.radii.size());
   for (double r : out.radii) rep.micrograin_volume += 4.0 / 3.0 * M_PI * r * r * r;
   rep.bonds = rep.contacts = static_cast<long>(out.bonds.size());
-  rep.core_diameter = g.core_diameter > 0 ? g.core_diameter : 0.5 * g.diameter;
+  rep.core_diameter = g.core_diameter > 0 ? g.core_diameter : 0.5 * (g.cylinder ? std::min(g.diameter, g.height) : g.diameter);
   MeasurementSphere core{{0, 0, 0}, 0.5 * rep.core_diameter};
   rep.core_void_ratio = core.void_ratio(out.centres, out.radii);
 }
@@ -279,6 +281,7 @@ void describe(const GenerationSpec& g, const GenerationReport& rep, GrainGeometr
   };
   out.metadata["name"] = g.name;
   out.metadata["diameter_m"] = num(g.diameter);
+  if (g.cylinder) out.metadata["shape"] = "cylinder", out.metadata["height_m"] = num(g.height);
   out.metadata["d_min_m"] = num(g.d_min);
   out.metadata["d_max_m"] = num(g.d_max);
   out.metadata["seed"] = std::to_string(g.seed);

@@ -10,6 +10,8 @@
 //  3. floaters (balls with fewer than 3 contacts) are grown until they have 3;
 //  4. parallel bonds at all contacts;
 //  5. trimmed to a sphere of diameter D centred in the box (balls not entirely inside removed);
+//     or, for material specimens (`grain.shape = "cylinder"`), to a cylinder of diameter D and
+//     height H <= D along z;
 //  6. the geometry (centres, radii, bonds) is exported to a grain file.
 #pragma once
 #include <cstdint>
@@ -33,6 +35,10 @@ struct GenerationSpec {
   // Step 5 rule: remove balls not entirely inside the sphere (report text; default), or keep
   // every ball whose centre is inside (closer to report Table 2's micrograin counts).
   bool trim_by_centre = false;
+  // Step 5 shape: the sphere of diameter D (a macrograin), or a cylinder of diameter D and
+  // height `height` (<= D) along z, centred in the box (a material specimen).
+  bool cylinder = false;
+  double height = 0;
   // Step 2: servo walls (box moves, radii fixed) or radius scaling (box fixed, radii scaled).
   enum class IsotropicMethod { kWalls, kRadiusScaling } isotropic_method = IsotropicMethod::kRadiusScaling;
   double stress_tolerance = 0.01;  // radius scaling: |mean wall stress - target| / target

@@ -48,6 +48,14 @@ GrainGeometry read_grain_file(const std::string& path) {
         if (!RecordReader::parse_number(value, d) || !(d > 0))
           in.fail("metadata diameter_m = '" + value + "' is not a positive finite number (allowed: (0, inf) m)");
         g.diameter = d;
+      } else if (key == "height_m") {
+        double h = 0;
+        if (!RecordReader::parse_number(value, h) || !(h > 0))
+          in.fail("metadata height_m = '" + value + "' is not a positive finite number (allowed: (0, inf) m)");
+        g.height = h;
+      } else if (key == "shape") {
+        if (value != "sphere" && value != "cylinder") in.fail("metadata shape = '" + value + "' (allowed: sphere, cylinder)");
+        g.cylinder = value == "cylinder";
       }
       continue;
     }
@@ -81,7 +89,20 @@ GrainGeometry read_grain_file(const std::string& path) {
       throw CaseError(path + ":" + std::to_string(bond_line[b]) + ": bond " + std::to_string(i) + " " + std::to_string(j) +
                       " refers to a missing ball (allowed: indices in [0, " + std::to_string(g.radii.size() - 1) + "])");
   }
-  if (g.diameter > 0) {
+  if (g.cylinder) {
+    if (!(g.diameter > 0) || !(g.height > 0))
+      throw CaseError(path + ": a cylinder specimen (metadata shape = cylinder) needs diameter_m and height_m");
+    const double R = 0.5 * g.diameter, H = 0.5 * g.height;
+    for (std::size_t i = 0; i < g.radii.size(); ++i) {
+      const Vec3& c = g.centres[i];
+      if (std::hypot(c.x, c.y) > R * (1 + 1e-9) || std::abs(c.z) > H * (1 + 1e-9)) {
+        char b[256];
+        std::snprintf(b, sizeof b, ": ball %zu at (%g, %g, %g) m lies outside the cylinder of diameter_m %g and height_m %g", i,
+                      c.x, c.y, c.z, g.diameter, g.height);
+        throw CaseError(path + b);
+      }
+    }
+  } else if (g.diameter > 0) {
     // The grain is centred on its sphere: every ball centre lies inside it (both trim rules).
     const double R = 0.5 * g.diameter;
     for (std::size_t i = 0; i < g.radii.size(); ++i)

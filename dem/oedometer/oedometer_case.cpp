@@ -68,6 +68,7 @@ void read_grain_kind(CheckedTable& t, const std::string& case_path, std::string&
     t.fail("path", e.what());
   }
   if (g.bonds.empty()) t.fail("path", f.string() + " holds no bonds: not a macrograin");
+  if (g.cylinder) t.fail("path", f.string() + " is a cylinder specimen (metadata shape = cylinder, for crushlab calibrate), not a macrograin");
   if (!(g.diameter > 0)) t.fail("path", f.string() + ": metadata 'diameter_m' missing (the grain's D_macro)");
   file = f.string();
   D = g.diameter;

@@ -1,0 +1,236 @@
+// The virtual material tests and their stress averaging (issue 15 step 1):
+//  - Love–Weber: a simple cubic block whose every particle carries the tractions of one uniform
+//    stress tensor on its six faces has that stress in every particle and over the block (to
+//    round-off); for any set of internal pair forces plus the external forces that put every
+//    particle in equilibrium, the block stress equals (1/V) sum_ext x (x) f (the internal forces
+//    cancel; round-off);
+//  - the uniaxial virtual test of a bonded simple cubic lattice of equal spheres (gap 1e-3: only
+//    the bonds carry load) gives E = k_n pi (alpha R)^2 / s by hand within 1 % and nu = 0 (the
+//    lateral bonds take no load under a uniaxial stress), and the Love–Weber stress of the whole
+//    block equals the platen stress within 3 % at the end (they differ by the dynamic
+//    difference between the platens);
+//  - generation with grain.shape = "cylinder": every micrograin inside the cylinder, the file
+//    carries the shape and the height and reads back; crushing and oedometer cases refuse it;
+//  - bad calibration cases exit 1 naming the key, nothing written; results never replaced.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+
+#include "analysis/stress_average.hpp"
+#include "generation/macrograin_generation.hpp"
+#include "io/grain_file.hpp"
+
+namespace fs = std::filesystem;
+
+namespace crushlab {
+namespace {
+
+const std::string kBin = CRUSHLAB_BINARY;
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+double json_number(const std::string& json, const std::string& key) {
+  const auto at = json.find("\"" + key + "\"");
+  if (at == std::string::npos) return NAN;
+  return std::stod(json.substr(json.find(':', at) + 1));
+}
+
+int run(const std::string& args, const fs::path& log) {
+  const int st = std::system((kBin + " " + args + " > " + log.string() + " 2>&1").c_str());
+  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+fs::path temp_dir(const std::string& what) {
+  const fs::path d = fs::temp_directory_path() / ("crushlab_calibration_" + what + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+Vec3 times(const double s[3][3], const Vec3& v) {
+  return {s[0][0] * v.x + s[0][1] * v.y + s[0][2] * v.z, s[1][0] * v.x + s[1][1] * v.y + s[1][2] * v.z,
+          s[2][0] * v.x + s[2][1] * v.y + s[2][2] * v.z};
+}
+
+void expect_stress(const Sym3& a, const double s[3][3], double tol) {
+  EXPECT_NEAR(a.xx, s[0][0], tol);
+  EXPECT_NEAR(a.yy, s[1][1], tol);
+  EXPECT_NEAR(a.zz, s[2][2], tol);
+  EXPECT_NEAR(a.xy, s[0][1], tol);
+  EXPECT_NEAR(a.xz, s[0][2], tol);
+  EXPECT_NEAR(a.yz, s[1][2], tol);
+}
+
+}  // namespace
+
+TEST(LoveWeber, UniformTractionsGiveTheirStressInEveryParticleAndTheBlock) {
+  const double sigma[3][3] = {{-3e6, 0.4e6, -0.2e6}, {0.4e6, 1.5e6, 0.7e6}, {-0.2e6, 0.7e6, -0.9e6}};  // Pa
+  const double s = 0.5e-3;  // cell size [m]
+  const int n = 4;
+  std::vector<Vec3> x;
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) x.push_back({i * s, j * s, k * s});
+  // on each face of each cell (shared faces: the neighbours' contact, boundary faces: external)
+  // the traction sigma e of the face's outward normal e, times the face area
+  std::vector<PointForce> f;
+  const Vec3 e[3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  for (std::uint32_t p = 0; p < x.size(); ++p)
+    for (int a = 0; a < 3; ++a)
+      for (double sign : {1.0, -1.0}) f.push_back({p, x[p] + (0.5 * s * sign) * e[a], (sign * s * s) * times(sigma, e[a])});
+  const std::vector<Sym3> m = love_weber_moments(x, f);
+  for (std::size_t p = 0; p < x.size(); ++p) expect_stress(m[p] * (1 / (s * s * s)), sigma, 1e-9 * 3e6);
+  std::vector<std::uint32_t> all(x.size());
+  for (std::size_t p = 0; p < x.size(); ++p) all[p] = static_cast<std::uint32_t>(p);
+  expect_stress(region_stress(m, all, n * n * n * s * s * s), sigma, 1e-9 * 3e6);
+}
+
+TEST(LoveWeber, InternalForcesCancelForParticlesInEquilibrium) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const std::size_t n = 30;
+  std::vector<Vec3> x(n);
+  for (auto& p : x) p = {u(rng) * 1e-3, u(rng) * 1e-3, u(rng) * 1e-3};
+  std::vector<PointForce> f;
+  std::vector<Vec3> net(n);
+  for (int k = 0; k < 200; ++k) {  // random internal pair forces at random points
+    const std::uint32_t i = rng() % n, j = (i + 1 + rng() % (n - 1)) % n;
+    const Vec3 pt = 0.5 * (x[i] + x[j]) + Vec3{u(rng), u(rng), u(rng)} * 1e-4, F{u(rng), u(rng), u(rng)};
+    f.push_back({i, pt, F}), f.push_back({j, pt, -1.0 * F});
+    net[i] += F, net[j] -= F;
+  }
+  double ext[3][3] = {};
+  for (std::uint32_t i = 0; i < n; ++i) {  // the external force that balances each particle
+    const Vec3 pt = x[i] + Vec3{u(rng), u(rng), u(rng)} * 2e-4, F = -1.0 * net[i];
+    f.push_back({i, pt, F});
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) ext[a][b] += 0.5 * (pt[a] * F[b] + pt[b] * F[a]);
+  }
+  const double V = 8e-9;
+  for (auto& r : ext)
+    for (double& v : r) v /= V;
+  std::vector<std::uint32_t> all(n);
+  for (std::size_t p = 0; p < n; ++p) all[p] = static_cast<std::uint32_t>(p);
+  expect_stress(region_stress(love_weber_moments(x, f), all, V), ext, 1e-9 * std::abs(ext[0][0]) + 1e-6);
+}
+
+TEST(Calibration, UniaxialLatticeGivesTheModulusByHand) {
+  const fs::path d = temp_dir("lattice");
+  const std::string c = (d / "lattice.toml").string();
+  std::ofstream(c) << "name = \"lattice\"\n[specimen]\nlattice = [4, 4, 6]\nlattice_radius = 0.25e-3\n"
+                      "[material]\nyoung_modulus = 90e9\npoisson_ratio = 0.08\ndensity = 2650.0\nfriction = 0.55\n"
+                      "[bond]\nnormal_stiffness = 4.75e14\ntensile_strength = 465e6\n"
+                      "[test]\nkind = \"uniaxial\"\nplaten_velocity = 0.01\nmax_strain = 5e-4\nrecord_interval = 50\n"
+                      "modulus_window = [0.2, 1.0]\n";
+  ASSERT_EQ(run("calibrate " + c + " --output " + (d / "out").string() + " --threads 1", d / "log"), 0) << slurp(d / "log");
+  const std::string js = slurp(d / "out" / "summary.json");
+  // by hand: each column of bonds along z is a spring k_n A per spacing s, A = pi (alpha R)^2
+  const double s = 2 * 0.25e-3 * (1 + 1e-3), A = M_PI * std::pow(0.5 * 0.25e-3, 2), E = 4.75e14 * A / s;
+  const double Edem = json_number(js, "young_modulus_Pa");
+  std::printf("  E: DEM %.6g Pa, by hand %.6g Pa (%+.3f%%); nu %.3g\n", Edem, E, 100 * (Edem / E - 1), json_number(js, "poisson_ratio"));
+  EXPECT_NEAR(Edem / E, 1.0, 0.01);
+  EXPECT_NEAR(json_number(js, "lattice_young_modulus_by_hand_Pa") / E, 1.0, 1e-9);  // JSON: 10 digits
+  EXPECT_LT(std::abs(json_number(js, "poisson_ratio")), 1e-6);
+  // the last record: Love–Weber over the block against the platen stress
+  std::ifstream in(d / "out" / "records.csv");
+  std::string line, last, header;
+  std::getline(in, header);
+  while (std::getline(in, line)) last = line;
+  std::vector<std::string> h, v;
+  for (std::istringstream hs(header); std::getline(hs, line, ',');) h.push_back(line);
+  for (std::istringstream vs(last); std::getline(vs, line, ',');) v.push_back(line);
+  ASSERT_EQ(h.size(), v.size());
+  double platen = NAN, lw = NAN;
+  for (std::size_t k = 0; k < h.size(); ++k) {
+    if (h[k] == "stress_axial [Pa]") platen = std::stod(v[k]);
+    if (h[k] == "love_weber_zz [Pa]") lw = std::stod(v[k]);
+  }
+  std::printf("  last record: platen %.6g Pa, Love-Weber zz %.6g Pa\n", platen, lw);
+  EXPECT_NEAR(-lw / platen, 1.0, 0.03);
+  // never replaced
+  EXPECT_EQ(run("calibrate " + c + " --output " + (d / "out").string(), d / "log2"), 1);
+  EXPECT_NE(slurp(d / "log2").find("--overwrite"), std::string::npos) << slurp(d / "log2");
+  fs::remove_all(d);
+}
+
+TEST(Calibration, CylinderSpecimensAreGeneratedInsideTheirShapeAndRefusedAsGrains) {
+  GenerationSpec g;
+  g.name = "cyl";
+  g.diameter = 3e-3;
+  g.d_min = 0.4e-3;
+  g.d_max = 0.6e-3;
+  g.cylinder = true;
+  g.height = 2e-3;
+  g.seed = 2;
+  g.material.young_modulus = 10e6;
+  g.material.poisson_ratio = 0.08;
+  g.material.density = 2650;
+  g.progress = false;
+  GrainGeometry out;
+  const GenerationReport r = generate_macrograin(g, out);
+  ASSERT_GT(r.micrograins, 10);
+  double reach_r = 0, reach_z = 0;
+  for (std::size_t i = 0; i < out.radii.size(); ++i) {
+    const Vec3& c = out.centres[i];
+    EXPECT_LE(std::hypot(c.x, c.y) + out.radii[i], 1.5e-3 * (1 + 1e-12));
+    EXPECT_LE(std::abs(c.z) + out.radii[i], 1e-3 * (1 + 1e-12));
+    reach_r = std::max(reach_r, std::hypot(c.x, c.y) + out.radii[i]), reach_z = std::max(reach_z, std::abs(c.z) + out.radii[i]);
+  }
+  EXPECT_GT(reach_r, 1.5e-3 - 0.6e-3);  // filled to its rim and its faces
+  EXPECT_GT(reach_z, 1e-3 - 0.6e-3);
+  const fs::path d = temp_dir("cylinder");
+  write_grain_file((d / "cyl.txt").string(), out);
+  const GrainGeometry back = read_grain_file((d / "cyl.txt").string());
+  EXPECT_TRUE(back.cylinder);
+  EXPECT_EQ(back.height, 2e-3);
+  EXPECT_EQ(back.radii.size(), out.radii.size());
+  // a crushing case on it is refused, naming the key
+  std::ofstream(d / "crush.toml") << "[grain]\npath = \"cyl.txt\"\n[material]\nyoung_modulus = 90e9\npoisson_ratio = 0.08\n"
+                                     "density = 2650.0\nfriction = 0.55\n[bond]\nnormal_stiffness = 4.75e14\ntensile_strength = 465e6\n"
+                                     "[compression]\nplaten_velocity = 0.01\nmax_strain = 0.05\n[series]\ntests = 1\nseed = 1\n";
+  EXPECT_EQ(run("crush " + (d / "crush.toml").string() + " --output " + (d / "crush_out").string(), d / "log"), 1);
+  EXPECT_FALSE(fs::exists(d / "crush_out"));
+  EXPECT_NE(slurp(d / "log").find("grain.path"), std::string::npos) << slurp(d / "log");
+  EXPECT_NE(slurp(d / "log").find("cylinder specimen"), std::string::npos) << slurp(d / "log");
+  fs::remove_all(d);
+}
+
+TEST(Calibration, BadCasesNameTheKeyAndWriteNothing) {
+  const fs::path d = temp_dir("bad");
+  const std::string head = "[material]\nyoung_modulus = 90e9\npoisson_ratio = 0.08\ndensity = 2650.0\nfriction = 0.55\n"
+                           "[bond]\nnormal_stiffness = 4.75e14\ntensile_strength = 465e6\n";
+  const std::string grain = std::string(CRUSHLAB_SOURCE_DIR) + "/cases/grains/grain_2mm_normal.txt";
+  struct Bad { const char* name; std::string text, expect; };
+  const std::vector<Bad> cases = {
+      {"both", "[specimen]\npath = \"x.txt\"\nlattice = [2, 2, 2]\nlattice_radius = 1e-4\n" + head + "[test]\nkind = \"uniaxial\"\nplaten_velocity = 0.01\n", "exactly one of path"},
+      {"sphere", "[specimen]\npath = \"" + grain + "\"\n" + head + "[test]\nkind = \"uniaxial\"\nplaten_velocity = 0.01\n", "not a cylinder specimen"},
+      {"lattice_small", "[specimen]\nlattice = [1, 2, 2]\nlattice_radius = 1e-4\n" + head + "[test]\nkind = \"uniaxial\"\nplaten_velocity = 0.01\n", "specimen.lattice"},
+      {"brazil_lattice", "[specimen]\nlattice = [2, 2, 2]\nlattice_radius = 1e-4\n" + head + "[test]\nkind = \"brazilian\"\nplaten_velocity = 0.01\n", "test.kind"},
+      {"window", "[specimen]\nlattice = [2, 2, 2]\nlattice_radius = 1e-4\n" + head + "[test]\nkind = \"uniaxial\"\nplaten_velocity = 0.01\nmodulus_window = [0.5, 0.2]\n", "test.modulus_window"},
+      {"velocity", "[specimen]\nlattice = [2, 2, 2]\nlattice_radius = 1e-4\n" + head + "[test]\nkind = \"uniaxial\"\nplaten_velocity = -1\n", "test.platen_velocity"},
+      {"unknown", "[specimen]\nlattice = [2, 2, 2]\nlattice_radius = 1e-4\n" + head + "[test]\nkind = \"uniaxial\"\nplaten_velocity = 0.01\nspeed = 3\n", "test.speed"},
+  };
+  for (const Bad& b : cases) {
+    const fs::path c = d / (std::string(b.name) + ".toml");
+    std::ofstream(c) << b.text;
+    const fs::path out = d / (std::string(b.name) + "_out");
+    EXPECT_EQ(run("calibrate " + c.string() + " --output " + out.string(), d / "log"), 1) << b.name;
+    EXPECT_NE(slurp(d / "log").find(b.expect), std::string::npos) << b.name << ": " << slurp(d / "log");
+    EXPECT_NE(slurp(d / "log").find(c.string()), std::string::npos) << b.name << ": the message names the file";
+    EXPECT_FALSE(fs::exists(out)) << b.name;
+  }
+  fs::remove_all(d);
+}
+
+}  // namespace crushlab
