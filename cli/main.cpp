@@ -31,6 +31,7 @@
 #include "generation/generation_study.hpp"
 #include "generation/macrograin_generation.hpp"
 #include "crush/size_effect_report.hpp"
+#include "bridge_run.hpp"
 #include "calibration/calibration_run.hpp"
 #include "oedometer/oedometer_report.hpp"
 #include "oedometer/oedometer_run.hpp"
@@ -84,7 +85,10 @@ const char* kUsage =
     "  crushlab calibrate <case.toml> [--output DIR] [--overwrite] [--threads N] [--quiet]\n"
     "      virtual material test on the bonded micrograin material (uniaxial or Brazilian):\n"
     "      E, nu, strength, sigma_t = 2P/(pi D t), stress on the loaded diameter vs Hondros\n"
-    "  crushlab keys <scene|generation|crush|oedometer|calibration|fem>\n"
+    "  crushlab bridge <case.toml> [--output DIR] [--overwrite] [--resume] [--quiet]\n"
+    "      DEM <-> FEM: every valid test of a crushing series as a FEM sphere under its own platen\n"
+    "      contacts: c = sigma / (F/D^2), Weibull of F/D^2 and of c F/D^2, F_pred (docs/bridge.md)\n"
+    "  crushlab keys <scene|generation|crush|oedometer|calibration|bridge|fem>\n"
     "      print every case key of that case kind (type, default, allowed, meaning) as Markdown\n"
     "  crushlab help\n"
     "\n"
@@ -270,6 +274,19 @@ int cmd_calibrate(const Args& a) {
   return 0;
 }
 
+int cmd_bridge(const Args& a) {
+  if (a.positional.size() != 1) throw CaseError("command line: bridge expects exactly one case file");
+  const BridgeCase c = read_bridge_case(a.positional[0]);
+  BridgeOptions o;
+  o.overwrite = a.overwrite;
+  o.resume = a.resume;
+  o.progress = !a.quiet;
+  o.output_dir = a.output;
+  o.fem_executable = (std::filesystem::read_symlink("/proc/self/exe").parent_path() / "crushlab-fem").string();
+  run_bridge(c, o);
+  return 0;
+}
+
 int cmd_oedometer_report(const Args& a) {
   if (a.positional.size() != 1) throw CaseError("command line: oedometer-report expects exactly one results folder");
   OedometerReportOptions o;
@@ -289,7 +306,8 @@ int cmd_keys(const Args& a) {
   else if (kind == "crush") std::fputs(crush_case_keys().markdown_all().c_str(), stdout);
   else if (kind == "oedometer") std::fputs(oedometer_case_keys().markdown_all().c_str(), stdout);
   else if (kind == "calibration") std::fputs(calibration_case_keys().markdown_all().c_str(), stdout);
-  else throw CaseError("command line: keys expects one case kind: scene, generation, crush, oedometer, calibration, fem");
+  else if (kind == "bridge") std::fputs(bridge_case_keys().markdown_all().c_str(), stdout);
+  else throw CaseError("command line: keys expects one case kind: scene, generation, crush, oedometer, calibration, bridge, fem");
   return 0;
 }
 
@@ -363,11 +381,12 @@ int main(int argc, char** argv) {
     if (cmd == "oedometer") return cmd_oedometer(a);
     if (cmd == "oedometer-report") return cmd_oedometer_report(a);
     if (cmd == "calibrate") return cmd_calibrate(a);
+    if (cmd == "bridge") return cmd_bridge(a);
     if (cmd == "size-effect") {
       run_size_effect(a.positional, a.output, a.overwrite);
       return 0;
     }
-    throw CaseError("command line: unknown command '" + cmd + "' (commands: run, check, generate, crush, oedometer, oedometer-report, calibrate, size-effect, fem, bench, keys, help)");
+    throw CaseError("command line: unknown command '" + cmd + "' (commands: run, check, generate, crush, oedometer, oedometer-report, calibrate, bridge, size-effect, fem, bench, keys, help)");
   } catch (const CaseError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 1;

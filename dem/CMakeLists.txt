@@ -38,7 +38,7 @@ crushlab_layer(crushlab_core
 crushlab_layer(crushlab_io
   SOURCES io/checked_table.cpp io/key_docs.cpp io/hdf5_file.cpp io/json_writer.cpp io/svg_plot.cpp
           io/vtk_writer.cpp io/results_folder.cpp io/checkpoint_file.cpp io/record_reader.cpp io/packing_file.cpp
-          io/grain_file.cpp
+          io/grain_file.cpp io/json_reader.cpp
   LINKS crushlab_core tomlplusplus::tomlplusplus PkgConfig::HDF5)
 
 crushlab_layer(crushlab_models

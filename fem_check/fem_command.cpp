@@ -72,7 +72,8 @@ const KeySchema& fem_case_keys() {
     {"load.cap_half_angle_deg", "number", "-", "(0, 60]", "cap half-angle alpha [deg] (contact radius a = R sin alpha)"},
     {"load.contact_radius", "number", "-", "(0, 0.866 R]", "contact radius a [m] (instead of the angle)"},
     {"load.contact[].direction", "[3 numbers]", "required", "finite, non-zero", "outward direction of the contact point (contacts; at least two contacts)"},
-    {"load.contact[].force", "number", "required", "(0, inf)", "normal force pushing inward [N]"},
+    {"load.contact[].force", "number", "required", "(0, inf)", "force pushing inward [N] (along force_direction when given)"},
+    {"load.contact[].force_direction", "[3 numbers]", "-direction", "finite, non-zero, pointing inward", "direction of the force on the grain: the cap carries p(x) times this unit vector (a contact with friction, as the DEM gives it); default a normal load"},
     {"load.contact[].profile", "string", "\"uniform\"", "\"uniform\", \"hertz\", \"point\"", "as load.profile, per contact"},
     {"load.contact[].cap_half_angle_deg", "number", "-", "(0, 60]", "as load.cap_half_angle_deg, per contact"},
     {"load.contact[].contact_radius", "number", "-", "(0, 0.866 R]", "as load.contact_radius, per contact"},
@@ -107,6 +108,7 @@ std::array<double, 3> direction(CheckedTable& t, const std::string& key, std::op
 // Loads are kept with the angle/radius as given; the radius is resolved per run (R, alpha).
 struct LoadSpec {
   std::array<double, 3> direction{0, 0, 1};
+  std::array<double, 3> force_direction{0, 0, 0};  // zero: -direction
   double force = 0;
   PressureProfile profile = PressureProfile::uniform;
   double half_angle_deg = 0;  // > 0: given as angle
@@ -207,6 +209,12 @@ Case read_case(const std::string& file) {
     if (contacts.size() < 2) load->fail("contact", "needs at least two [[load.contact]] tables (allowed: >= 2 contacts)");
     for (CheckedTable& e : contacts) {
       LoadSpec l = read_load(e, R, true);
+      if (e.has("force_direction")) {
+        l.force_direction = direction(e, "force_direction", std::nullopt);
+        const double dn = l.force_direction[0] * l.direction[0] + l.force_direction[1] * l.direction[1] + l.force_direction[2] * l.direction[2];
+        if (!(dn < 0)) e.fail("force_direction", "must push into the grain (allowed: a vector with a negative component along direction)");
+        if (p.dim == 2 && l.force_direction[2] != 0) e.fail("force_direction", "must lie in the x-y plane in 2D (allowed: [x, y, 0])");
+      }
       if (p.dim == 2 && l.direction[2] != 0) e.fail("direction", "must lie in the x-y plane in 2D (allowed: [x, y, 0])");
       e.finish();
       c.loads.push_back(l);
@@ -297,6 +305,7 @@ void write_run(JsonWriter& j, const RunSpec& run, const GrainResults& r, const R
   j.begin_array("loads");
   for (const auto& l : p.loads) {
     j.begin_object().value("direction", vec(l.direction)).value("force", l.force).value("contact_radius", l.contact_radius);
+    if (l.force_direction[0] != 0 || l.force_direction[1] != 0 || l.force_direction[2] != 0) j.value("force_direction", vec(l.force_direction));
     j.value("profile", l.profile == PressureProfile::uniform ? "uniform" : l.profile == PressureProfile::hertz ? "hertz" : "point");
     j.end_object();
   }
@@ -412,6 +421,7 @@ int run_fem_command(const std::vector<std::string>& args) {
               const LoadSpec& s = c.loads[k];
               ContactLoad cl;
               cl.direction = s.direction;
+              cl.force_direction = s.force_direction;
               cl.force = s.force;
               cl.profile = s.profile;
               const double angle = (c.diametral && !c.study_angles.empty()) ? alpha : s.half_angle_deg;

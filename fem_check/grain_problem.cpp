@@ -86,6 +86,8 @@ double peak_rss_mb() {
   return 0.0;
 }
 
+double norm_of(const std::array<double, 3>& a) { return std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]); }
+
 Tensor<1, 3> vec3(double x, double y, double z) {
   Tensor<1, 3> t;
   t[0] = x;
@@ -159,6 +161,7 @@ class ElasticGrainProblem {
 
   // Helpers.
   Tensor<1, dim> load_direction(unsigned int i) const;
+  Tensor<1, dim> force_direction(unsigned int i) const;  // unit; -load_direction for a normal load
   double pressure(unsigned int i, const Point<dim>& x) const;
   enum class FaceCut { outside, inside, cut };
   FaceCut classify_face(unsigned int i, const typename DoFHandler<dim>::face_iterator& face) const;
@@ -234,6 +237,15 @@ Tensor<1, dim> ElasticGrainProblem<dim>::load_direction(unsigned int i) const {
   Tensor<1, dim> n;
   for (unsigned int d = 0; d < dim; ++d) n[d] = prm.loads[i].direction[d];
   return n / n.norm();
+}
+
+template <int dim>
+Tensor<1, dim> ElasticGrainProblem<dim>::force_direction(unsigned int i) const {
+  const auto& f = prm.loads[i].force_direction;
+  Tensor<1, dim> u;
+  for (unsigned int d = 0; d < dim; ++d) u[d] = f[d];
+  if (u.norm() == 0) return -load_direction(i);
+  return u / u.norm();
 }
 
 template <int dim>
@@ -506,14 +518,17 @@ void ElasticGrainProblem<dim>::integrate_boundary_loads(bool measure_only, std::
           fv = slot.get();
         }
         fv->reinit(cell, f);
-        const Tensor<1, dim> n_load = load_direction(i);
+        const Tensor<1, dim> n_load = load_direction(i), u_load = force_direction(i);
+        const bool normal_load = norm_of(prm.loads[i].force_direction) == 0;
         for (const unsigned int q : fv->quadrature_point_indices()) {
           const Point<dim>& x = fv->quadrature_point(q);
           const double p = pressure(i, x);
           if (p == 0.0) continue;
-          const Tensor<1, dim> traction = -p * fv->normal_vector(q);
+          // a normal load pushes along the local inward normal; a given force direction is
+          // applied as it is over the cap
+          const Tensor<1, dim> traction = normal_load ? Tensor<1, dim>(-p * fv->normal_vector(q)) : Tensor<1, dim>(p * u_load);
           if (measure_only) {
-            resultants[i] += -(traction * n_load) * fv->JxW(q);
+            resultants[i] += (normal_load ? -(traction * n_load) : traction * u_load) * fv->JxW(q);
             continue;
           }
           const Tensor<1, dim> t = scale[i] * traction;
@@ -545,7 +560,7 @@ void ElasticGrainProblem<dim>::integrate_boundary_loads(bool measure_only, std::
     if (prm.loads[i].profile != PressureProfile::point) continue;
     const Tensor<1, dim> n_load = load_direction(i);
     const Point<dim> load_point(radius * n_load);
-    const Tensor<1, dim> t = -(prm.loads[i].force / (dim == 2 ? prm.thickness : 1.0)) * n_load;
+    const Tensor<1, dim> t = (prm.loads[i].force / (dim == 2 ? prm.thickness : 1.0)) * force_direction(i);
     unsigned int found = 0;
     for (const auto& cell : dof_handler.active_cell_iterators()) {
       if (!cell->is_locally_owned() || found) continue;
@@ -637,16 +652,23 @@ void ElasticGrainProblem<dim>::assemble_system() {
   const Tensor<1, 3> F = vec3(results.applied_force[0], results.applied_force[1], results.applied_force[2]);
   const Tensor<1, 3> M = vec3(results.applied_moment[0], results.applied_moment[1], results.applied_moment[2]);
   results.relative_imbalance = fmax > 0 ? std::max(F.norm(), M.norm() / radius) / fmax : 0.0;
-  // The set as given: normal loads F_i along -n_i act through the centre (no moment), so its
-  // imbalance is |sum_i F_i n_i| / max F. This is what is checked; the discrete resultants above
-  // differ from it by the quadrature / surface error only (reported, carried by the 3-2-1 pins).
-  Tensor<1, dim> nominal;
-  for (unsigned int i = 0; i < prm.loads.size(); ++i) nominal += prm.loads[i].force * load_direction(i);
-  results.nominal_relative_imbalance = fmax > 0 ? nominal.norm() / fmax : 0.0;
+  // The set as given: forces F_i u_i at the surface points R n_i (normal loads: u_i = -n_i, through
+  // the centre, no moment), so its imbalance is max(|sum_i F_i u_i|, |sum_i R n_i x F_i u_i| / R)
+  // / max F. This is what is checked; the discrete resultants above differ from it by the
+  // quadrature / surface error only (reported, carried by the 3-2-1 pins).
+  Tensor<1, 3> nominal, nominal_moment;
+  for (unsigned int i = 0; i < prm.loads.size(); ++i) {
+    const Tensor<1, dim> u = force_direction(i), n = load_direction(i);
+    const Tensor<1, 3> f = prm.loads[i].force * vec3(u[0], u[1], dim == 3 ? u[dim - 1] : 0.0);
+    const Tensor<1, 3> r = vec3(n[0], n[1], dim == 3 ? n[dim - 1] : 0.0);
+    nominal += f;
+    nominal_moment += cross_product_3d(r, f);  // in units of R
+  }
+  results.nominal_relative_imbalance = fmax > 0 ? std::max(nominal.norm(), nominal_moment.norm()) / fmax : 0.0;
   results.assemble_seconds = seconds_since(t0);
   if (prm.boundary_mode == BoundaryMode::contact_loads && results.nominal_relative_imbalance > prm.max_relative_imbalance) {
     std::ostringstream msg;
-    msg << "contact loads are not in equilibrium: |sum F_i n_i| = " << results.nominal_relative_imbalance
+    msg << "contact loads are not in equilibrium: max(|sum F_i|, |sum x_i x F_i| / R) = " << results.nominal_relative_imbalance
         << " x largest force (allowed up to " << prm.max_relative_imbalance << ")";
     throw std::runtime_error(msg.str());
   }

@@ -14,7 +14,7 @@ namespace crushlab::fem {
 
 enum class PressureProfile { uniform, hertz, point };
 
-// One contact load: a normal pressure pushing inward on the cap around the surface point
+// One contact load: a pressure pushing on the cap around the surface point
 // R * direction. `force` is the resultant along -direction [N] (in 2D: the force on the full
 // thickness t). `contact_radius` a = R sin(alpha) is the radius of the cap; ignored for point.
 struct ContactLoad {
@@ -22,6 +22,10 @@ struct ContactLoad {
   double force = 1.0;
   double contact_radius = 0.0;
   PressureProfile profile = PressureProfile::uniform;
+  // Direction of the force on the grain; zero (default): -direction, a normal load. Otherwise
+  // the traction on the cap is p(x) times this unit vector (a contact with friction, as a DEM
+  // record gives it) and `force` is the resultant along it.
+  std::array<double, 3> force_direction{0, 0, 0};
 };
 
 enum class BoundaryMode {

@@ -37,6 +37,7 @@ crushlab_test(test_macrograin_generation)
 # --- case files ---
 crushlab_test(test_case_files)
 target_compile_definitions(test_case_files PRIVATE CRUSHLAB_BINARY="$<TARGET_FILE:crushlab>")
+target_link_libraries(test_case_files PRIVATE crushlab_bridge)
 add_dependencies(test_case_files crushlab)
 # --- single-grain crushing tests ---
 crushlab_test(test_crushing)
@@ -54,5 +55,10 @@ crushlab_test(test_oedometer_analysis)
 crushlab_test(test_calibration)
 target_compile_definitions(test_calibration PRIVATE CRUSHLAB_BINARY="$<TARGET_FILE:crushlab>")
 add_dependencies(test_calibration crushlab)
+# --- bridge (issue 15): DEM contact sets on the FEM sphere ---
+crushlab_test(test_bridge)
+target_link_libraries(test_bridge PRIVATE crushlab_bridge)
+target_compile_definitions(test_bridge PRIVATE CRUSHLAB_BINARY="$<TARGET_FILE:crushlab>")
+add_dependencies(test_bridge crushlab crushlab-fem)
 target_compile_definitions(test_oedometer PRIVATE CRUSHLAB_BINARY="$<TARGET_FILE:crushlab>")
 add_dependencies(test_oedometer crushlab)

@@ -13,6 +13,7 @@
 #include <string>
 
 #include "crush/crush_case.hpp"
+#include "bridge_case.hpp"
 #include "calibration/calibration_case.hpp"
 #include "oedometer/oedometer_case.hpp"
 #include "generation/generation_case.hpp"
@@ -278,6 +279,7 @@ TEST(CaseFiles, DocsListExactlyTheKeysTheReadersRead) {
     EXPECT_NO_THROW(read_calibration_case(src + "/" + f)) << f;
   expect_all_keys_read(calibration_case_keys());
   expect_docs_match(calibration_case_keys(), "docs/calibration.md");
+  expect_docs_match(bridge_case_keys(), "docs/bridge.md");  // its keys are all read in test_bridge
 }
 
 TEST(CaseFiles, ReaderRefusesAKeyItsTableDoesNotDeclare) {

@@ -22,7 +22,8 @@ const KeySchema& calibration_case_keys() {
     {{"test.kind", "string", "required", "\"uniaxial\", \"brazilian\"", "uniaxial compression of the specimen along its axis between two platens; or the Brazilian test: the cylinder (a disc, thickness = height_m) lies with its axis along y and is loaded across a diameter (z)"},
      {"test.platen_velocity", "number", "required", "(0, inf)", "speed of the top platen [m/s] (the base is fixed)"},
      {"test.max_strain", "number", "0.02", "(0, 0.5)", "platen displacement / initial height (Brazilian: / D) at which the test ends"},
-     {"test.stop_below_peak", "number", "0.5", "[0, 1)", "> 0: the test ends when the load, after its peak, falls below this fraction of it"},
+     {"test.stop_below_peak", "number", "0.5", "[0, 1)", "> 0: the test ends when the load, after its peak, falls below this fraction of it ..."},
+     {"test.stop_min_broken", "number", "0.01", "[0, 1)", "... once at least this share of the bonds is broken (a fracture: a few bonds breaking under a loading point drop the load for a moment, then it climbs again)"},
      {"test.modulus_window", "number array", "[0.1, 0.5]", "0 <= a < b <= 1", "uniaxial: E and ν fitted to the records before the peak whose stress lies in [a, b] × the peak stress"},
      {"test.local_damping", "number", "0.7", "[0, 1)", "local damping (PFC's default)"},
      {"test.platen_friction", "number", "0", "[0, inf)", "μ of the platens"},
@@ -93,6 +94,7 @@ CalibrationCase read_calibration_case(const std::string& path) {
   c.platen_velocity = tt->number("platen_velocity", positive());
   c.max_strain = tt->number("max_strain", open(0.0, 0.5), c.max_strain);
   c.stop_below_peak = tt->number("stop_below_peak", left_closed(0.0, 1.0), c.stop_below_peak);
+  c.stop_min_broken = tt->number("stop_min_broken", left_closed(0.0, 1.0), c.stop_min_broken);
   if (tt->has("modulus_window")) {
     const std::vector<double> w = tt->numbers("modulus_window", 2, closed(0, 1));
     if (!(w[0] < w[1])) tt->fail("modulus_window", "needs a < b");

@@ -30,7 +30,8 @@ struct CalibrationCase {
   CalibrationTest test = CalibrationTest::kUniaxial;
   double platen_velocity = 0;               // [m/s]
   double max_strain = 0.02;                 // platen displacement / initial height at the end
-  double stop_below_peak = 0.5;             // stop when the load fell below this x peak after it
+  double stop_below_peak = 0.5;             // stop when the load fell below this x peak after it ...
+  double stop_min_broken = 0.01;            // ... with at least this share of the bonds broken
   std::array<double, 2> modulus_window{0.1, 0.5};  // E, nu from the pre-peak records in this band of the peak
   double local_damping = 0.7;
   double platen_friction = 0;

@@ -10,6 +10,7 @@
 #include <map>
 
 #include "analysis/fits.hpp"
+#include "analysis/fragments.hpp"
 #include "analysis/stress_average.hpp"
 #include "engine/simulation.hpp"
 #include "io/case_error.hpp"
@@ -67,6 +68,9 @@ struct Analysis {
   Profile profile;
   double max_kinetic_over_strain = 0;          // before the peak
   double lattice_modulus = NAN;                // by hand: k_n pi (alpha R)^2 / s
+  double largest_fragment = 1;                 // at the end, share of the micrograins
+  long fragments_over_5pc = 1;                 // fragments holding at least 5 % of the micrograins
+  bool split = false;                          // Brazilian: the disc split (two large fragments)
 };
 
 // --- step 1 ---------------------------------------------------------------------------------------
@@ -260,7 +264,7 @@ void load(const CalibrationCase& c, Simulation& sim, const Geometry& G, Records&
     const double strain = R["displacement"].back() / length;
     if (strain >= c.max_strain) break;
     if (c.stop_below_peak > 0 && peak > 0 && f < c.stop_below_peak * peak &&
-        R["broken_ratio_tension"].back() + R["broken_ratio_shear"].back() > 0) break;
+        R["broken_ratio_tension"].back() + R["broken_ratio_shear"].back() >= std::max(1e-300, c.stop_min_broken)) break;
     if (steps % 1000 < c.record_interval) apply_time_step_policy(sim, c.time_step, "test.time_step");
     if (o.progress && seconds_since(last_print) > 10) {
       last_print = Clock::now();
@@ -273,8 +277,18 @@ void load(const CalibrationCase& c, Simulation& sim, const Geometry& G, Records&
 }
 
 // --- step 5 ---------------------------------------------------------------------------------------
-Analysis analyse(const CalibrationCase& c, const Geometry& G, const Records& R, const std::vector<Profile>& profiles) {
+Analysis analyse(const CalibrationCase& c, const Simulation& sim, const Geometry& G, const Records& R,
+                 const std::vector<Profile>& profiles) {
   Analysis A;
+  // what is left of the specimen: fragments over the intact bonds
+  const Fragments fr = find_fragments(sim.particles.size(), sim.bonds);
+  const double n = double(sim.particles.size());
+  A.largest_fragment = fr.largest() / n;
+  A.fragments_over_5pc = 0;
+  for (std::uint32_t s : fr.size) A.fragments_over_5pc += s >= 0.05 * n;
+  // a splitting failure: no fragment holds more than 75 % and two hold 5 % or more each (a disc
+  // chipped at its loading points keeps one big piece)
+  A.split = A.largest_fragment < 0.75 && A.fragments_over_5pc >= 2;
   const auto& f = R["force_top"];
   for (std::size_t k = 0; k < f.size(); ++k)
     if (f[k] > f[A.peak]) A.peak = k;
@@ -330,6 +344,7 @@ std::string summary_json(const CalibrationCase& c, const Geometry& G, const Reco
   j.value("micrograins", static_cast<long>(sim.particles.size())).value("bonds", static_cast<long>(sim.bonds.size()));
   j.value("height_m", G.h0).value("records", static_cast<long>(R.size()));
   j.value("peak_force_N", A.peak_force).value("peak_strain_platen", A.peak_strain);
+  j.value("largest_fragment_fraction", A.largest_fragment).value("fragments_over_5_percent", A.fragments_over_5pc);
   j.value("max_kinetic_over_strain_before_peak", A.max_kinetic_over_strain);
   if (c.test == CalibrationTest::kUniaxial) {
     j.value("area_m2", G.area).value("strength_Pa", A.peak_stress);
@@ -341,6 +356,9 @@ std::string summary_json(const CalibrationCase& c, const Geometry& G, const Reco
     if (c.lattice) j.value("lattice_young_modulus_by_hand_Pa", A.lattice_modulus).value("lattice_spacing_m", G.lattice_spacing);
   } else {
     j.value("diameter_m", G.diameter).value("thickness_m", G.thickness).value("tensile_strength_Pa", A.tensile_strength);
+    j.value("split", A.split);
+    j.value("split_note", A.split ? "the disc split: sigma_t = 2P/(pi D t) is a tensile strength"
+                                  : "the disc did not split (it was crushed at its loading points): 2P/(pi D t) is not a tensile strength");
     j.begin_object("profile").value("record", A.profile_record).value("force_N", R["force_top"][A.profile_record]);
     const double P = R["force_top"][A.profile_record];
     std::vector<double> hx, hz;
@@ -435,7 +453,7 @@ std::string run_calibration(const CalibrationCase& c, const CalibrationOptions& 
       R["broken_ratio_tension"].back() + R["broken_ratio_shear"].back() == 0)
     throw RunFailed(c.file + ": the specimen lost contact with the platens without breaking (it slid or turned out "
                     "between them; nothing written): give the platens friction (test.platen_friction)");
-  const Analysis A = analyse(c, G, R, profiles);
+  const Analysis A = analyse(c, sim, G, R, profiles);
   const double secs = seconds_since(t0);
   write_results_folder(dir, o.overwrite, [&](const std::string& tmp) {
     write_records(R, tmp);
@@ -448,7 +466,9 @@ std::string run_calibration(const CalibrationCase& c, const CalibrationOptions& 
                 A.window_records >= 3 ? A.poisson.slope : NAN, A.window_records, c.modulus_window[0], c.modulus_window[1],
                 c.lattice ? (", lattice by hand E = " + std::to_string(A.lattice_modulus * 1e-9) + " GPa").c_str() : "");
   else
-    std::printf("Brazilian: peak load %.4g N, sigma_t = 2P/(pi D t) = %.4g MPa\n", A.peak_force, A.tensile_strength * 1e-6);
+    std::printf("Brazilian: peak load %.4g N, 2P/(pi D t) = %.4g MPa; %s (largest fragment %.0f%% of the micrograins)\n", A.peak_force,
+                A.tensile_strength * 1e-6, A.split ? "the disc split" : "the disc did NOT split: crushed at its loading points, not a tensile strength",
+                100 * A.largest_fragment);
   std::printf("results: %s/{records.h5, records.csv, summary.json, *.svg}\n", dir.c_str());
   return dir;
 }

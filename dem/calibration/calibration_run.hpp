@@ -10,7 +10,8 @@
 //   place_platens      base and top platen touching the lowest and the highest micrograin
 //   load               the top platen moves down at platen_velocity; a record every
 //                      record_interval steps; the test ends at max_strain or when the load has
-//                      fallen below stop_below_peak x its peak
+//                      fallen below stop_below_peak x its peak with stop_min_broken of the bonds
+//                      broken
 //   analyse            uniaxial: E and ν from the records before the peak with the stress in
 //                      modulus_window x peak (strains from the micrograins' displacements, not the
 //                      platens: the ball-platen contacts add their own compliance), strength;

@@ -5,7 +5,7 @@
 namespace crushlab {
 namespace {
 
-const char kMagic[8] = {'C', 'R', 'U', 'S', 'H', 'C', 'K', '1'};
+const char kMagic[8] = {'C', 'R', 'U', 'S', 'H', 'C', 'K', '2'};
 
 // One visitor for both directions keeps the field list in one place.
 template <class IO>
@@ -26,6 +26,9 @@ void fields(IO& io, CrushTestResult& r) {
                                  &s.strain_bonds, &s.released_bonds, &s.strain_contacts, &s.kinetic,
                                  &s.dissipated_local, &s.dissipated_slip, &s.work_top, &s.energy_residual})
     io(*v);
+  for (PlatenContacts* c : {&r.contacts_at_peak, &r.contacts_at_half_peak}) {
+    io(c->force_top), io(c->strain), io(c->wall), io(c->centre), io(c->point), io(c->force), io(c->radius);
+  }
 }
 
 }  // namespace

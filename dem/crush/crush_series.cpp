@@ -67,6 +67,18 @@ void write_h5(const std::string& path, const CrushCase& c, const std::vector<Cru
     std::vector<std::int64_t> sizes(r.fragment_sizes.begin(), r.fragment_sizes.end());
     h5.write(p + "fragment_sizes", sizes);
     h5.attribute(p, "reason", r.error.empty() ? r.judgement.reason : "error: " + r.error);
+    for (const auto& [name, pc] : {std::pair<const char*, const PlatenContacts*>{"peak", &r.contacts_at_peak},
+                                   std::pair<const char*, const PlatenContacts*>{"half_peak", &r.contacts_at_half_peak}}) {
+      if (pc->wall.empty()) continue;
+      const std::string q = p + "platen_contacts/" + name + "/";
+      h5.write(q + "wall", pc->wall);
+      h5.write(q + "centre", pc->centre, "m");
+      h5.write(q + "point", pc->point, "m");
+      h5.write(q + "force", pc->force, "N");
+      h5.write(q + "radius", pc->radius, 1, "m");
+      h5.attribute(q, "force_top_N", std::to_string(pc->force_top));
+      h5.attribute(q, "strain", std::to_string(pc->strain));
+    }
     seed.push_back(static_cast<std::int64_t>(r.seed & 0x7fffffffffffffffull));
     peak.push_back(r.peak_force);
     strain_peak.push_back(r.peak_strain);
@@ -80,6 +92,9 @@ void write_h5(const std::string& path, const CrushCase& c, const std::vector<Cru
     largest.push_back(r.fragment_sizes.empty() ? 0.0 : r.fragment_sizes[0] / double(r.micrograins));
   }
   h5.write("/table/seed", seed);
+  std::vector<std::int64_t> index;
+  for (const CrushTestResult& r : tests) index.push_back(r.index);
+  h5.write("/table/index", index);
   h5.write("/table/peak_force", peak, 1, "N");
   h5.write("/table/strain_at_peak", strain_peak, 1, "-");
   h5.write("/table/alpha0", a0, 1, "rad");

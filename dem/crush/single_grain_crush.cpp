@@ -234,6 +234,38 @@ bool fractured_and_unloaded(const CrushTestSpec& spec, const CrushTestResult& r,
   return so_far.drop_end >= 0 && so_far.broken_at_drop >= spec.min_broken;
 }
 
+// The volume-weighted centre of the micrograins.
+Vec3 grain_centroid(const Simulation& sim) {
+  const Particles& p = sim.particles;
+  Vec3 m;
+  double v = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double vi = p.radius[i] * p.radius[i] * p.radius[i];
+    m += vi * p.position[i];
+    v += vi;
+  }
+  return m / v;
+}
+
+// The base (wall 0) and top (wall 1) contacts now, relative to the centroid m (the caller's: at
+// the peak, the one of the last sample, at most sample_strain x D of platen travel old, so that
+// a step that raises the peak costs only the platens' contact lists, not a pass over the grain).
+void capture_platen_contacts(const Simulation& sim, double strain, const Vec3& m, PlatenContacts& c) {
+  c.clear();
+  const Particles& p = sim.particles;
+  const Simulation::WallContactList w = sim.wall_contact_list();
+  for (std::size_t k = 0; k < w.wall.size(); ++k) {
+    if (w.wall[k] > 1) continue;
+    c.wall.push_back(w.wall[k]);
+    c.centre.push_back(p.position[w.particle[k]] - m);
+    c.point.push_back(w.point[k] - m);
+    c.force.push_back(w.force_on_particle[k]);
+    c.radius.push_back(p.radius[w.particle[k]]);
+  }
+  c.force_top = compressive_force(sim.walls[1]);
+  c.strain = strain;
+}
+
 // --- 5. compression at constant platen velocity to max_strain (strain = platen displacement /
 // D_macro), the peak tracked every step, the record every sample_strain, the time step
 // re-checked every 1000 steps; stops early after a fracture when asked.
@@ -241,18 +273,27 @@ void compress(const CrushTestSpec& spec, Simulation& sim, double z_top0, CrushTe
   const double D = spec.grain_diameter;
   double next_sample = 0.0;
   long steps = 0;
+  // the sampled contacts before the current peak whose force is nearest half of it so far
+  // candidates: one per sample below the running peak (a later, higher peak re-chooses among them)
+  std::vector<PlatenContacts> before_peak;
+  PlatenContacts now;
+  Vec3 centroid = grain_centroid(sim);
   while (true) {
     const double strain = (z_top0 - sim.walls[1].point.z) / D;
     const double f = compressive_force(sim.walls[1]);
     if (f > r.peak_force) {
       r.peak_force = f;
       r.peak_strain = strain;
+      capture_platen_contacts(sim, strain, centroid, r.contacts_at_peak);
     }
     bool sampled = false;
     if (strain >= next_sample - 1e-12 * spec.sample_strain) {
       if (const std::string bad = sim.first_non_finite(); !bad.empty())
         throw std::runtime_error("non-finite " + bad + " during the compression");
       record_sample(sim, strain, D, r.record);
+      centroid = grain_centroid(sim);
+      capture_platen_contacts(sim, strain, centroid, now);
+      before_peak.push_back(now);
       next_sample += spec.sample_strain;
       sampled = true;
     }
@@ -267,6 +308,12 @@ void compress(const CrushTestSpec& spec, Simulation& sim, double z_top0, CrushTe
     }
   }
   r.steps = steps;
+  double best = 1e300;
+  for (const PlatenContacts& c : before_peak)
+    if (c.strain <= r.peak_strain && std::abs(c.force_top - 0.5 * r.peak_force) < best) {
+      best = std::abs(c.force_top - 0.5 * r.peak_force);
+      r.contacts_at_half_peak = c;
+    }
 }
 
 // --- 6. validity judged from the curves (crush_validity.hpp); fragments over the intact bonds;

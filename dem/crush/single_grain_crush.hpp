@@ -11,7 +11,8 @@
 //     with the time step from the stability estimate (or a fixed one);
 //  5. recorded against strain: top and bottom platen forces, (F_top - F_bottom)/F_top, broken-
 //     bond ratios (tension, shear), energies; the peak force is tracked every step;
-//  6. validity judged automatically (analysis/crush_validity.hpp); fragments over intact bonds.
+//  6. validity judged automatically (analysis/crush_validity.hpp); fragments over intact bonds;
+//     the platen contacts at the peak and at half of it (PlatenContacts) for the bridge.
 // Each test is independent and deterministic: the same spec and seed give the same numbers,
 // whichever worker runs it.
 #pragma once
@@ -31,6 +32,18 @@ struct CrushRecord {
   std::vector<double> broken_tension, broken_shear, broken;  // ratios of all bonds [-]
   std::vector<double> strain_bonds, released_bonds, strain_contacts, kinetic, dissipated_local,
       dissipated_slip, work_top, energy_residual;  // [J]
+};
+
+// The platen contacts of a test at one moment (for the DEM <-> FEM bridge: each becomes a contact
+// load on a sphere of D_macro). Positions relative to the grain's centroid (the volume-weighted
+// centre of its micrograins at that moment), world frame.
+struct PlatenContacts {
+  double force_top = 0, strain = 0;   // F_top [N], strain at that moment
+  std::vector<std::int64_t> wall;     // 0 base, 1 top
+  std::vector<Vec3> centre, point;    // micrograin centre, contact point [m]
+  std::vector<Vec3> force;            // force of the platen on the micrograin [N]
+  std::vector<double> radius;         // micrograin radius [m]
+  void clear() { wall.clear(), centre.clear(), point.clear(), force.clear(), radius.clear(); }
 };
 
 struct CrushTestResult {
@@ -58,6 +71,8 @@ struct CrushTestResult {
   std::vector<std::uint8_t> bond_state;     // per bond at the end: 0 intact, 1 tension, 2 shear
   std::string error;                        // non-empty: the test could not be run
   CrushRecord record;
+  // platen contacts at the exact peak, and at the sample before it nearest half of the peak force
+  PlatenContacts contacts_at_peak, contacts_at_half_peak;
 };
 
 // Seed of test `index` in a series with seed `series_seed` (SplitMix64 of both).

@@ -19,7 +19,7 @@ const KeySchema& generation_case_keys() {
     {"grain.core_diameter", "number", "D/2", "(0, D]", "measurement sphere for the core void ratio [m]"},
     {"grain.box_margin", "number", "0", "[0, inf)", "box side = D + 2 d_max + margin [m]"},
     {"grain.shape", "string", "\"sphere\"", "\"sphere\", \"cylinder\"", "step 5 trims to a sphere of diameter D (a macrograin), or to a cylinder of diameter D and height `height` along z (a material specimen for `crushlab calibrate`: uniaxial test, Brazilian disc)"},
-    {"grain.height", "number", "D", "(2 d_max, D]", "cylinder height [m] (the box of step 1 is a cube of side D + 2 d_max + margin, so at most D)"},
+    {"grain.height", "number or \"box\"", "D", "(2 d_max, D], \"box\"", "cylinder height [m], trimmed like the mantle; \"box\": the whole height of the box of step 1 (D + 2 d_max + margin, at 1 kPa), not trimmed: the ends are the box walls, flat as platens need them (uniaxial specimens)"},
     {"grain.trim", "string", "\"inside\"", "\"inside\", \"centre\"", "step 5: remove balls not entirely inside the sphere (report text), or keep those whose centre is inside"},
     {"grain.seed", "integer", "1", "[0, 2^62]", "every random choice of the procedure"},
     {"grain.isotropic_stress_method", "string", "\"radius_scaling\"", "\"walls\", \"radius_scaling\"", "step 2: servo walls move until the stress is isotropic (report §2 text), or the box of step 1 stays fixed and all radii are scaled by one factor per servo step (Potyondy & Cundall 2004, §3.1)"},
@@ -55,7 +55,13 @@ GenerationCase read_generation_case(const std::string& path) {
   g.trim_by_centre = gt->string("trim", "inside", {"inside", "centre"}) == "centre";
   g.cylinder = gt->string("shape", "sphere", {"sphere", "cylinder"}) == "cylinder";
   if (gt->has("height") && !g.cylinder) gt->fail("height", "is only for shape = \"cylinder\"");
-  g.height = g.cylinder ? gt->number("height", right_closed(2 * g.d_max, g.diameter), g.diameter) : 0.0;
+  if (const toml::node* n = gt->raw("height"); g.cylinder && n && n->is_string()) {
+    if (*n->value<std::string>() != "box") gt->fail("height", "must be a number or \"box\"");
+    g.height_box = true;
+    g.height = g.diameter + 2 * g.d_max + g.box_margin;
+  } else {
+    g.height = g.cylinder ? gt->number("height", right_closed(2 * g.d_max, g.diameter), g.diameter) : 0.0;
+  }
   if (g.cylinder && g.core_diameter > g.height) gt->fail("core_diameter", "must not exceed the cylinder height");
   g.isotropic_method = gt->string("isotropic_stress_method", "radius_scaling", {"walls", "radius_scaling"}) == "walls"
                            ? GenerationSpec::IsotropicMethod::kWalls

@@ -246,12 +246,13 @@ void bond_and_trim(const GenerationSpec& g, const Simulation& s, GrainGeometry& 
   const Vec3 e = ServoBox::extents(s);
   const Vec3 centre{s.walls[0].point.x + 0.5 * e.x, s.walls[2].point.y + 0.5 * e.y, s.walls[4].point.z + 0.5 * e.z};
   const double R = 0.5 * g.diameter;
+  const double half_height = g.height_box ? 0.5 * e.z * (1 + 1e-9) : 0.5 * g.height;  // the box: every ball is inside
   const Particles& p = s.particles;
   std::vector<long> map(p.size(), -1);
   for (std::size_t i = 0; i < p.size(); ++i) {
     const double reach = g.trim_by_centre ? 0.0 : p.radius[i];
     const Vec3 d = p.position[i] - centre;
-    if (g.cylinder ? (std::hypot(d.x, d.y) + reach > R || std::abs(d.z) + reach > 0.5 * g.height) : norm(d) + reach > R)
+    if (g.cylinder ? (std::hypot(d.x, d.y) + reach > R || (!g.height_box && std::abs(d.z) + reach > half_height)) : norm(d) + reach > R)
       continue;
     map[i] = static_cast<long>(out.radii.size());
     out.centres.push_back(p.position[i] - centre);
@@ -262,6 +263,11 @@ void bond_and_trim(const GenerationSpec& g, const Simulation& s, GrainGeometry& 
   for (std::size_t b = 0; b < all.size(); ++b) {
     const long i = map[all.first[b]], j = map[all.second[b]];
     if (i >= 0 && j >= 0) out.bonds.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j)});
+  }
+  if (g.height_box) {
+    char h[32];
+    std::snprintf(h, sizeof h, "%.10g", e.z * (1 + 1e-9));
+    out.metadata["height_m"] = h;
   }
   rep.micrograins = static_cast<long>(out.radii.size());
   for (double r : out.radii) rep.micrograin_volume += 4.0 / 3.0 * M_PI * r * r * r;
@@ -281,7 +287,10 @@ void describe(const GenerationSpec& g, const GenerationReport& rep, GrainGeometr
   };
   out.metadata["name"] = g.name;
   out.metadata["diameter_m"] = num(g.diameter);
-  if (g.cylinder) out.metadata["shape"] = "cylinder", out.metadata["height_m"] = num(g.height);
+  if (g.cylinder) {
+    out.metadata["shape"] = "cylinder";
+    if (!g.height_box) out.metadata["height_m"] = num(g.height);  // "box": written by bond_and_trim
+  }
   out.metadata["d_min_m"] = num(g.d_min);
   out.metadata["d_max_m"] = num(g.d_max);
   out.metadata["seed"] = std::to_string(g.seed);

@@ -39,6 +39,7 @@ struct GenerationSpec {
   // height `height` (<= D) along z, centred in the box (a material specimen).
   bool cylinder = false;
   double height = 0;
+  bool height_box = false;  // the cylinder spans the box of step 1 along z: its ends are the box walls (flat)
   // Step 2: servo walls (box moves, radii fixed) or radius scaling (box fixed, radii scaled).
   enum class IsotropicMethod { kWalls, kRadiusScaling } isotropic_method = IsotropicMethod::kRadiusScaling;
   double stress_tolerance = 0.01;  // radius scaling: |mean wall stress - target| / target

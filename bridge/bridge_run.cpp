@@ -1,0 +1,431 @@
+#include "bridge_run.hpp"
+
+#include <sys/wait.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <thread>
+
+#include "analysis/weibull.hpp"
+#include "io/case_error.hpp"
+#include "io/hdf5_file.hpp"
+#include "io/json_reader.hpp"
+#include "io/json_writer.hpp"
+#include "io/results_folder.hpp"
+#include "io/svg_plot.hpp"
+
+namespace crushlab {
+
+namespace fs = std::filesystem;
+
+std::vector<Vec3> balance_forces(const std::vector<Vec3>& x, const std::vector<Vec3>& f) {
+  // unknowns (lambda, mu): sum_i (f_i + lambda + mu x x_i) = 0, sum_i x_i x (f_i + lambda + mu x x_i) = 0
+  Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Matrix<double, 6, 1> b = Eigen::Matrix<double, 6, 1>::Zero();
+  auto skew = [](const Vec3& v) {
+    Eigen::Matrix3d S;
+    S << 0, -v.z, v.y, v.z, 0, -v.x, -v.y, v.x, 0;
+    return S;
+  };
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const Eigen::Matrix3d X = skew(x[i]);  // X v = x_i x v; mu x x_i = -X mu
+    A.block<3, 3>(0, 0) += Eigen::Matrix3d::Identity();
+    A.block<3, 3>(0, 3) += -X;
+    A.block<3, 3>(3, 0) += X;
+    A.block<3, 3>(3, 3) += -X * X;
+    const Eigen::Vector3d fi(f[i].x, f[i].y, f[i].z);
+    b.head<3>() -= fi;
+    b.tail<3>() -= X * fi;
+  }
+  const Eigen::Matrix<double, 6, 1> s = A.completeOrthogonalDecomposition().solve(b);
+  std::vector<Vec3> out(f.size());
+  const Vec3 lambda{s[0], s[1], s[2]}, mu{s[3], s[4], s[5]};
+  for (std::size_t i = 0; i < f.size(); ++i) out[i] = f[i] + lambda + cross(mu, x[i]);
+  return out;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct DemContact {
+  int wall;
+  Vec3 point, force;
+  double radius;
+};
+
+struct DemTest {
+  long index;
+  double peak_force, force_top, strain;
+  std::vector<DemContact> contacts;
+};
+
+struct DemSeries {
+  std::string name;
+  double diameter = 0;
+  std::vector<DemTest> tests;
+  long valid = 0, total = 0;
+};
+
+struct FemContact {
+  Vec3 direction, force;  // force on the grain [N]
+  double radius;
+};
+
+struct TestResult {
+  DemTest dem;
+  std::vector<FemContact> loads;
+  long dropped = 0;             // contacts left out (pulling or negligible)
+  double correction = 0;        // largest |delta F_i| / largest |F_i|
+  double c_centre = NAN, c_axis = NAN, c_away = NAN, dofs = 0, seconds = 0;
+  double jaeger = NAN, fem_strength = NAN, f_pred = NAN;
+};
+
+// --- step 1 -----------------------------------------------------------------------------------------
+DemSeries read_dem_series(const BridgeCase& c) {
+  DemSeries S;
+  const JsonValue sum = read_json_file(c.dem_results + "/summary.json");
+  S.name = sum.has("name") ? sum["name"].str() : fs::path(c.dem_results).filename().string();
+  S.diameter = sum["grain_diameter_m"].num();
+  if (!(S.diameter > 0)) throw CaseError(c.dem_results + "/summary.json: grain_diameter_m is not positive");
+  Hdf5Reader h5(c.dem_results + "/results.h5");
+  const std::vector<double> valid = h5.doubles("/table/valid"), peak = h5.doubles("/table/peak_force");
+  const std::vector<std::int64_t> index = h5.has("/table/index") ? h5.integers("/table/index") : std::vector<std::int64_t>{};
+  S.total = static_cast<long>(valid.size());
+  for (std::size_t k = 0; k < valid.size(); ++k) {
+    if (valid[k] != 1) continue;
+    ++S.valid;
+    if (c.tests > 0 && static_cast<long>(S.tests.size()) >= c.tests) continue;
+    DemTest t;
+    t.index = index.empty() ? long(k) : long(index[k]);
+    t.peak_force = peak[k];
+    char name[32];
+    std::snprintf(name, sizeof name, "test_%04ld", t.index);
+    const std::string q = std::string("/tests/") + name + "/platen_contacts/" + c.at + "/";
+    if (!h5.has(q + "wall"))
+      throw CaseError(c.dem_results + "/results.h5: " + q + "wall missing (a series run before the platen contacts were recorded: run it again with this crushlab)");
+    const auto wall = h5.integers(q + "wall");
+    const auto point = h5.vectors(q + "point"), force = h5.vectors(q + "force");
+    const auto radius = h5.doubles(q + "radius");
+    if (point.size() != wall.size() || force.size() != wall.size() || radius.size() != wall.size())
+      throw CaseError(c.dem_results + "/results.h5: " + q + " datasets differ in length");
+    t.force_top = std::stod(h5.attribute(q, "force_top_N"));
+    t.strain = std::stod(h5.attribute(q, "strain"));
+    for (std::size_t i = 0; i < wall.size(); ++i) t.contacts.push_back({int(wall[i]), point[i], force[i], radius[i]});
+    S.tests.push_back(t);
+  }
+  if (S.tests.empty()) throw CaseError(c.dem_results + ": no valid test to compare");
+  return S;
+}
+
+// --- step 2 -----------------------------------------------------------------------------------------
+struct MaterialData { double E = 0, nu = 0, sigma_t = NAN; std::string source, note; };
+
+MaterialData read_material(const BridgeCase& c) {
+  MaterialData m;
+  if (!c.calibration.empty()) {
+    const JsonValue j = read_json_file(c.calibration + "/summary.json");
+    if (j["test"].str() != "uniaxial") throw CaseError(c.calibration + "/summary.json: not a uniaxial test (material.calibration)");
+    m.E = j["young_modulus_Pa"].num(), m.nu = j["poisson_ratio"].num();
+    if (!(m.E > 0) || !(m.nu > -1 && m.nu < 0.5))
+      throw CaseError(c.calibration + "/summary.json: E = " + std::to_string(m.E) + " Pa, nu = " + std::to_string(m.nu) +
+                      " are not a usable continuum (allowed: E > 0, -1 < nu < 0.5)");
+    m.source = c.calibration;
+  } else {
+    m.E = c.young_modulus, m.nu = c.poisson_ratio, m.source = c.file;
+  }
+  if (!c.brazilian.empty()) {
+    const JsonValue j = read_json_file(c.brazilian + "/summary.json");
+    if (j["test"].str() != "brazilian") throw CaseError(c.brazilian + "/summary.json: not a Brazilian test (material.brazilian)");
+    if (j.has("split") && j["split"].kind == JsonValue::Kind::kBool && !j["split"].boolean) {
+      m.note = c.brazilian + ": the disc did not split (crushed at its loading points); no sigma_t, no F_pred";
+      std::fprintf(stderr, "warning: %s\n", m.note.c_str());
+    } else {
+      m.sigma_t = j["tensile_strength_Pa"].num();
+    }
+  }
+  return m;
+}
+
+// --- step 3 -----------------------------------------------------------------------------------------
+void contact_set(const BridgeCase& c, double D, TestResult& r) {
+  const double R = 0.5 * D;
+  double fmax = 0;
+  for (const DemContact& k : r.dem.contacts) fmax = std::max(fmax, norm(k.force));
+  std::vector<const DemContact*> keep;
+  for (const DemContact& k : r.dem.contacts) {
+    const Vec3 n = k.point / norm(k.point);
+    if (norm(k.force) > 1e-6 * fmax && dot(k.force, n) < 0) keep.push_back(&k);
+  }
+  for (int pass = 0; pass < 5; ++pass) {
+    std::vector<Vec3> x, f;
+    for (const DemContact* k : keep) x.push_back((R / norm(k->point)) * k->point), f.push_back(k->force);
+    const std::vector<Vec3> g = balance_forces(x, f);
+    std::vector<const DemContact*> next;
+    r.loads.clear();
+    r.correction = 0;
+    for (std::size_t i = 0; i < keep.size(); ++i) {
+      const Vec3 n = x[i] / R;
+      r.correction = std::max(r.correction, norm(g[i] - f[i]) / fmax);
+      if (dot(g[i], n) < 0) next.push_back(keep[i]), r.loads.push_back({n, g[i], std::min(c.radius_factor * keep[i]->radius, 0.8 * R)});
+    }
+    if (next.size() == keep.size()) break;
+    keep = next;  // a corrected force pulled: leave that contact out and balance again
+  }
+  r.dropped = static_cast<long>(r.dem.contacts.size() - r.loads.size());
+  if (r.loads.size() < 2)
+    throw RunFailed("test " + std::to_string(r.dem.index) + ": fewer than two platen contacts push on the grain");
+  // the axis of the profile: the largest top-platen load first
+  std::stable_sort(r.loads.begin(), r.loads.end(), [](const FemContact& a, const FemContact& b) {
+    return (a.direction.z > 0) != (b.direction.z > 0) ? a.direction.z > 0 : norm(a.force) > norm(b.force);
+  });
+}
+
+std::string fem_case_text(const BridgeCase& c, const MaterialData& m, double D, const TestResult& r, bool vtu) {
+  char b[512];
+  std::string t = "# written by crushlab bridge: test " + std::to_string(r.dem.index) + " of " + c.dem_results + "\n";
+  std::snprintf(b, sizeof b, "name = \"test_%04ld\"\n[grain]\ndimension = 3\ndiameter = %.17g\nyoung_modulus = %.17g\npoisson_ratio = %.17g\n",
+                r.dem.index, D, m.E, m.nu);
+  t += b;
+  std::snprintf(b, sizeof b, "[mesh]\nfe_degree = %ld\nglobal_refinements = %ld\nlocal_refinements = %ld\n[load]\ntype = \"contacts\"\n",
+                c.fe_degree, c.global_refinements, c.local_refinements);
+  t += b;
+  for (const FemContact& l : r.loads) {
+    const Vec3 u = l.force / norm(l.force);
+    std::snprintf(b, sizeof b, "[[load.contact]]\ndirection = [%.17g, %.17g, %.17g]\nforce = %.17g\nprofile = \"%s\"\ncontact_radius = %.17g\n",
+                  l.direction.x, l.direction.y, l.direction.z, norm(l.force), c.profile.c_str(), l.radius);
+    t += b;
+    if (norm(u + l.direction) > 1e-9) {  // not a normal load: the force direction as the DEM has it
+      std::snprintf(b, sizeof b, "force_direction = [%.17g, %.17g, %.17g]\n", u.x, u.y, u.z);
+      t += b;
+    }
+  }
+  std::snprintf(b, sizeof b, "[output]\nvtu = %s\nexclusion_distance = %.17g\n", vtu ? "true" : "false", c.exclusion_distance * D);
+  return t + b;
+}
+
+// --- step 4 -----------------------------------------------------------------------------------------
+void solve_fem(const BridgeCase& c, const BridgeOptions& o, const std::string& ck, const MaterialData& m, double D,
+               std::vector<TestResult>& T) {
+  fs::create_directories(ck + "/fem");
+  std::atomic<std::size_t> next{0};
+  std::atomic<long> done{0};
+  std::mutex io_mutex;
+  std::string first_error;
+  const auto t0 = Clock::now();
+  auto worker = [&]() {
+    while (true) {
+      const std::size_t k = next++;
+      if (k >= T.size()) return;
+      TestResult& r = T[k];
+      char name[32];
+      std::snprintf(name, sizeof name, "test_%04ld", r.dem.index);
+      const std::string dir = ck + "/fem/" + name, out = dir + "/fem";
+      if (!fs::exists(out + "/summary.json")) {
+        fs::create_directories(dir);
+        write_text_file(dir + "/case.toml", fem_case_text(c, m, D, r, k == 0));
+        fs::remove_all(out);
+        const std::string cmd = "'" + o.fem_executable + "' '" + dir + "/case.toml' --output '" + out + "' > '" + dir + "/fem.log' 2>&1";
+        const int st = std::system(cmd.c_str());
+        if (!WIFEXITED(st) || WEXITSTATUS(st) != 0) {
+          std::lock_guard<std::mutex> lock(io_mutex);
+          if (first_error.empty()) first_error = "test " + std::to_string(r.dem.index) + ": crushlab-fem failed (" + dir + "/fem.log)";
+          return;
+        }
+      }
+      const long n = ++done;
+      if (o.progress) {
+        std::lock_guard<std::mutex> lock(io_mutex);
+        const double el = std::chrono::duration<double>(Clock::now() - t0).count();
+        std::fprintf(stderr, "  FEM %ld / %zu (test %ld, %zu contacts), elapsed %s, ETA %s\n", n, T.size(), r.dem.index, r.loads.size(),
+                     format_duration(el).c_str(), format_duration(el * (T.size() - n) / n).c_str());
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (long w = 0; w < std::min<long>(c.workers, static_cast<long>(T.size())); ++w) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+  if (!first_error.empty()) throw RunFailed(first_error + "; the solved tests are kept, continue with --resume");
+}
+
+// --- step 5 -----------------------------------------------------------------------------------------
+double largest_principal(const std::vector<double>& v) {  // Voigt xx yy zz yz xz xy
+  Eigen::Matrix3d s;
+  s << v[0], v[5], v[4], v[5], v[1], v[3], v[4], v[3], v[2];
+  return Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(s).eigenvalues().maxCoeff();
+}
+
+void coefficients(const std::string& ck, double D, const MaterialData& m, std::vector<TestResult>& T) {
+  for (TestResult& r : T) {
+    char name[32];
+    std::snprintf(name, sizeof name, "test_%04ld", r.dem.index);
+    const JsonValue j = read_json_file(ck + "/fem/" + name + "/fem/summary.json");
+    const JsonValue& run = j["runs"].at(0);
+    const double J = r.dem.force_top / (D * D);
+    r.jaeger = J;
+    r.c_centre = largest_principal(run["centre"]["stress_voigt_xx_yy_zz_yz_xz_xy"].numbers()) / J;
+    r.c_axis = run["axis"]["max_sigma_transverse"].num() / J;
+    r.c_away = run["max_principal_away_from_loads"]["value"].num() / J;
+    r.dofs = run["mesh"]["dofs"].num();
+    r.seconds = run["solver"]["total_seconds"].num();
+    r.fem_strength = r.c_away * J;
+    if (std::isfinite(m.sigma_t)) r.f_pred = m.sigma_t * D * D / r.c_away;
+  }
+}
+
+// --- step 6 -----------------------------------------------------------------------------------------
+struct Fits { bool available = false; WeibullFit jaeger, fem; std::string note; };
+
+Fits weibull(const BridgeCase& c, const std::vector<TestResult>& T) {
+  Fits F;
+  if (c.at != "peak") return F.note = "Weibull fits only of the peak contacts (load.at = \"peak\")", F;
+  std::vector<double> j, f;
+  for (const TestResult& r : T) j.push_back(r.jaeger), f.push_back(r.fem_strength);
+  try {
+    F.jaeger = fit_weibull_strengths(j);
+    F.fem = fit_weibull_strengths(f);
+    F.available = true;
+  } catch (const std::invalid_argument& e) {
+    F.note = std::string("no Weibull fit: ") + e.what();
+  }
+  return F;
+}
+
+double mean_of(const std::vector<TestResult>& T, double TestResult::*f) {
+  double s = 0;
+  for (const TestResult& r : T) s += r.*f / T.size();
+  return s;
+}
+
+void write_report(const BridgeCase& c, const DemSeries& S, const MaterialData& m, const std::vector<TestResult>& T,
+                  const Fits& F, const std::string& ck, const std::string& tmp) {
+  // tests.csv
+  std::string csv = "test,peak_force_N,force_top_N,strain,contacts,dropped,correction,c_centre,c_axis,c_away,jaeger_Pa,fem_strength_Pa,f_pred_N,dofs,fem_seconds\n";
+  char b[512];
+  for (const TestResult& r : T) {
+    std::snprintf(b, sizeof b, "%ld,%.10g,%.10g,%.6g,%zu,%ld,%.4g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.0f,%.3g\n", r.dem.index, r.dem.peak_force,
+                  r.dem.force_top, r.dem.strain, r.loads.size(), r.dropped, r.correction, r.c_centre, r.c_axis, r.c_away, r.jaeger,
+                  r.fem_strength, r.f_pred, r.dofs, r.seconds);
+    csv += b;
+  }
+  write_text_file(tmp + "/tests.csv", csv);
+  // the FEM cases and summaries
+  fs::create_directories(tmp + "/fem");
+  for (const TestResult& r : T) {
+    std::snprintf(b, sizeof b, "test_%04ld", r.dem.index);
+    fs::copy(ck + "/fem/" + b, tmp + "/fem/" + b, fs::copy_options::recursive);
+  }
+  // plots
+  std::vector<double> idx, cc, ca, cw, one_x, one_y;
+  for (std::size_t k = 0; k < T.size(); ++k) idx.push_back(double(T[k].dem.index)), cc.push_back(T[k].c_centre), ca.push_back(T[k].c_axis), cw.push_back(T[k].c_away);
+  one_x = {idx.front(), idx.back() + (idx.size() == 1 ? 1 : 0)}, one_y = {1, 1};
+  SvgPlot p(c.name + ": stress coefficients c = σ / (F/D²)", PlotAxis{"test"}, PlotAxis{"c [-]"});
+  p.scatter(idx, cc, "largest principal at the centre", "#1f77b4").scatter(idx, ca, "largest transverse on the axis", "#2ca02c");
+  p.scatter(idx, cw, "largest principal tension away from the loads", "#d62728").line(one_x, one_y, "Jaeger (c = 1)", "black", true);
+  p.write(tmp + "/coefficients.svg");
+  if (F.available) {
+    SvgPlot w(c.name + ": Weibull plots", PlotAxis{"ln(σ / 1 MPa)"}, PlotAxis{"ln ln(1/P_s)"});
+    std::vector<double> xj, xf;
+    for (double f : F.jaeger.force) xj.push_back(std::log(f / 1e6));
+    for (double f : F.fem.force) xf.push_back(std::log(f / 1e6));
+    w.scatter(xj, F.jaeger.ln_ln_inv_ps, "Jaeger F/D²", "black").scatter(xf, F.fem.ln_ln_inv_ps, "FEM c_away F/D²", "#d62728");
+    w.write(tmp + "/weibull.svg");
+  }
+  if (std::isfinite(m.sigma_t) && c.at == "peak") {
+    std::vector<double> fp, fm;
+    double hi = 0;
+    for (const TestResult& r : T) fp.push_back(r.f_pred), fm.push_back(r.dem.peak_force), hi = std::max({hi, r.f_pred, r.dem.peak_force});
+    SvgPlot q(c.name + ": predicted against measured crushing force", PlotAxis{"measured peak F [N]"}, PlotAxis{"F_pred = σ_t D² / c_away [N]"});
+    q.scatter(fm, fp, "tests", "#1f77b4").line({0, hi}, {0, hi}, "F_pred = F", "black", true);
+    q.write(tmp + "/f_pred.svg");
+  }
+  // summary.json
+  JsonWriter j;
+  j.begin_object().value("crushlab_version", "0.1.0").value("case", c.name).value("case_file", c.file).value("dem_results", c.dem_results);
+  j.value("series", S.name).value("grain_diameter_m", S.diameter).value("tests_in_series", S.total).value("valid_tests", S.valid);
+  j.value("tests_compared", static_cast<long>(T.size())).value("at", c.at).value("profile", c.profile).value("radius_factor", c.radius_factor);
+  j.value("young_modulus_Pa", m.E).value("poisson_ratio", m.nu).value("material_source", m.source);
+  j.value("brazilian_tensile_strength_Pa", m.sigma_t).value("brazilian_note", m.note);
+  j.value("mean_c_centre", mean_of(T, &TestResult::c_centre)).value("mean_c_axis", mean_of(T, &TestResult::c_axis));
+  j.value("mean_c_away", mean_of(T, &TestResult::c_away)).value("mean_correction", mean_of(T, &TestResult::correction));
+  if (F.available) {
+    j.begin_object("weibull_jaeger").value("m", F.jaeger.m).value("sigma0_Pa", F.jaeger.sigma0).value("r2", F.jaeger.r2_weibull_plot).end_object();
+    j.begin_object("weibull_fem").value("m", F.fem.m).value("sigma0_Pa", F.fem.sigma0).value("r2", F.fem.r2_weibull_plot).end_object();
+  }
+  j.value("note", F.note);
+  j.begin_array("tests");
+  for (const TestResult& r : T)
+    j.begin_object().value("test", r.dem.index).value("force_top_N", r.dem.force_top).value("contacts", static_cast<long>(r.loads.size()))
+        .value("c_centre", r.c_centre).value("c_axis", r.c_axis).value("c_away", r.c_away).value("f_pred_N", r.f_pred).end_object();
+  j.end_array().end_object();
+  write_text_file(tmp + "/summary.json", j.str());
+  // bridge_report.md
+  std::string md = "# DEM ↔ FEM: " + S.name + "\n\n";
+  std::snprintf(b, sizeof b, "%zu of %ld valid tests (%ld in the series), D = %.4g mm; platen contacts at the %s; each a %s cap of %.3g × the micrograin radius on a sphere of E = %.4g GPa, ν = %.4f (%s).\n\n",
+                T.size(), S.valid, S.total, S.diameter * 1e3, c.at == "peak" ? "peak" : "record nearest half the peak", c.profile.c_str(),
+                c.radius_factor, m.E * 1e-9, m.nu, m.source.c_str());
+  md += b;
+  std::snprintf(b, sizeof b, "| | mean c | \n|---|---|\n| largest principal at the centre | %.3f |\n| largest transverse on the axis | %.3f |\n| largest principal tension away from the loads | %.3f |\n\n",
+                mean_of(T, &TestResult::c_centre), mean_of(T, &TestResult::c_axis), mean_of(T, &TestResult::c_away));
+  md += b + std::string("Jaeger's σ = F/D² is c = 1. ![](coefficients.svg)\n\n");
+  if (F.available) {
+    std::snprintf(b, sizeof b, "Weibull: Jaeger F/D² m = %.3f, σ0 = %.4g MPa (R² %.3f); FEM c_away F/D² m = %.3f, σ0 = %.4g MPa (R² %.3f). ![](weibull.svg)\n\n",
+                  F.jaeger.m, F.jaeger.sigma0 * 1e-6, F.jaeger.r2_weibull_plot, F.fem.m, F.fem.sigma0 * 1e-6, F.fem.r2_weibull_plot);
+    md += b;
+  } else {
+    md += F.note + "\n\n";
+  }
+  if (std::isfinite(m.sigma_t) && c.at == "peak") {
+    std::snprintf(b, sizeof b, "Brazilian σ_t = %.4g MPa: F_pred = σ_t D² / c_away against the measured peaks: ![](f_pred.svg)\n\n", m.sigma_t * 1e-6);
+    md += b;
+  }
+  if (!m.note.empty()) md += m.note + ".\n\n";
+  md += "Per test: tests.csv; the FEM cases and results: fem/test_NNNN/. Definitions: docs/bridge.md.\n";
+  write_text_file(tmp + "/bridge_report.md", md);
+}
+
+}  // namespace
+
+std::string run_bridge(const BridgeCase& c, const BridgeOptions& o) {
+  const std::string dir = o.output_dir.empty() ? c.output_directory : o.output_dir;
+  const std::string ck = dir + ".checkpoint";
+  const bool resume = settle_checkpoint_folder(ck, dir, c.text, c.file, o.overwrite, o.resume, {}, "this bridge");
+  check_results_folder(dir, o.overwrite);
+  check_output_location(dir, "results folder");
+  remove_stale_partials(dir);
+  if (!fs::exists(o.fem_executable)) throw CaseError(o.fem_executable + ": missing (crushlab-fem is built with the FEM part)");
+  const DemSeries S = read_dem_series(c);
+  const MaterialData m = read_material(c);
+  std::vector<TestResult> T;
+  for (const DemTest& t : S.tests) {
+    TestResult r;
+    r.dem = t;
+    contact_set(c, S.diameter, r);
+    T.push_back(r);
+  }
+  if (!resume) {
+    fs::create_directories(ck);
+    write_text_file(ck + "/case.toml", c.text);
+  }
+  std::printf("bridge %s: %zu tests of %s (D = %.4g mm), E = %.4g GPa, nu = %.4f, %ld worker(s)%s\n", c.name.c_str(), T.size(),
+              S.name.c_str(), S.diameter * 1e3, m.E * 1e-9, m.nu, c.workers, resume ? ", resuming" : "");
+  std::fflush(stdout);
+  solve_fem(c, o, ck, m, S.diameter, T);
+  coefficients(ck, S.diameter, m, T);
+  const Fits F = weibull(c, T);
+  write_results_folder(dir, o.overwrite, [&](const std::string& tmp) { write_report(c, S, m, T, F, ck, tmp); });
+  fs::remove_all(ck);
+  std::printf("mean c: centre %.3f, axis %.3f, away from the loads %.3f (Jaeger: 1)\n", mean_of(T, &TestResult::c_centre),
+              mean_of(T, &TestResult::c_axis), mean_of(T, &TestResult::c_away));
+  std::printf("results: %s/{bridge_report.md, summary.json, tests.csv, *.svg, fem/}\n", dir.c_str());
+  return dir;
+}
+
+}  // namespace crushlab

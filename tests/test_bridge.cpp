@@ -1,0 +1,144 @@
+// The DEM <-> FEM bridge (issue 15 step 2):
+//  - balance_forces: a random contact set is put in force and moment equilibrium (1e-12), a
+//    balanced one is left as it is (1e-12);
+//  - a synthetic, symmetric DEM record (two opposite single platen contacts of force F on
+//    micrograins of radius r at the poles of a 3 mm grain) through `crushlab bridge` reproduces
+//    the FEM diametral solution with uniform caps of radius r (the same mesh: centre stress to
+//    1e-6) and, within the FEM's discretisation error (3 %; Q3 ball: 0.2 %), the sphere series value;
+//  - a record with a tilted (frictional) pair of forces is balanced and solved; bad bridge cases
+//    exit 1 naming the key, nothing written.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <set>
+#include <string>
+
+#include "bridge_case.hpp"
+#include "bridge_run.hpp"
+#include "io/hdf5_file.hpp"
+#include "io/json_reader.hpp"
+
+namespace fs = std::filesystem;
+
+namespace crushlab {
+namespace {
+
+const std::string kBin = CRUSHLAB_BINARY;
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+int run(const std::string& args, const fs::path& log) {
+  const int st = std::system((kBin + " " + args + " > " + log.string() + " 2>&1").c_str());
+  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+// A crushing-series results folder with one valid test and the given platen contacts.
+void write_series(const fs::path& dir, double D, const std::vector<Vec3>& point, const std::vector<Vec3>& force, double r) {
+  fs::create_directories(dir);
+  std::ofstream(dir / "summary.json") << "{\"name\": \"synthetic\", \"grain_diameter_m\": " << D << "}\n";
+  Hdf5File h5((dir / "results.h5").string());
+  h5.write("/table/valid", std::vector<double>{1.0});
+  h5.write("/table/peak_force", std::vector<double>{-force[1].z});
+  h5.write("/table/index", std::vector<std::int64_t>{0});
+  const std::string q = "/tests/test_0000/platen_contacts/peak/";
+  h5.write(q + "wall", std::vector<std::int64_t>{0, 1});
+  h5.write(q + "centre", point, "m");
+  h5.write(q + "point", point, "m");
+  h5.write(q + "force", force, "N");
+  h5.write(q + "radius", std::vector<double>{r, r}, 1, "m");
+  h5.attribute(q, "force_top_N", std::to_string(-force[1].z));
+  h5.attribute(q, "strain", "0.01");
+  h5.close();
+}
+
+}  // namespace
+
+TEST(Bridge, BalanceForcesNullsForceAndMomentAndKeepsABalancedSet) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<Vec3> x, f;
+  for (int i = 0; i < 7; ++i) x.push_back({u(rng), u(rng), u(rng)}), f.push_back({u(rng), u(rng), u(rng)});
+  const std::vector<Vec3> g = balance_forces(x, f);
+  Vec3 F, M;
+  for (std::size_t i = 0; i < g.size(); ++i) F += g[i], M += cross(x[i], g[i]);
+  EXPECT_LT(norm(F), 1e-12);
+  EXPECT_LT(norm(M), 1e-12);
+  const std::vector<Vec3> h = balance_forces(x, g);
+  for (std::size_t i = 0; i < g.size(); ++i) EXPECT_LT(norm(h[i] - g[i]), 1e-12);
+}
+
+TEST(Bridge, SymmetricRecordReproducesTheDiametralFemSolution) {
+  const fs::path d = fs::temp_directory_path() / ("crushlab_bridge_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  const double D = 3e-3, R = 0.5 * D, r = 0.25e-3, F = 100.0, E = 30e9, nu = 0.2;
+  write_series(d / "series", D, {{0, 0, -R + r}, {0, 0, R - r}}, {{0, 0, F}, {0, 0, -F}}, r);
+  const std::string mesh = "[fem]\nfe_degree = 3\nglobal_refinements = 1\nlocal_refinements = 0\n";
+  std::ofstream(d / "bridge.toml") << "[dem]\nresults = \"series\"\n[material]\nyoung_modulus = " << E << "\npoisson_ratio = " << nu
+                                   << "\n[load]\nprofile = \"uniform\"\nradius_factor = 1.0\n" << mesh;
+  ASSERT_EQ(run("bridge " + (d / "bridge.toml").string() + " --output " + (d / "out").string() + " --quiet", d / "log"), 0) << slurp(d / "log");
+  const JsonValue b = read_json_file((d / "out" / "summary.json").string());
+  const double c_bridge = b["tests"].at(0)["c_centre"].num();
+  // the same problem as a diametral FEM case
+  std::ofstream(d / "fem.toml") << "[grain]\ndiameter = " << D << "\nyoung_modulus = " << E << "\npoisson_ratio = " << nu
+                                << "\n[mesh]\nfe_degree = 3\nglobal_refinements = 1\nlocal_refinements = 0\n"
+                                << "[load]\ntype = \"diametral\"\nforce = " << F << "\nprofile = \"uniform\"\ncontact_radius = " << r
+                                << "\n[output]\nvtu = false\n";
+  ASSERT_EQ(run("fem " + (d / "fem.toml").string() + " --output " + (d / "fem").string(), d / "log2"), 0) << slurp(d / "log2");
+  const JsonValue f = read_json_file((d / "fem" / "summary.json").string());
+  const JsonValue& centre = f["runs"].at(0)["centre"];
+  const double J = F / (D * D), sigma = centre["sigma_transverse"].num(), series = centre["analytic_sigma_transverse"].num();
+  std::printf("  c_centre: bridge %.9g, diametral FEM %.9g, sphere series %.9g\n", c_bridge, sigma / J, series / J);
+  EXPECT_NEAR(c_bridge, sigma / J, 1e-6 * std::abs(sigma / J));
+  EXPECT_NEAR(c_bridge, series / J, 0.03 * std::abs(series / J));
+  EXPECT_EQ(b["tests"].at(0)["contacts"].num(), 2.0);
+
+  // a tilted pair (friction at both platens, opposite and collinear through the centre is not
+  // required: the bridge balances the moment) is solved too
+  write_series(d / "tilted", D, {{0.1 * R, 0, -R}, {-0.1 * R, 0, R}}, {{0.05 * F, 0, F}, {-0.05 * F, 0, -F}}, r);
+  std::ofstream(d / "tilted.toml") << "[dem]\nresults = \"tilted\"\n[material]\nyoung_modulus = " << E << "\npoisson_ratio = " << nu
+                                   << "\n" << mesh;
+  ASSERT_EQ(run("bridge " + (d / "tilted.toml").string() + " --output " + (d / "out2").string() + " --quiet", d / "log3"), 0) << slurp(d / "log3");
+  const JsonValue t = read_json_file((d / "out2" / "summary.json").string());
+  const double ct = t["tests"].at(0)["c_centre"].num();
+  std::printf("  tilted pair: c_centre %.6g\n", ct);
+  EXPECT_GT(ct, 0.5 * c_bridge);
+  EXPECT_LT(ct, 1.5 * c_bridge);
+
+  // bad cases: nothing written
+  std::ofstream(d / "bad1.toml") << "[dem]\nresults = \"nowhere\"\n[material]\nyoung_modulus = 1e9\npoisson_ratio = 0.2\n";
+  EXPECT_EQ(run("bridge " + (d / "bad1.toml").string() + " --output " + (d / "o1").string(), d / "log4"), 1);
+  EXPECT_NE(slurp(d / "log4").find("dem.results"), std::string::npos) << slurp(d / "log4");
+  std::ofstream(d / "bad2.toml") << "[dem]\nresults = \"series\"\n[material]\nyoung_modulus = 1e9\npoisson_ratio = 0.7\n";
+  EXPECT_EQ(run("bridge " + (d / "bad2.toml").string() + " --output " + (d / "o2").string(), d / "log5"), 1);
+  EXPECT_NE(slurp(d / "log5").find("material.poisson_ratio"), std::string::npos) << slurp(d / "log5");
+  EXPECT_FALSE(fs::exists(d / "o1"));
+  EXPECT_FALSE(fs::exists(d / "o2"));
+  // the full case reads every documented key
+  std::ofstream(d / "full.toml") << "name = \"full\"\n[dem]\nresults = \"series\"\n[material]\ncalibration = \"cal\"\nbrazilian = \"braz\"\n"
+                                    "[load]\nat = \"peak\"\nprofile = \"hertz\"\nradius_factor = 1.5\n"
+                                    "[fem]\nfe_degree = 2\nglobal_refinements = 1\nlocal_refinements = 1\nexclusion_distance = 0.2\n"
+                                    "[series]\ntests = 1\nworkers = 2\n[output]\ndirectory = \"x\"\n";
+  fs::create_directories(d / "cal");
+  fs::create_directories(d / "braz");
+  std::ofstream(d / "cal" / "summary.json") << "{\"test\": \"uniaxial\", \"young_modulus_Pa\": 3e10, \"poisson_ratio\": 0.2}";
+  std::ofstream(d / "braz" / "summary.json") << "{\"test\": \"brazilian\", \"tensile_strength_Pa\": 5e6}";
+  const BridgeCase full = read_bridge_case((d / "full.toml").string());
+  EXPECT_EQ(full.workers, 2);
+  std::ofstream(d / "full2.toml") << "[dem]\nresults = \"series\"\n[material]\nyoung_modulus = 1e9\npoisson_ratio = 0.2\n";
+  read_bridge_case((d / "full2.toml").string());
+  const std::set<std::string> read = bridge_case_keys().read_keys();
+  for (const KeyDoc& k : bridge_case_keys().keys()) EXPECT_TRUE(read.count(k.key)) << k.key << " is documented but never read";
+  fs::remove_all(d);
+}
+
+}  // namespace crushlab
