@@ -19,6 +19,8 @@
 #include <set>
 #include <string>
 
+#include "cli_test_helpers.hpp"
+
 #include "bridge_case.hpp"
 #include "bridge_run.hpp"
 #include "io/hdf5_file.hpp"
@@ -29,17 +31,9 @@ namespace fs = std::filesystem;
 namespace crushlab {
 namespace {
 
-const std::string kBin = CRUSHLAB_BINARY;
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
-int run(const std::string& args, const fs::path& log) {
-  const int st = std::system((kBin + " " + args + " > " + log.string() + " 2>&1").c_str());
-  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-}
+int run(const std::string& args, const fs::path& log) { return crushlab_test::run_crushlab(args, log); }
+using crushlab_test::json_number;
+using crushlab_test::slurp;
 
 // A crushing-series results folder with one valid test and the given platen contacts.
 void write_series(const fs::path& dir, double D, const std::vector<Vec3>& point, const std::vector<Vec3>& force, double r) {

@@ -10,12 +10,14 @@
 //    block equals the platen stress within 3 % at the end (they differ by the dynamic
 //    difference between the platens);
 //  - generation with grain.shape = "cylinder": every micrograin inside the cylinder, the file
-//    carries the shape and the height and reads back; crushing and oedometer cases refuse it;
+//    carries the shape and the height and reads back; crushing cases refuse it; a Brazilian test
+//    on it reports 2P/(pi D t) of the largest platen force in its records (1e-6) and its judgement;
 //  - bad calibration cases exit 1 naming the key, nothing written; results never replaced.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -23,6 +25,8 @@
 #include <random>
 #include <sstream>
 #include <string>
+
+#include "cli_test_helpers.hpp"
 
 #include "analysis/stress_average.hpp"
 #include "generation/macrograin_generation.hpp"
@@ -33,23 +37,9 @@ namespace fs = std::filesystem;
 namespace crushlab {
 namespace {
 
-const std::string kBin = CRUSHLAB_BINARY;
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
-double json_number(const std::string& json, const std::string& key) {
-  const auto at = json.find("\"" + key + "\"");
-  if (at == std::string::npos) return NAN;
-  return std::stod(json.substr(json.find(':', at) + 1));
-}
-
-int run(const std::string& args, const fs::path& log) {
-  const int st = std::system((kBin + " " + args + " > " + log.string() + " 2>&1").c_str());
-  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-}
+int run(const std::string& args, const fs::path& log) { return crushlab_test::run_crushlab(args, log); }
+using crushlab_test::json_number;
+using crushlab_test::slurp;
 
 fs::path temp_dir(const std::string& what) {
   const fs::path d = fs::temp_directory_path() / ("crushlab_calibration_" + what + "_" + std::to_string(::getpid()));
@@ -203,6 +193,34 @@ TEST(Calibration, CylinderSpecimensAreGeneratedInsideTheirShapeAndRefusedAsGrain
   EXPECT_FALSE(fs::exists(d / "crush_out"));
   EXPECT_NE(slurp(d / "log").find("grain.path"), std::string::npos) << slurp(d / "log");
   EXPECT_NE(slurp(d / "log").find("cylinder specimen"), std::string::npos) << slurp(d / "log");
+  // ... and a Brazilian test runs on it: 2P/(pi D t) from the largest platen force of the records,
+  // the failure judged (split true or false, a share in [0, 1])
+  std::ofstream(d / "braz.toml") << "[specimen]\npath = \"cyl.txt\"\n[material]\nyoung_modulus = 90e9\npoisson_ratio = 0.08\n"
+                                    "density = 2650.0\nfriction = 0.55\n[bond]\nnormal_stiffness = 4.75e14\ntensile_strength = 465e6\n"
+                                    "[test]\nkind = \"brazilian\"\nplaten_velocity = 0.02\nmax_strain = 0.01\nplaten_friction = 0.55\n";
+  ASSERT_EQ(run("calibrate " + (d / "braz.toml").string() + " --output " + (d / "braz").string() + " --threads 1", d / "blog"), 0)
+      << slurp(d / "blog");
+  const std::string bj = slurp(d / "braz" / "summary.json");
+  std::ifstream rc(d / "braz" / "records.csv");
+  std::string line;
+  std::getline(rc, line);
+  std::vector<std::string> cols;
+  for (std::istringstream hs(line); std::getline(hs, line, ',');) cols.push_back(line);
+  const std::size_t fcol = std::find(cols.begin(), cols.end(), "force_top [N]") - cols.begin();
+  ASSERT_LT(fcol, cols.size());
+  double pmax = 0;
+  while (std::getline(rc, line)) {
+    std::istringstream ls(line);
+    std::string v;
+    for (std::size_t k = 0; k <= fcol; ++k) std::getline(ls, v, ',');
+    pmax = std::max(pmax, std::stod(v));
+  }
+  EXPECT_NEAR(json_number(bj, "tensile_strength_Pa"), 2 * pmax / (M_PI * 3e-3 * 2e-3), 1e-6 * 2 * pmax / (M_PI * 3e-3 * 2e-3));
+  EXPECT_TRUE(bj.find("\"split\": true") != std::string::npos || bj.find("\"split\": false") != std::string::npos);
+  const double share = json_number(bj, "central_break_share");
+  EXPECT_GE(share, 0.0);
+  EXPECT_LE(share, 1.0);
+  EXPECT_TRUE(fs::exists(d / "braz" / "specimen_final.vtp"));
   fs::remove_all(d);
 }
 

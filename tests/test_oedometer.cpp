@@ -28,23 +28,14 @@
 #include <thread>
 #include <vector>
 
+#include "cli_test_helpers.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
 
 const std::string kBin = CRUSHLAB_BINARY;
 const std::string kCase = std::string(CRUSHLAB_SOURCE_DIR) + "/tests/cases_oedometer/tiny.toml";
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
-double json_number(const std::string& json, const std::string& key) {
-  const auto at = json.find("\"" + key + "\"");
-  if (at == std::string::npos) return NAN;
-  return std::stod(json.substr(json.find(':', at) + 1));
-}
 
 // records.csv as columns by name
 std::vector<double> column(const std::string& csv, const std::string& name) {
@@ -65,10 +56,9 @@ std::vector<double> column(const std::string& csv, const std::string& name) {
   return out;
 }
 
-int run(const std::string& args, const fs::path& log) {
-  const int st = std::system((kBin + " " + args + " > " + log.string() + " 2>&1").c_str());
-  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-}
+int run(const std::string& args, const fs::path& log) { return crushlab_test::run_crushlab(args, log); }
+using crushlab_test::json_number;
+using crushlab_test::slurp;
 
 // least-squares slope of y on x
 double slope(const std::vector<double>& x, const std::vector<double>& y) {

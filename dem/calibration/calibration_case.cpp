@@ -74,15 +74,7 @@ CalibrationCase read_calibration_case(const std::string& path) {
     st->fail(st->has("lattice_radius") ? "lattice_radius" : "lattice_gap", "is only for a lattice specimen");
   st->finish();
 
-  auto mt = top.table("material");
-  if (!mt) top.fail("", "missing required table [material]");
-  c.material.name = "micrograin";
-  read_elastic_material(*mt, c.material, std::nullopt);
-  mt->finish();
-  auto bt = top.table("bond");
-  if (!bt) top.fail("", "missing required table [bond]");
-  c.bond = read_bond_properties(*bt);
-  bt->finish();
+  read_micrograin_tables(top, c.material, c.bond);
 
   // [test]
   auto tt = top.table("test");

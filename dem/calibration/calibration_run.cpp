@@ -11,6 +11,7 @@
 
 #include "analysis/fits.hpp"
 #include "analysis/fragments.hpp"
+#include "analysis/measurement_sphere.hpp"
 #include "analysis/stress_average.hpp"
 #include "engine/simulation.hpp"
 #include "io/case_error.hpp"
@@ -18,6 +19,7 @@
 #include "io/json_writer.hpp"
 #include "io/results_folder.hpp"
 #include "io/svg_plot.hpp"
+#include "io/vtk_writer.hpp"
 
 namespace crushlab {
 
@@ -38,6 +40,8 @@ struct Geometry {
   double thickness = 0;   // t of the Brazilian disc [m]
   double z_top0 = 0;
   Vec3 centre;            // centroid of the micrograin centres
+  Vec3 centre_start;      // the specimen's centre at the start of loading: centroid in x, y; mid-gap in z
+  double core_void_ratio = 0;  // Brazilian: void ratio in the sphere of diameter t at the centre
   std::vector<Vec3> x0;   // micrograin centres at the start of loading
   double lattice_spacing = 0;
 };
@@ -70,7 +74,9 @@ struct Analysis {
   double lattice_modulus = NAN;                // by hand: k_n pi (alpha R)^2 / s
   double largest_fragment = 1;                 // at the end, share of the micrograins
   long fragments_over_5pc = 1;                 // fragments holding at least 5 % of the micrograins
-  bool split = false;                          // Brazilian: the disc split (two large fragments)
+  bool split = false;                          // Brazilian: a splitting failure (below)
+  double central_break_share = 0;              // Brazilian: share of the broken bonds in the central zone
+  double effective_thickness = NAN;            // Brazilian: V_micro (1 + e_core) / (pi D^2/4)
 };
 
 // --- step 1 ---------------------------------------------------------------------------------------
@@ -155,7 +161,10 @@ void place_platens(const CalibrationCase& c, Simulation& sim, Geometry& G) {
   G.h0 = hi - lo;
   G.z_top0 = hi;
   G.centre = m;
+  G.centre_start = {m.x, m.y, 0.5 * (lo + hi)};
   G.x0 = p.position;
+  if (c.test == CalibrationTest::kBrazilian)
+    G.core_void_ratio = MeasurementSphere{G.centre_start, 0.5 * G.thickness}.void_ratio(p.position, p.radius);
 }
 
 // Strains from the micrograins: the slope of each displacement component on its own coordinate
@@ -286,9 +295,22 @@ Analysis analyse(const CalibrationCase& c, const Simulation& sim, const Geometry
   A.largest_fragment = fr.largest() / n;
   A.fragments_over_5pc = 0;
   for (std::uint32_t s : fr.size) A.fragments_over_5pc += s >= 0.05 * n;
-  // a splitting failure: no fragment holds more than 75 % and two hold 5 % or more each (a disc
-  // chipped at its loading points keeps one big piece)
-  A.split = A.largest_fragment < 0.75 && A.fragments_over_5pc >= 2;
+  // Brazilian: a splitting failure is a crack along the loaded diameter. The share of the broken
+  // bonds whose centres lie in the central zone |x| < D/6, |z| < D/4 (21 % of the disc's face)
+  // is at least 40 %, or the disc fell apart (no fragment above 75 %, two of 5 % or more). A disc
+  // crushed at its loading points breaks its bonds near the platens and keeps one big piece.
+  if (c.test == CalibrationTest::kBrazilian) {
+    long central = 0;
+    for (const BondBreak& b : sim.bonds.breaks) {
+      const Vec3 d = b.position - G.centre_start;
+      central += std::abs(d.x) < G.diameter / 6 && std::abs(d.z) < G.diameter / 4;
+    }
+    A.central_break_share = sim.bonds.breaks.empty() ? 0.0 : double(central) / sim.bonds.breaks.size();
+    A.split = A.central_break_share >= 0.4 || (A.largest_fragment < 0.75 && A.fragments_over_5pc >= 2);
+    double v = 0;
+    for (double r : sim.particles.radius) v += 4.0 / 3.0 * M_PI * r * r * r;
+    A.effective_thickness = v * (1 + G.core_void_ratio) / (M_PI * 0.25 * G.diameter * G.diameter);
+  }
   const auto& f = R["force_top"];
   for (std::size_t k = 0; k < f.size(); ++k)
     if (f[k] > f[A.peak]) A.peak = k;
@@ -356,9 +378,11 @@ std::string summary_json(const CalibrationCase& c, const Geometry& G, const Reco
     if (c.lattice) j.value("lattice_young_modulus_by_hand_Pa", A.lattice_modulus).value("lattice_spacing_m", G.lattice_spacing);
   } else {
     j.value("diameter_m", G.diameter).value("thickness_m", G.thickness).value("tensile_strength_Pa", A.tensile_strength);
-    j.value("split", A.split);
-    j.value("split_note", A.split ? "the disc split: sigma_t = 2P/(pi D t) is a tensile strength"
-                                  : "the disc did not split (it was crushed at its loading points): 2P/(pi D t) is not a tensile strength");
+    j.value("split", A.split).value("central_break_share", A.central_break_share);
+    j.value("split_note", A.split ? "a splitting failure (a crack along the loaded diameter): sigma_t = 2P/(pi D t) is a tensile strength"
+                                  : "no splitting failure (crushed at its loading points): 2P/(pi D t) is not a tensile strength");
+    j.value("effective_thickness_m", A.effective_thickness);
+    j.value("tensile_strength_effective_thickness_Pa", 2 * A.peak_force / (M_PI * G.diameter * A.effective_thickness));
     j.begin_object("profile").value("record", A.profile_record).value("force_N", R["force_top"][A.profile_record]);
     const double P = R["force_top"][A.profile_record];
     std::vector<double> hx, hz;
@@ -459,6 +483,14 @@ std::string run_calibration(const CalibrationCase& c, const CalibrationOptions& 
     write_records(R, tmp);
     if (c.plots) write_plots(c, G, R, A, tmp);
     write_text_file(tmp + "/summary.json", summary_json(c, G, R, A, sim, secs, threads));
+    // the specimen at the end for ParaView: balls (radius) and bonds (bond_state: 0 intact, 1 tension, 2 shear)
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
+    std::vector<std::uint8_t> state;
+    for (std::size_t b = 0; b < sim.bonds.size(); ++b) {
+      pairs.push_back({sim.bonds.first[b], sim.bonds.second[b]});
+      state.push_back(static_cast<std::uint8_t>(sim.bonds.failure[b]));
+    }
+    write_bonded_vtp(tmp + "/specimen_final.vtp", sim.particles.position, sim.particles.radius, pairs, state);
   });
   if (c.test == CalibrationTest::kUniaxial)
     std::printf("uniaxial: strength %.4g MPa at platen strain %.4f; E = %.4g GPa, nu = %.4f (%zu records in [%.2f, %.2f] x peak)%s\n",
@@ -466,10 +498,10 @@ std::string run_calibration(const CalibrationCase& c, const CalibrationOptions& 
                 A.window_records >= 3 ? A.poisson.slope : NAN, A.window_records, c.modulus_window[0], c.modulus_window[1],
                 c.lattice ? (", lattice by hand E = " + std::to_string(A.lattice_modulus * 1e-9) + " GPa").c_str() : "");
   else
-    std::printf("Brazilian: peak load %.4g N, 2P/(pi D t) = %.4g MPa; %s (largest fragment %.0f%% of the micrograins)\n", A.peak_force,
-                A.tensile_strength * 1e-6, A.split ? "the disc split" : "the disc did NOT split: crushed at its loading points, not a tensile strength",
-                100 * A.largest_fragment);
-  std::printf("results: %s/{records.h5, records.csv, summary.json, *.svg}\n", dir.c_str());
+    std::printf("Brazilian: peak load %.4g N, 2P/(pi D t) = %.4g MPa; %s (%.0f%% of the broken bonds on the central part of the loaded diameter)\n", A.peak_force,
+                A.tensile_strength * 1e-6, A.split ? "a splitting failure" : "NO splitting failure: crushed at its loading points, not a tensile strength",
+                100 * A.central_break_share);
+  std::printf("results: %s/{records.h5, records.csv, summary.json, *.svg, specimen_final.vtp}\n", dir.c_str());
   return dir;
 }
 

@@ -68,18 +68,8 @@ CrushCase read_crush_case(const std::string& path) {
   t.grain_diameter = t.grain.diameter;
   gt->finish();
 
-  // [material]: micrograins (report Table 3)
-  auto mt = top.table("material");
-  if (!mt) top.fail("", "missing required table [material]");
-  t.material.name = "micrograin";
-  read_elastic_material(*mt, t.material, std::nullopt);
-  mt->finish();
-
-  // [bond]: reference parallel bonds (report Table 3)
-  auto bt = top.table("bond");
-  if (!bt) top.fail("", "missing required table [bond]");
-  t.bond = read_bond_properties(*bt);
-  bt->finish();
+  // [material]: micrograins, [bond]: reference parallel bonds (report Table 3)
+  read_micrograin_tables(top, t.material, t.bond);
 
   // [bond_variation] (optional)
   if (auto vt = top.table("bond_variation")) {

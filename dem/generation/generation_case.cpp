@@ -17,7 +17,7 @@ const KeySchema& generation_case_keys() {
     {"grain.void_ratio", "number", "0.54", "(0, 10)", "target void ratio of the box fill (sets the number of balls)"},
     {"grain.isotropic_stress", "number", "1000", "(0, inf)", "servo stress of step 2 [Pa]"},
     {"grain.core_diameter", "number", "D/2", "(0, D]", "measurement sphere for the core void ratio [m]"},
-    {"grain.box_margin", "number", "0", "[0, inf)", "box side = D + 2 d_max + margin [m]"},
+    {"grain.box_margin", "number", "0", "> -(2 d_max + 0.3 D)", "box side = D + 2 d_max + margin [m]; a negative margin makes the box smaller than D: its walls then cut flat faces into the grain or cylinder (a Brazilian disc with loading flats)"},
     {"grain.shape", "string", "\"sphere\"", "\"sphere\", \"cylinder\"", "step 5 trims to a sphere of diameter D (a macrograin), or to a cylinder of diameter D and height `height` along z (a material specimen for `crushlab calibrate`: uniaxial test, Brazilian disc)"},
     {"grain.height", "number or \"box\"", "D", "(2 d_max, D], \"box\"", "cylinder height [m], trimmed like the mantle; \"box\": the whole height of the box of step 1 (D + 2 d_max + margin, at 1 kPa), not trimmed: the ends are the box walls, flat as platens need them (uniaxial specimens)"},
     {"grain.trim", "string", "\"inside\"", "\"inside\", \"centre\"", "step 5: remove balls not entirely inside the sphere (report text), or keep those whose centre is inside"},
@@ -50,7 +50,7 @@ GenerationCase read_generation_case(const std::string& path) {
   g.isotropic_stress = gt->number("isotropic_stress", positive(), 1e3);
   g.core_diameter = gt->has("core_diameter") ? gt->number("core_diameter", positive()) : 0.0;
   if (g.core_diameter > g.diameter) gt->fail("core_diameter", "must not exceed the grain diameter");
-  g.box_margin = gt->number("box_margin", non_negative(), 0.0);
+  g.box_margin = gt->number("box_margin", open(-(2 * g.d_max + 0.3 * g.diameter), 1e300), 0.0);
   g.seed = static_cast<std::uint64_t>(gt->integer("seed", 0, 1L << 62, 1));
   g.trim_by_centre = gt->string("trim", "inside", {"inside", "centre"}) == "centre";
   g.cylinder = gt->string("shape", "sphere", {"sphere", "cylinder"}) == "cylinder";

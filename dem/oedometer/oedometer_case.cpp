@@ -97,15 +97,7 @@ OedometerCase read_oedometer_case(const std::string& path) {
                                                                                                           : WallLaw::kPfc31;
   box.finish();
 
-  auto mt = top.table("material");
-  if (!mt) top.fail("", "missing required table [material] (micrograins, report Table 3)");
-  c.material.name = "micrograin";
-  read_elastic_material(*mt, c.material, std::nullopt);
-  mt->finish();
-  auto bt = top.table("bond");
-  if (!bt) top.fail("", "missing required table [bond] (parallel bonds, report Table 3)");
-  c.bond = read_bond_properties(*bt);
-  bt->finish();
+  read_micrograin_tables(top, c.material, c.bond);
 
   double largest = 0, micrograins = 0;
   for (CheckedTable& gt : top.array_of_tables("grain")) {

@@ -39,6 +39,18 @@ std::vector<KeyDoc> bond_property_keys(const std::string& prefix) {
   };
 }
 
+void read_micrograin_tables(CheckedTable& top, Material& material, BondProperties& bond) {
+  auto mt = top.table("material");
+  if (!mt) top.fail("", "missing required table [material] (micrograins, report Table 3)");
+  material.name = "micrograin";
+  read_elastic_material(*mt, material, std::nullopt);
+  mt->finish();
+  auto bt = top.table("bond");
+  if (!bt) top.fail("", "missing required table [bond] (parallel bonds, report Table 3)");
+  bond = read_bond_properties(*bt);
+  bt->finish();
+}
+
 TimeStepPolicy read_time_step_policy(CheckedTable& t) {
   TimeStepPolicy p;
   if (const toml::node* n = t.raw("time_step"); n && !(n->is_string() && *n->value<std::string>() == "auto")) {

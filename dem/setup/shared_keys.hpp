@@ -33,6 +33,10 @@ std::vector<KeyDoc> bond_property_keys(const std::string& prefix);
 TimeStepPolicy read_time_step_policy(CheckedTable& t);
 std::vector<KeyDoc> time_step_keys(const std::string& prefix, const std::string& auto_meaning);
 
+// The required [material] (micrograins, named "micrograin"; friction required) and [bond]
+// tables of a bonded-micrograin case (report Table 3): crushing, oedometer, calibration.
+void read_micrograin_tables(CheckedTable& top, Material& material, BondProperties& bond);
+
 // Concatenates key lists (for building a schema from shared groups).
 std::vector<KeyDoc> join(std::initializer_list<std::vector<KeyDoc>> parts);
 
