@@ -6,7 +6,8 @@
 //    ratio never decreases; the platen loads the specimen (sigma_z > 0 at some record);
 //  - a run killed with SIGKILL after a load step and resumed gives the records (records.csv, all
 //    digits) of a run that never stopped; so does one killed during the sedimentation (a checkpoint
-//    at every equilibrium check: output.checkpoint_minutes tiny);
+//    at every equilibrium check: output.checkpoint_minutes tiny) and resumed with changed limits
+//    (checkpoint interval, sedimentation time limit), while a change of physics is refused;
 //  - crushlab oedometer-report on the straight run: the files; K0 recomputed by least squares from
 //    records.csv; at load step 0 (no bond broken) one cluster per grain and every contact without a
 //    bond between clusters; bad inputs (a missing folder, a load step out of range, both point
@@ -200,7 +201,22 @@ TEST(Oedometer, TinySpecimenSettlesCompressesAndResumesBitIdentically) {
   ::waitpid(pid2, nullptr, 0);
   ASSERT_TRUE(fs::exists(state));
   ASSERT_FALSE(fs::exists(out2.string() + ".checkpoint/step_0000.h5")) << "killed after the sedimentation, not during it";
+  // a change of physics is refused on --resume, naming what may change ...
+  std::string physics = text;
+  physics.replace(physics.find("friction = 0.55"), 15, "friction = 0.45");
+  const std::string case_physics = (d / "tiny_physics.toml").string();
+  std::ofstream(case_physics) << physics;
+  EXPECT_EQ(run("oedometer " + case_physics + " --output " + out2.string() + " --load-steps 3 --threads 1 --resume", d / "log3p"), 1);
+  EXPECT_NE(slurp(d / "log3p").find("sedimentation.max_time"), std::string::npos) << slurp(d / "log3p");
+  // ... a change of limits is not (here the checkpoint interval and the sedimentation time limit)
+  std::string limits = text;
+  limits.replace(limits.find("checkpoint_minutes = 1e-9"), 25, "checkpoint_minutes = 10");
+  limits.replace(limits.find("[compression]"), 13, "[sedimentation]\nmax_time = 5.0\n[compression]");
+  ASSERT_EQ(limits.find("[sedimentation]", limits.find("[sedimentation]") + 1), std::string::npos) << "tiny.toml has its own [sedimentation]";
+  std::ofstream(case2) << limits;
   ASSERT_EQ(run("oedometer " + case2 + " --output " + out2.string() + " --load-steps 3 --threads 1 --resume", d / "log3"), 0)
+      << slurp(d / "log3");
+  EXPECT_NE(slurp(d / "log3").find("resuming with sedimentation.max_time, output.checkpoint_minutes changed"), std::string::npos)
       << slurp(d / "log3");
   EXPECT_NE(slurp(d / "log3").find("resuming tiny in the sedimentation"), std::string::npos) << slurp(d / "log3");
   EXPECT_EQ(slurp(out2 / "records.csv"), csv) << "the run resumed in its sedimentation differs from the straight run";

@@ -10,6 +10,9 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
+
+#include <toml++/toml.h>
 
 #include "io/case_error.hpp"
 
@@ -133,9 +136,43 @@ void sync_file(const std::string& path) {
   if (rc != 0) throw OutputError(path + ": flush to disk failed: " + std::strerror(err));
 }
 
+namespace {
+
+// The two case texts agree but for the keys `may_change` (dotted paths); the keys that differ are
+// appended to `changed`. False when either text is not TOML.
+bool same_but(const std::string& a, const std::string& b, const std::vector<std::string>& may_change,
+              std::vector<std::string>& changed) {
+  try {
+    toml::table ta = toml::parse(a), tb = toml::parse(b);
+    for (const std::string& key : may_change) {
+      const toml::node* na = ta.at_path(key).node();
+      const toml::node* nb = tb.at_path(key).node();
+      auto text = [](const toml::node* n) {
+        std::ostringstream o;
+        if (n) o << toml::node_view<const toml::node>(n);
+        return o.str();
+      };
+      const bool differ = (na == nullptr) != (nb == nullptr) || text(na) != text(nb);
+      if (differ) changed.push_back(key);
+      for (toml::table* t : {&ta, &tb}) {
+        const auto dot = key.rfind('.');
+        toml::table* parent = dot == std::string::npos ? t : t->at_path(key.substr(0, dot)).as_table();
+        if (parent) parent->erase(dot == std::string::npos ? key : key.substr(dot + 1));
+        if (parent && parent != t && parent->empty()) t->erase(key.substr(0, dot));  // a table that held only the limit
+      }
+    }
+    return ta == tb;
+  } catch (const toml::parse_error&) {
+    return false;
+  }
+}
+
+}  // namespace
+
 bool settle_checkpoint_folder(const std::string& ck, const std::string& dir, const std::string& case_text,
                               const std::string& case_file, bool overwrite, bool resume,
-                              const std::vector<std::string>& required, const std::string& what) {
+                              const std::vector<std::string>& required, const std::string& what,
+                              const std::vector<std::string>& may_change) {
   if (!fs::exists(ck)) return false;
   auto discard = [&](const std::string& why) {
     fs::remove_all(ck);
@@ -161,9 +198,22 @@ bool settle_checkpoint_folder(const std::string& ck, const std::string& dir, con
     if (overwrite) return discard("it holds no " + missing + " (cut off while it was being created), cannot be resumed");
     throw CaseError(ck + ": holds no " + missing + " (cut off while it was being created), so it cannot be resumed; pass --overwrite to start afresh");
   }
+  std::vector<std::string> changed;
+  if (started_with != case_text && !may_change.empty() && same_but(started_with, case_text, may_change, changed)) {
+    std::string list;
+    for (const std::string& k : changed) list += (list.empty() ? "" : ", ") + k;
+    std::fprintf(stderr, "note: %s: resuming with %s changed in %s (limits, not physics)\n", ck.c_str(),
+                 list.empty() ? "only comments or layout" : list.c_str(), case_file.c_str());
+    std::ofstream(ck + "/case.toml", std::ios::trunc) << case_text;
+    return true;
+  }
   if (started_with != case_text) {
+    std::string allowed;
+    for (const std::string& k : may_change) allowed += (allowed.empty() ? "" : ", ") + k;
     if (overwrite) return discard("it was started from a different case text than " + case_file);
-    throw CaseError(ck + ": was started from a different case text than " + case_file + "; pass --overwrite to start afresh");
+    throw CaseError(ck + ": was started from a different case text than " + case_file +
+                    (allowed.empty() ? std::string() : " (only " + allowed + " may change on --resume)") +
+                    "; pass --overwrite to start afresh");
   }
   return true;
 }

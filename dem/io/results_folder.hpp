@@ -57,11 +57,14 @@ int remove_stale_partials(const std::string& path);
 //  * overwrite without resume: start afresh, the checkpoint is removed;
 //  * neither: refused (an interrupted run is not silently discarded or continued);
 //  * resume: continued if ck holds case.toml equal to `case_text` and every file of `required`;
-//    otherwise refused (with overwrite: removed, start afresh).
+//    otherwise refused (with overwrite: removed, start afresh). Keys listed in `may_change`
+//    (dotted paths, e.g. "sedimentation.max_time": limits, not physics) may differ: the run then
+//    continues under the new case text, which replaces ck/case.toml, with a note naming them.
 // Returns true when the run is to be resumed from ck. `what` names the run in messages.
 bool settle_checkpoint_folder(const std::string& ck, const std::string& dir, const std::string& case_text,
                               const std::string& case_file, bool overwrite, bool resume,
-                              const std::vector<std::string>& required, const std::string& what);
+                              const std::vector<std::string>& required, const std::string& what,
+                              const std::vector<std::string>& may_change = {});
 
 // "42 s", "3.5 min", "1.2 h"
 std::string format_duration(double seconds);
