@@ -326,7 +326,7 @@ void write_report(const BridgeCase& c, const DemSeries& S, const MaterialData& m
   std::vector<double> idx, cc, ca, cw, one_x, one_y;
   for (std::size_t k = 0; k < T.size(); ++k) idx.push_back(double(T[k].dem.index)), cc.push_back(T[k].c_centre), ca.push_back(T[k].c_axis), cw.push_back(T[k].c_away);
   one_x = {idx.front(), idx.back() + (idx.size() == 1 ? 1 : 0)}, one_y = {1, 1};
-  SvgPlot p(c.name + ": stress coefficients c = σ / (F/D²)", PlotAxis{"test"}, PlotAxis{"c [-]"});
+  SvgPlot p(c.name + ": stress coefficients c = σ / (F/D²)", PlotAxis{"test"}, PlotAxis{"c [-]", false, NAN, NAN, 0.0, 0.45});  // headroom for the legend
   p.scatter(idx, cc, "largest principal at the centre", "#1f77b4").scatter(idx, ca, "largest transverse on the axis", "#2ca02c");
   p.scatter(idx, cw, "largest principal tension away from the loads", "#d62728").line(one_x, one_y, "Jaeger (c = 1)", "black", true);
   p.write(tmp + "/coefficients.svg");
