@@ -55,6 +55,13 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// "test_0007": a test's name in the crushing series' results.h5 and in fem/.
+std::string test_name(long index) {
+  char b[32];
+  std::snprintf(b, sizeof b, "test_%04ld", index);
+  return b;
+}
+
 struct DemContact {
   int wall;
   Vec3 point, force;
@@ -106,9 +113,7 @@ DemSeries read_dem_series(const BridgeCase& c) {
     DemTest t;
     t.index = index.empty() ? long(k) : long(index[k]);
     t.peak_force = peak[k];
-    char name[32];
-    std::snprintf(name, sizeof name, "test_%04ld", t.index);
-    const std::string q = std::string("/tests/") + name + "/platen_contacts/" + c.at + "/";
+    const std::string q = "/tests/" + test_name(t.index) + "/platen_contacts/" + c.at + "/";
     if (!h5.has(q + "wall"))
       throw CaseError(c.dem_results + "/results.h5: " + q + "wall missing (a series run before the platen contacts were recorded: run it again with this crushlab)");
     const auto wall = h5.integers(q + "wall");
@@ -191,8 +196,8 @@ void contact_set(const BridgeCase& c, double D, TestResult& r) {
 std::string fem_case_text(const BridgeCase& c, const MaterialData& m, double D, const TestResult& r, bool vtu) {
   char b[512];
   std::string t = "# written by crushlab bridge: test " + std::to_string(r.dem.index) + " of " + c.dem_results + "\n";
-  std::snprintf(b, sizeof b, "name = \"test_%04ld\"\n[grain]\ndimension = 3\ndiameter = %.17g\nyoung_modulus = %.17g\npoisson_ratio = %.17g\n",
-                r.dem.index, D, m.E, m.nu);
+  std::snprintf(b, sizeof b, "name = \"%s\"\n[grain]\ndimension = 3\ndiameter = %.17g\nyoung_modulus = %.17g\npoisson_ratio = %.17g\n",
+                test_name(r.dem.index).c_str(), D, m.E, m.nu);
   t += b;
   std::snprintf(b, sizeof b, "[mesh]\nfe_degree = %ld\nglobal_refinements = %ld\nlocal_refinements = %ld\n[load]\ntype = \"contacts\"\n",
                 c.fe_degree, c.global_refinements, c.local_refinements);
@@ -225,9 +230,7 @@ void solve_fem(const BridgeCase& c, const BridgeOptions& o, const std::string& c
       const std::size_t k = next++;
       if (k >= T.size()) return;
       TestResult& r = T[k];
-      char name[32];
-      std::snprintf(name, sizeof name, "test_%04ld", r.dem.index);
-      const std::string dir = ck + "/fem/" + name, out = dir + "/fem";
+      const std::string dir = ck + "/fem/" + test_name(r.dem.index), out = dir + "/fem";
       if (!fs::exists(out + "/summary.json")) {
         fs::create_directories(dir);
         write_text_file(dir + "/case.toml", fem_case_text(c, m, D, r, k == 0));
@@ -264,9 +267,7 @@ double largest_principal(const std::vector<double>& v) {  // Voigt xx yy zz yz x
 
 void coefficients(const std::string& ck, double D, const MaterialData& m, std::vector<TestResult>& T) {
   for (TestResult& r : T) {
-    char name[32];
-    std::snprintf(name, sizeof name, "test_%04ld", r.dem.index);
-    const JsonValue j = read_json_file(ck + "/fem/" + name + "/fem/summary.json");
+    const JsonValue j = read_json_file(ck + "/fem/" + test_name(r.dem.index) + "/fem/summary.json");
     const JsonValue& run = j["runs"].at(0);
     const double J = r.dem.force_top / (D * D);
     r.jaeger = J;
@@ -318,10 +319,8 @@ void write_report(const BridgeCase& c, const DemSeries& S, const MaterialData& m
   write_text_file(tmp + "/tests.csv", csv);
   // the FEM cases and summaries
   fs::create_directories(tmp + "/fem");
-  for (const TestResult& r : T) {
-    std::snprintf(b, sizeof b, "test_%04ld", r.dem.index);
-    fs::copy(ck + "/fem/" + b, tmp + "/fem/" + b, fs::copy_options::recursive);
-  }
+  for (const TestResult& r : T)
+    fs::copy(ck + "/fem/" + test_name(r.dem.index), tmp + "/fem/" + test_name(r.dem.index), fs::copy_options::recursive);
   // plots
   std::vector<double> idx, cc, ca, cw, one_x, one_y;
   for (std::size_t k = 0; k < T.size(); ++k) idx.push_back(double(T[k].dem.index)), cc.push_back(T[k].c_centre), ca.push_back(T[k].c_axis), cw.push_back(T[k].c_away);

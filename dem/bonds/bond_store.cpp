@@ -54,6 +54,18 @@ void BondStore::append(const BondStore& o, std::uint32_t offset) {
   failure.insert(failure.end(), o.failure.begin(), o.failure.end());
 }
 
+std::vector<std::pair<std::uint32_t, std::uint32_t>> BondStore::pairs() const {
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> out(size());
+  for (std::size_t b = 0; b < size(); ++b) out[b] = {first[b], second[b]};
+  return out;
+}
+
+std::vector<std::uint8_t> BondStore::failure_codes() const {
+  std::vector<std::uint8_t> out(size());
+  for (std::size_t b = 0; b < size(); ++b) out[b] = static_cast<std::uint8_t>(failure[b]);
+  return out;
+}
+
 long BondStore::broken(BondFailure mode) const { return std::count(failure.begin(), failure.end(), mode); }
 
 void BondStore::index(std::size_t n) {

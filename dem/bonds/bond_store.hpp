@@ -4,6 +4,7 @@
 #pragma once
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "bonds/parallel_bond.hpp"
@@ -36,6 +37,9 @@ class BondStore {
   std::size_t install_at_contacts(const Particles& p, double gap, const BondProperties& props);
   long intact() const;
   long broken(BondFailure mode) const;
+  // For output: (first, second) of every bond, and its failure as 0 intact, 1 tension, 2 shear.
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs() const;
+  std::vector<std::uint8_t> failure_codes() const;
   // Builds the per-particle index (bonds of particle i: pair_of[begin[i] .. begin[i+1])).
   void index(std::size_t particles);
   BondParameters parameters(std::size_t b) const { return {radius[b], kn[b], ks[b], sigma_c[b], tau_c[b]}; }

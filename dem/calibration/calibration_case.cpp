@@ -104,14 +104,7 @@ CalibrationCase read_calibration_case(const std::string& path) {
   c.time_step = read_time_step_policy(*tt);
   tt->finish();
 
-  c.output_directory = "results/" + c.name;
-  c.plots = true;
-  if (auto ot = top.table("output")) {
-    c.output_directory = ot->string("directory", c.output_directory);
-    if (c.output_directory.empty()) ot->fail("directory", "must not be empty");
-    c.plots = ot->boolean("plots", true);
-    ot->finish();
-  }
+  read_output_table(top, c.name, c.output_directory, c.plots);
   top.finish();
   return c;
 }

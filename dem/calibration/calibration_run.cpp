@@ -484,13 +484,8 @@ std::string run_calibration(const CalibrationCase& c, const CalibrationOptions& 
     if (c.plots) write_plots(c, G, R, A, tmp);
     write_text_file(tmp + "/summary.json", summary_json(c, G, R, A, sim, secs, threads));
     // the specimen at the end for ParaView: balls (radius) and bonds (bond_state: 0 intact, 1 tension, 2 shear)
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
-    std::vector<std::uint8_t> state;
-    for (std::size_t b = 0; b < sim.bonds.size(); ++b) {
-      pairs.push_back({sim.bonds.first[b], sim.bonds.second[b]});
-      state.push_back(static_cast<std::uint8_t>(sim.bonds.failure[b]));
-    }
-    write_bonded_vtp(tmp + "/specimen_final.vtp", sim.particles.position, sim.particles.radius, pairs, state);
+    write_bonded_vtp(tmp + "/specimen_final.vtp", sim.particles.position, sim.particles.radius, sim.bonds.pairs(),
+                     sim.bonds.failure_codes());
   });
   if (c.test == CalibrationTest::kUniaxial)
     std::printf("uniaxial: strength %.4g MPa at platen strain %.4f; E = %.4g GPa, nu = %.4f (%zu records in [%.2f, %.2f] x peak)%s\n",

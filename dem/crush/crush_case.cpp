@@ -124,14 +124,7 @@ CrushCase read_crush_case(const std::string& path) {
   c.workers = static_cast<int>(st->integer("workers", 0, 256, 0));
   st->finish();
 
-  // [output] (optional)
-  c.output_directory = "results/" + c.name;
-  if (auto ot = top.table("output")) {
-    c.output_directory = ot->string("directory", c.output_directory);
-    if (c.output_directory.empty()) ot->fail("directory", "must not be empty");
-    c.plots = ot->boolean("plots", true);
-    ot->finish();
-  }
+  read_output_table(top, c.name, c.output_directory, c.plots);  // [output] (optional)
   top.finish();
   return c;
 }

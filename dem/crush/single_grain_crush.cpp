@@ -327,8 +327,7 @@ void judge_and_find_fragments(const CrushTestSpec& spec, const Simulation& sim, 
   r.judgement = judge_crush_curve(s.strain, s.force_top, s.broken, spec.min_drop, spec.min_broken, spec.min_break_jump);
   const Fragments fr = find_fragments(sim.particles.size(), sim.bonds);
   r.final_position = sim.particles.position;  // never sorted here: grain-file order
-  r.bond_state.resize(sim.bonds.size());
-  for (std::size_t b = 0; b < sim.bonds.size(); ++b) r.bond_state[b] = static_cast<std::uint8_t>(sim.bonds.failure[b]);
+  r.bond_state = sim.bonds.failure_codes();
   r.fragment_sizes = fr.size;
   std::sort(r.fragment_sizes.begin(), r.fragment_sizes.end(), std::greater<>());
 }

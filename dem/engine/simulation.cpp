@@ -941,18 +941,28 @@ std::vector<int> Simulation::contact_counts() const {
   return c;
 }
 
+namespace {
+// The contact point of balls i and j, mid-overlap on the line of centres, and their overlap U
+// (< 0 for a gap): where contacts and parallel bonds act.
+Vec3 contact_point(const Particles& p, std::uint32_t i, std::uint32_t j, double& U) {
+  const Vec3 d = p.position[j] - p.position[i];
+  const double dist = norm(d);
+  U = p.radius[i] + p.radius[j] - dist;
+  return p.position[i] + ((p.radius[i] - 0.5 * U) / dist) * d;
+}
+}  // namespace
+
 Simulation::ContactList Simulation::ball_ball_contact_list() const {
   ContactList c;
   const Particles& p = particles;
   for (std::size_t k = 0; k < neighbors_.size(); ++k) {
     if (pair_kn_[k] <= 0.0) continue;
     const std::uint32_t i = neighbors_.first[k], j = neighbors_.second[k];
-    const Vec3 d = p.position[j] - p.position[i];
-    const double dist = norm(d), U = p.radius[i] + p.radius[j] - dist;
+    double U = 0;
     c.first.push_back(i);
     c.second.push_back(j);
     c.force_on_first.push_back(pair_force_[k]);
-    c.point.push_back(p.position[i] + ((p.radius[i] - 0.5 * U) / dist) * d);
+    c.point.push_back(contact_point(p, i, j, U));
     c.overlap.push_back(U);
   }
   return c;
@@ -964,12 +974,11 @@ Simulation::BondForceList Simulation::bond_force_list() const {
   for (std::size_t b = 0; b < bonds.size(); ++b) {
     if (bonds.failure[b] != BondFailure::kIntact) continue;
     const std::uint32_t i = bonds.first[b], j = bonds.second[b];
-    const Vec3 d = p.position[j] - p.position[i];
-    const double dist = norm(d), U = p.radius[i] + p.radius[j] - dist;
+    double U = 0;
     c.first.push_back(i);
     c.second.push_back(j);
     c.force_on_first.push_back(bond_force_[b]);
-    c.point.push_back(p.position[i] + ((p.radius[i] - 0.5 * U) / dist) * d);
+    c.point.push_back(contact_point(p, i, j, U));
   }
   return c;
 }

@@ -491,13 +491,7 @@ void write_checkpoint(const std::string& ck, State& s) {
 
 // --- results ------------------------------------------------------------------------------------
 void write_vtp(const std::string& path, const State& s) {
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
-  std::vector<std::uint8_t> state;
-  for (std::size_t b = 0; b < s.sim.bonds.size(); ++b) {
-    pairs.push_back({s.sim.bonds.first[b], s.sim.bonds.second[b]});
-    state.push_back(static_cast<std::uint8_t>(s.sim.bonds.failure[b]));
-  }
-  write_bonded_vtp(path, s.sim.particles.position, s.sim.particles.radius, pairs, state);
+  write_bonded_vtp(path, s.sim.particles.position, s.sim.particles.radius, s.sim.bonds.pairs(), s.sim.bonds.failure_codes());
 }
 
 void plot_compression(const std::string& path, const OedometerCase& c, const Records& r) {

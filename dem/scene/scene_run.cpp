@@ -202,15 +202,8 @@ void write_results(const std::string& dir, const SceneCase& c, const Simulation&
     h5.close();
   }
   write_particles_vtp(dir + "/particles_final.vtp", s.particles);
-  if (s.bonds.size() > 0) {
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
-    std::vector<std::uint8_t> state;
-    for (std::size_t b = 0; b < s.bonds.size(); ++b) {
-      pairs.push_back({s.bonds.first[b], s.bonds.second[b]});
-      state.push_back(static_cast<std::uint8_t>(s.bonds.failure[b]));
-    }
-    write_bonded_vtp(dir + "/bonds_final.vtp", s.particles.position, s.particles.radius, pairs, state);
-  }
+  if (s.bonds.size() > 0)
+    write_bonded_vtp(dir + "/bonds_final.vtp", s.particles.position, s.particles.radius, s.bonds.pairs(), s.bonds.failure_codes());
 
   const EnergyLedger e = s.energy();
   const EquilibriumMeasures q = s.equilibrium();
@@ -420,7 +413,6 @@ std::string run_scene(SceneCase& c, const RunOptions& o) {
     fs::create_directories(ck + "/dumps");
     write_text_file(ck + "/case.toml", c.text);
   }
-  double wall_seconds = 0;
   std::string stop_reason;
   try {
     double wall_seconds = 0;

@@ -51,6 +51,17 @@ void read_micrograin_tables(CheckedTable& top, Material& material, BondPropertie
   bt->finish();
 }
 
+void read_output_table(CheckedTable& top, const std::string& name, std::string& directory, bool& plots) {
+  directory = "results/" + name;
+  plots = true;
+  if (auto ot = top.table("output")) {
+    directory = ot->string("directory", directory);
+    if (directory.empty()) ot->fail("directory", "must not be empty");
+    plots = ot->boolean("plots", true);
+    ot->finish();
+  }
+}
+
 TimeStepPolicy read_time_step_policy(CheckedTable& t) {
   TimeStepPolicy p;
   if (const toml::node* n = t.raw("time_step"); n && !(n->is_string() && *n->value<std::string>() == "auto")) {

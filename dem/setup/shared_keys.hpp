@@ -37,6 +37,10 @@ std::vector<KeyDoc> time_step_keys(const std::string& prefix, const std::string&
 // tables of a bonded-micrograin case (report Table 3): crushing, oedometer, calibration.
 void read_micrograin_tables(CheckedTable& top, Material& material, BondProperties& bond);
 
+// The optional [output] table of directory (default results/<name>, not empty) and plots (bool,
+// default true).
+void read_output_table(CheckedTable& top, const std::string& name, std::string& directory, bool& plots);
+
 // Concatenates key lists (for building a schema from shared groups).
 std::vector<KeyDoc> join(std::initializer_list<std::vector<KeyDoc>> parts);
 
