@@ -18,6 +18,7 @@
 #include "io/key_docs.hpp"
 #include "io/results_folder.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -58,7 +59,7 @@ const KeySchema& fem_case_keys() {
     {"mesh.mapping_degree", "integer", "fe_degree", "[1, 4]", "degree of the curved-cell mapping"},
     {"mesh.generator", "string", "\"hyper_ball\"", "\"hyper_ball\", \"gmsh\"", "hyper_ball: deal.II's hexahedral ball (more accurate per DOF, docs/fem_check.md); gmsh: meshes/sphere.geo / disc.geo graded toward the loads"},
     {"mesh.global_refinements", "integer", "1 (gmsh: 0)", "[0, 6]", "uniform refinements of the coarse mesh"},
-    {"mesh.local_refinements", "integer", "0", "[0, 12]", "graded refinement cycles toward each load (load point, cap edge circle)"},
+    {"mesh.local_refinements", "integer", "0; 2 with a point load", "[0, 12]", "graded refinement cycles toward each load (load point, cap edge circle); the default for a case with a point load is 2, which brings the centre stress within 1% of the closed form (docs/fem_check.md)"},
     {"mesh.local_refinement_factor", "number", "1.0", "(0, 10]", "refine cells whose centre is within factor x own diameter of the load point / cap edge (and cells overlapping a cap larger than its radius)"},
     {"mesh.gmsh_size_far", "number", "0.35 d (2D: 0.125 d)", "(0, d]", "gmsh: requested element size away from the loads [m] (cells after subdivision: about half)"},
     {"mesh.gmsh_size_load", "number", "0.1 d (2D: 0.025 d)", "(0, gmsh_size_far]", "gmsh: requested element size within a + size of each load point [m]"},
@@ -190,6 +191,7 @@ Case read_case(const std::string& file) {
       if (mesh.has(k)) mesh.fail(k, "only with mesh.generator = \"gmsh\"");
   }
   p.global_refinements = static_cast<unsigned>(mesh.integer("global_refinements", 0, 6, gmsh ? 0 : 1));
+  const bool local_given = mesh.has("local_refinements");
   p.local_refinements = static_cast<unsigned>(mesh.integer("local_refinements", 0, 12, 0));
   p.local_refinement_factor = mesh.number("local_refinement_factor", right_closed(0, 10), 1.0);
   mesh.finish();
@@ -221,6 +223,11 @@ Case read_case(const std::string& file) {
     }
   }
   load->finish();
+  // A point load is singular: without local cycles the default mesh misses the centre stress by
+  // 2-3.4% (global 1, Q3); two graded cycles bring it within 1% (+0.36% at nu 0.08, +0.79% at
+  // nu 0.25; docs/fem_check.md, test fem.DefaultMeshMeetsOnePercentForPointLoads).
+  if (!local_given && std::any_of(c.loads.begin(), c.loads.end(), [](const LoadSpec& l) { return l.profile == PressureProfile::point; }))
+    p.local_refinements = 2;
 
   CheckedTable solver = section("solver");
   const std::string type = solver.string("type", "automatic", {"automatic", "cg_amg", "direct"});

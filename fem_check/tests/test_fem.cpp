@@ -679,6 +679,31 @@ TEST(FemCase, BadValuesAreRejectedWithFileKeyAndRange) {
   expect_error("[output]\ndirectory = \"\"\n[load]\nforce = 1\nprofile = \"point\"\n", "output.directory: must not be empty");
 }
 
+// A point-load case that says nothing about the mesh gets the default mesh, and that mesh meets
+// 1% at the centre: 3D against 21/(pi (7 + 5 nu)) at nu = 0.25 (the harder Poisson ratio: +0.79%
+// measured, against -2.0% without the two local cycles), 2D against Hondros' point load 2P/(pi D t).
+TEST(FemCase, DefaultMeshMeetsOnePercentForPointLoads) {
+  const std::string dir = testing::TempDir() + "/fem_default_point";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  for (int dim : {3, 2}) {
+    const std::string f = dir + "/point_" + std::to_string(dim) + "d.toml", out = dir + "/out_" + std::to_string(dim) + "d";
+    std::ofstream(f) << "[grain]\ndimension = " << dim << "\ndiameter = 4e-3\npoisson_ratio = 0.25\n"
+                     << "[load]\ntype = \"diametral\"\nforce = 100\nprofile = \"point\"\n[output]\nvtu = false\n";
+    ASSERT_EQ(run_fem_command({f, "--output", out}), 0) << f;
+    std::ifstream in(out + "/summary.json");
+    const std::string text((std::istreambuf_iterator<char>(in)), {});
+    auto number_after = [&](const std::string& key) {
+      const std::size_t at = text.find("\"" + key + "\":");
+      EXPECT_NE(at, std::string::npos) << key;
+      return at == std::string::npos ? NAN : std::stod(text.substr(at + key.size() + 3));
+    };
+    EXPECT_EQ(number_after("local_refinements"), 2.0) << dim << "D";
+    const double err = number_after("relative_error");
+    EXPECT_LT(std::abs(err), 0.01) << dim << "D centre error " << err;
+  }
+}
+
 int main(int argc, char** argv) {
   MpiSession mpi(argc, argv);
   ::testing::InitGoogleTest(&argc, argv);
