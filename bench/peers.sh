@@ -14,7 +14,11 @@ loop_rate() {  # particle-steps/s from the last "Loop time of T ... for S steps"
   awk -v n=$n '/Loop time of/ {t=$4; s=$9} END {printf "%.4g\n", n*s/t}'
 }
 lammps() { (cd "$here/lammps" && mpirun --allow-run-as-root --oversubscribe -np "$1" lmp -in in.bench -var nsteps "$steps" -log none -echo none) | loop_rate; }
-liggghts() { (cd "$here/liggghts" && mpirun --allow-run-as-root --oversubscribe -np "$1" liggghts -in in.bench -var nsteps "$steps" -log none -echo none) | loop_rate; }
+work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
+# LIGGGHTS reads the LAMMPS data file with a second atom type (the walls' properties)
+awk '/atom types/ {print "2 atom types"; next} {print}' "$here/lammps/packing_25k.lammps.data" > "$work/data.liggghts"
+cp "$here/liggghts/in.bench" "$here/lammps/box.lmp" "$work/"
+liggghts() { (cd "$work" && mpirun --allow-run-as-root --oversubscribe -np "$1" liggghts -in in.bench -var nsteps "$steps" -log none -echo none) | loop_rate; }
 ours() { "$bin" bench "$1" --threads "$2" --steps "$steps" | awk '/particle-steps\/s/ {print $2}'; }
 printf "| %-28s | %14s | %14s |\n" "code (25k fixture, $steps steps)" "1 core" "2 cores"
 printf "|%s|%s|%s|\n" "------------------------------" "----------------" "----------------"
