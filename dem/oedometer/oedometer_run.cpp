@@ -209,8 +209,19 @@ long settle(const OedometerCase& c, State& s, const char* what, const std::strin
     }
     if (o.progress && seconds_since(last_print) > 10) {
       last_print = Clock::now();
-      std::fprintf(stderr, "  %s: t = %.4f s, unbalanced/contact max %.2e mean %.2e, %.0f s\n", what, sim.time(),
-                   q.max_ratio(), q.mean_ratio(), s.sedimentation_seconds);
+      // what is still moving: the fastest body and the kinetic energy (a pile that creeps, a
+      // grain still falling or one rattling in a void look alike in the ratios alone)
+      double vmax = 0, zmax = 0;
+      for (std::size_t k = 0; k < sim.clumps.size(); ++k)
+        if (sim.clumps.active(k)) {
+          vmax = std::max(vmax, norm(sim.clumps.velocity[k]));
+          zmax = std::max(zmax, sim.clumps.position[k].z);
+        }
+      std::fprintf(stderr,
+                   "  %s: t = %.4f s, unbalanced/contact max %.2e mean %.2e, kinetic %.2e J, fastest grain %.2e m/s, "
+                   "highest grain centre %.2f mm, %.0f s\n",
+                   what, sim.time(), q.max_ratio(), q.mean_ratio(), sim.energy().kinetic(), vmax,
+                   zmax * 1e3, s.sedimentation_seconds);
     }
   }
   const long steps = s.settle_steps;
