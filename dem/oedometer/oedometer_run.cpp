@@ -174,6 +174,29 @@ void place_grains_in_cell_grid(const OedometerCase& c, State& s, std::mt19937_64
 }
 
 void write_checkpoint(const std::string& ck, State& s);
+void write_vtp(const std::string& path, const State& s);
+
+// A look at a settling specimen (ParaView), next to each settling checkpoint: the micrograins
+// with their bonds (settling.vtp) and one point per grain (settling_grains.vtp) with its speed,
+// velocity and unbalanced force over its weight, so a grain that is still falling, rattling or
+// creeping can be found. Written to a temporary name and renamed (a kill leaves the old one).
+void write_settling_snapshot(const std::string& ck, const State& s, double gravity) {
+  const Simulation& sim = s.sim;
+  std::vector<Vec3> x, v;
+  std::vector<double> speed, ratio;
+  for (std::size_t k = 0; k < sim.clumps.size(); ++k) {
+    if (!sim.clumps.active(k)) continue;
+    x.push_back(sim.clumps.position[k]);
+    v.push_back(sim.clumps.velocity[k]);
+    speed.push_back(norm(sim.clumps.velocity[k]));
+    ratio.push_back(norm(sim.clumps.force[k]) / (sim.clumps.mass[k] * gravity));
+  }
+  write_points_vtp(ck + "/settling_grains.vtp.tmp", x,
+                   {{"speed", speed, {}}, {"velocity", {}, v}, {"unbalanced_over_weight", ratio, {}}});
+  write_vtp(ck + "/settling.vtp.tmp", s);
+  std::filesystem::rename(ck + "/settling_grains.vtp.tmp", ck + "/settling_grains.vtp");
+  std::filesystem::rename(ck + "/settling.vtp.tmp", ck + "/settling.vtp");
+}
 
 // Equilibrium (report §4.1): the max or the mean unbalanced / contact force ratio below `ratio`
 // at a check, and at every check during `confirm` more steps; otherwise go on. Returns the steps.
@@ -205,6 +228,7 @@ long settle(const OedometerCase& c, State& s, const char* what, const std::strin
                       ", mean " + std::to_string(q.mean_ratio()) + ")");
     if (c.checkpoint_minutes > 0 && seconds_since(last_checkpoint) > 60 * c.checkpoint_minutes) {
       write_checkpoint(ck, s);
+      write_settling_snapshot(ck, s, c.gravity);
       last_checkpoint = Clock::now();
     }
     if (o.progress && seconds_since(last_print) > 10) {
