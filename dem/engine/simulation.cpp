@@ -236,10 +236,15 @@ void Simulation::update_servo_walls() {
 void Simulation::step() {
   if (!initialized_) throw std::logic_error("Simulation::step before initialize");
   update_servo_walls();
+  // Every ball a member of a clump (a sedimenting oedometer specimen, the crushing drop): the
+  // per-ball kick and drift change nothing — members have no inverse mass and drift_clumps puts
+  // them back on their body — so only the bodies and the walls move (same numbers, ~20% less work).
+  const bool only_clump_members = clumps.size() > 0 && clumps.members.size() == particles.size();
   auto t0 = Clock::now();
-  half_kick();
+  if (!only_clump_members) half_kick();
   if (clumps.size() > 0) kick_clumps();
-  drift();                                   // moves every ball by v dt ...
+  if (!only_clump_members) drift();          // moves every ball by v dt ...
+  else move_walls();
   if (clumps.size() > 0) drift_clumps();     // ... then clump members are put back on their body
   phase_times_.integration += seconds_since(t0);
 
@@ -260,7 +265,7 @@ void Simulation::step() {
   phase_times_.forces += seconds_since(t0);
 
   t0 = Clock::now();
-  half_kick();
+  if (!only_clump_members) half_kick();
   if (clumps.size() > 0) kick_clumps();
   phase_times_.integration += seconds_since(t0);
   time_ += settings.time_step;
@@ -338,7 +343,11 @@ void Simulation::drift() {
     energy_.work_gravity += block_scratch_[2 * b];
     energy_.work_applied += block_scratch_[2 * b + 1];
   }
-  for (Wall& w : walls) w.point += dt * w.velocity;
+  move_walls();
+}
+
+void Simulation::move_walls() {
+  for (Wall& w : walls) w.point += settings.time_step * w.velocity;
 }
 
 bool Simulation::walls_need_rebuild() const {
@@ -595,6 +604,7 @@ void Simulation::compute_bond_forces() {
   const std::size_t nbond = bonds.size();
   const std::size_t nb = (nbond + kBlock - 1) / kBlock;
   const std::int32_t* clump_of = clumps.clump_of.data();
+  bond_block_loaded_.assign(nb, 0);
   for_each_index(nb, parallel_worthwhile(nbond), [&](std::size_t blk) {
     const std::size_t end = std::min(nbond, (blk + 1) * kBlock);
     for (std::size_t b = blk * kBlock; b < end; ++b) {
@@ -619,6 +629,7 @@ void Simulation::compute_bond_forces() {
       const Vec3 v_rel = p.velocity[j] - p.velocity[i] -
                          cross(arm_j * p.angular_velocity[j] + arm_i * p.angular_velocity[i], n_mid);
       const Vec3 w_rel = p.angular_velocity[j] - p.angular_velocity[i];
+      bond_block_loaded_[blk] = 1;
       const BondKinematics kin{n, n_mid, v_rel, w_rel, arm_i, arm_j, dt};
       const BondResult res = evaluate_parallel_bond(kin, bonds.state[b], bonds.parameters(b));
       if (res.mode != BondFailure::kIntact) {
@@ -638,7 +649,8 @@ void Simulation::compute_bond_forces() {
     bonds.breaks.push_back({static_cast<std::uint32_t>(b), bonds.failure[b], time_ + dt, centre, bond_break_energy_[b]});
     energy_.released_bonds += bond_break_energy_[b];
   }
-  // gather per particle
+  // gather per particle (nothing to gather when every intact bond lies inside a clump)
+  if (std::find(bond_block_loaded_.begin(), bond_block_loaded_.end(), 1) == bond_block_loaded_.end()) return;
   const std::size_t n = p.size();
   for_each_index(n, parallel_worthwhile(n), [&](std::size_t i) {
     Vec3 f, t;

@@ -190,6 +190,7 @@ class Simulation {
   double bond_strain_energy() const;
   void half_kick();
   void drift();
+  void move_walls();  // walls by their velocity over one step
   void sum_clump_loads();
   void kick_clumps();
   void drift_clumps();
@@ -208,6 +209,7 @@ class Simulation {
   // per-bond results: force on first, torques on first and second
   std::vector<Vec3> bond_force_, bond_torque_first_, bond_torque_second_;
   std::vector<double> bond_break_energy_;  // >= 0: the bond broke in this step, energy released
+  std::vector<unsigned char> bond_block_loaded_;  // per block of bonds: some bond carried a force this step
   std::vector<Vec3> wall_force_prev_;
   std::vector<double> inertia_factor_;  // empty: no inertia scaling
   double time_ = 0.0;
