@@ -33,6 +33,8 @@ find_path(GMSH_INCLUDE_DIR gmsh.h REQUIRED)
 find_library(GMSH_LIBRARY gmsh REQUIRED)
 find_package(GTest REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
+# Open MPI (deal.II's and HDF5's): the crushing series spreads its tests over MPI ranks
+find_package(MPI REQUIRED COMPONENTS C)
 find_package(tomlplusplus REQUIRED)
 message(STATUS "deal.II ${DEAL_II_PACKAGE_VERSION}, PETSc ${PETSC_VERSION}, HDF5 ${HDF5_VERSION}, gmsh ${GMSH_LIBRARY}")
 

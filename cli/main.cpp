@@ -27,6 +27,7 @@
 
 #include "bench/contact_bench.hpp"
 #include "crush/crush_series.hpp"
+#include "io/mpi_ranks.hpp"
 #include "generation/generation_run.hpp"
 #include "generation/generation_study.hpp"
 #include "generation/macrograin_generation.hpp"
@@ -343,6 +344,16 @@ int main(int argc, char** argv) {
   // A file-size limit (ulimit -f) makes a write fail with EFBIG instead of killing the process,
   // so that it is reported like a full disk.
   std::signal(SIGXFSZ, SIG_IGN);
+  // Under mpirun/srun with several tasks: the crushing series spreads its tests over the ranks;
+  // the other ranks stay silent (rank 0 prints and writes).
+  ranks::start_if_launched(&argc, &argv);
+  if (ranks::rank() > 0) std::freopen("/dev/null", "w", stdout);
+  if (ranks::size() > 1 && (argc < 2 || std::string(argv[1]) != "crush")) {
+    if (ranks::rank() == 0)
+      std::fprintf(stderr, "error: command line: only 'crush' runs over MPI ranks (started with %d); run the others without mpirun\n",
+                   ranks::size());
+    return 1;
+  }
   if (argc < 2) {
     std::fputs(kUsage, stderr);
     return 1;
@@ -387,6 +398,8 @@ int main(int argc, char** argv) {
       return 0;
     }
     throw CaseError("command line: unknown command '" + cmd + "' (commands: run, check, generate, crush, oedometer, oedometer-report, calibrate, bridge, size-effect, fem, bench, keys, help)");
+  } catch (const QuietExit& q) {
+    return q.code;
   } catch (const CaseError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 1;

@@ -37,9 +37,9 @@ crushlab_layer(crushlab_core
 
 crushlab_layer(crushlab_io
   SOURCES io/checked_table.cpp io/key_docs.cpp io/hdf5_file.cpp io/json_writer.cpp io/svg_plot.cpp
-          io/vtk_writer.cpp io/results_folder.cpp io/checkpoint_file.cpp io/record_reader.cpp io/packing_file.cpp
+          io/vtk_writer.cpp io/results_folder.cpp io/checkpoint_file.cpp io/record_reader.cpp io/packing_file.cpp io/mpi_ranks.cpp
           io/grain_file.cpp io/json_reader.cpp
-  LINKS crushlab_core tomlplusplus::tomlplusplus PkgConfig::HDF5)
+  LINKS crushlab_core tomlplusplus::tomlplusplus PkgConfig::HDF5 MPI::MPI_C)
 
 crushlab_layer(crushlab_models
   SOURCES contact/contact_model.cpp contact/pair_properties.cpp contact/viscous_damping.cpp

@@ -62,3 +62,8 @@ target_compile_definitions(test_bridge PRIVATE CRUSHLAB_BINARY="$<TARGET_FILE:cr
 add_dependencies(test_bridge crushlab crushlab-fem)
 target_compile_definitions(test_oedometer PRIVATE CRUSHLAB_BINARY="$<TARGET_FILE:crushlab>")
 add_dependencies(test_oedometer crushlab)
+# --- a crushing series over MPI ranks (issue 12): same tests.csv as one process; kill + resume ---
+add_test(NAME series.MpiRanksGiveTheSameSeries
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_series.sh $<TARGET_FILE:crushlab>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/cases_crush/short_2mm.toml ${CMAKE_CURRENT_BINARY_DIR}/mpi_series_work)
+set_tests_properties(series.MpiRanksGiveTheSameSeries PROPERTIES TIMEOUT 900)

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -10,6 +11,7 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <sstream>
 #include <thread>
 
 #include "analysis/weibull.hpp"
@@ -18,6 +20,7 @@
 #include "crush/crush_plots.hpp"
 #include "io/hdf5_file.hpp"
 #include "io/json_writer.hpp"
+#include "io/mpi_ranks.hpp"
 #include "io/results_folder.hpp"
 #include "io/vtk_writer.hpp"
 
@@ -302,33 +305,123 @@ static void forget_unfinished_checkpoint(const std::string& ck, bool had_checkpo
   }
 }
 
-CrushSeriesResult run_crush_series(const CrushCase& c, const CrushOptions& o) {
+// The tests of this rank: every size-th of the list, starting at its rank (any split gives the
+// same numbers: each test has its own seed and runs single-threaded).
+static std::vector<long> share_of_rank(const std::vector<long>& todo) {
+  std::vector<long> mine;
+  for (std::size_t k = static_cast<std::size_t>(ranks::rank()); k < todo.size(); k += static_cast<std::size_t>(ranks::size()))
+    mine.push_back(todo[k]);
+  return mine;
+}
+
+static std::string join(const std::vector<long>& v) {
+  std::string s;
+  for (long x : v) s += std::to_string(x) + " ";
+  return s;
+}
+
+static std::vector<long> split_longs(const std::string& s) {
+  std::vector<long> v;
+  std::istringstream in(s);
+  for (long x; in >> x;) v.push_back(x);
+  return v;
+}
+
+// Over MPI ranks (mpirun -np N crushlab crush ...): rank 0 checks the output and the checkpoint
+// folder, loads finished tests and hands out the rest; every rank runs its share with its own
+// workers and leaves each finished test in the shared checkpoint folder (a test that failed with
+// an error leaves test_NNNN.error); rank 0 then reads them all and writes the results folder —
+// the same folder, bit for bit in tests.csv but the wall times, as one process would write.
+// The checkpoint and results folders must be on a file system every rank sees.
+CrushSeriesResult run_crush_series(const CrushCase& c, const CrushOptions& o_in) {
+  CrushOptions o = o_in;
+  const bool root = ranks::rank() == 0, several = ranks::size() > 1;
+  if (!root) o.progress = false;
   CrushSeriesResult out;
   const std::string dir = o.output_dir.empty() ? c.output_directory : o.output_dir;
-  settle_checkpoint_folder(dir + ".checkpoint", dir, c.text, c.file, o.overwrite, o.resume, {}, "this series");
-  check_results_folder(dir, o.overwrite);
-  check_output_location(dir, "results folder");
-  remove_stale_partials(dir);
+  const std::string ck = dir + ".checkpoint";
   const long n = o.tests > 0 ? o.tests : c.tests;
+  out.tests.resize(n);
+  std::vector<long> todo;
+  bool had_checkpoint = false;
+  std::string setup_error;  // rank 0's, told to the other ranks
+  if (root) {
+    try {
+      settle_checkpoint_folder(ck, dir, c.text, c.file, o.overwrite, o.resume, {}, "this series");
+      check_results_folder(dir, o.overwrite);
+      check_output_location(dir, "results folder");
+      remove_stale_partials(dir);
+      had_checkpoint = fs::exists(ck);
+      todo = load_checkpoints(c, ck, n, out.tests);
+    } catch (const std::exception& e) {
+      if (!several) throw;
+      setup_error = e.what();
+      ranks::broadcast(setup_error);
+      throw;
+    }
+  }
+  if (several) {
+    setup_error = ranks::broadcast(setup_error);
+    if (!setup_error.empty()) throw QuietExit{1};  // rank 0 reports it
+    todo = split_longs(ranks::broadcast(join(todo)));
+  }
   unsigned hw = std::thread::hardware_concurrency();
   int workers = o.workers > 0 ? o.workers : (c.workers > 0 ? c.workers : static_cast<int>(hw ? hw : 1));
   workers = static_cast<int>(std::min<long>(workers, n));
   const CrushTestSpec& spec = c.test;
-  std::printf("series %s: %ld tests of %s (D = %.3g mm, %zu micrograins, %zu bonds), %d worker(s)\n", c.name.c_str(), n,
-              spec.grain_file.c_str(), spec.grain_diameter * 1e3, spec.grain.radii.size(), spec.grain.bonds.size(),
-              workers);
-  std::printf("platen %.4g mm/s to strain %.3g, local damping %.2f, time step %s\n", spec.platen_velocity * 1e3,
-              spec.max_strain, spec.local_damping, spec.time_step.automatic ? "auto" : "fixed");
-  std::fflush(stdout);
-
-  out.tests.resize(n);
-  const std::string ck = dir + ".checkpoint";
-  const bool had_checkpoint = fs::exists(ck);
-  std::vector<long> todo;
+  if (root) {
+    std::printf("series %s: %ld tests of %s (D = %.3g mm, %zu micrograins, %zu bonds), %d worker(s)%s\n", c.name.c_str(), n,
+                spec.grain_file.c_str(), spec.grain_diameter * 1e3, spec.grain.radii.size(), spec.grain.bonds.size(),
+                workers, several ? (" on each of " + std::to_string(ranks::size()) + " MPI ranks").c_str() : "");
+    std::printf("platen %.4g mm/s to strain %.3g, local damping %.2f, time step %s\n", spec.platen_velocity * 1e3,
+                spec.max_strain, spec.local_damping, spec.time_step.automatic ? "auto" : "fixed");
+    std::fflush(stdout);
+  }
+  const std::vector<long> mine = several ? share_of_rank(todo) : todo;
+  long failed = 0;
+  std::string failure;
   try {
-    todo = load_checkpoints(c, ck, n, out.tests);
-    workers = static_cast<int>(std::max<long>(1, std::min<long>(workers, static_cast<long>(todo.size()))));
-    run_tests(c, o, ck, todo, workers, out);
+    workers = static_cast<int>(std::max<long>(1, std::min<long>(workers, static_cast<long>(mine.size()))));
+    run_tests(c, o, ck, mine, workers, out);
+    if (several)
+      for (long i : mine)
+        if (!out.tests[i].error.empty()) write_text_file(ck + "/" + test_name(i) + ".error", out.tests[i].error);
+  } catch (const std::exception& e) {
+    if (!several) {
+      forget_unfinished_checkpoint(ck, had_checkpoint);
+      throw;
+    }
+    failed = 1;
+    failure = e.what();
+  }
+  if (several) {
+    failed = ranks::max_all(failed);
+    out.particle_steps = ranks::sum_all(out.particle_steps);
+    if (failed) {
+      if (!root) throw QuietExit{1};
+      forget_unfinished_checkpoint(ck, had_checkpoint);
+      throw OutputError(failure.empty() ? "another MPI rank could not write its tests into " + ck : failure);
+    }
+    if (!root) return out;  // rank 0 writes the results
+    for (long i : todo) {   // the other ranks' tests, from the shared checkpoint folder
+      if (std::find(mine.begin(), mine.end(), i) != mine.end()) continue;
+      const std::string bin = ck + "/" + test_name(i) + ".bin", err = ck + "/" + test_name(i) + ".error";
+      if (fs::exists(bin)) {
+        out.tests[i] = read_test_checkpoint(bin);
+      } else {
+        std::ifstream in(err);
+        CrushTestResult r;
+        r.index = i;
+        r.seed = crush_test_seed(c.seed, i);
+        std::getline(in, r.error);
+        if (r.error.empty()) r.error = "no result from its MPI rank";
+        r.judgement.reason = "error: " + r.error;
+        out.tests[i] = std::move(r);
+      }
+    }
+    workers *= ranks::size();
+  }
+  try {
     write_series(c, o, dir, n, workers, out);
   } catch (...) {
     forget_unfinished_checkpoint(ck, had_checkpoint);

@@ -22,4 +22,9 @@ struct RunFailed : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// An MPI rank other than 0 stops because rank 0 found (and reported) an error: exit quietly.
+struct QuietExit {
+  int code = 1;
+};
+
 }  // namespace crushlab
