@@ -275,7 +275,7 @@ void write_summary(const std::string& path, const CrushCase& c, const CrushSerie
   for (const auto& [k, v] : reasons) j.value(k, v);
   j.end_object();
   j.begin_object("performance");
-  j.value("wall_time_s", out.wall_seconds).value("workers", workers);
+  j.value("wall_time_s", out.wall_seconds).value("workers", workers).value("mpi_ranks", ranks::size());
   j.value("particle_steps", out.particle_steps).value("particle_steps_per_s", out.particle_steps / std::max(out.wall_seconds, 1e-9));
   j.end_object();
   j.begin_array("outputs");
