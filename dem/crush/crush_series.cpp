@@ -346,14 +346,17 @@ CrushSeriesResult run_crush_series(const CrushCase& c, const CrushOptions& o_in)
   bool had_checkpoint = false;
   std::string setup_error;  // rank 0's, told to the other ranks
   if (root) {
+    bool settled = false;
     try {
       settle_checkpoint_folder(ck, dir, c.text, c.file, o.overwrite, o.resume, {}, "this series");
       check_results_folder(dir, o.overwrite);
       check_output_location(dir, "results folder");
       remove_stale_partials(dir);
       had_checkpoint = fs::exists(ck);
+      settled = true;
       todo = load_checkpoints(c, ck, n, out.tests);
     } catch (const std::exception& e) {
+      if (settled) forget_unfinished_checkpoint(ck, had_checkpoint);
       if (!several) throw;
       setup_error = e.what();
       ranks::broadcast(setup_error);
