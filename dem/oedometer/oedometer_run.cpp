@@ -587,15 +587,22 @@ void write_results(const OedometerCase& c, const State& s, const std::string& di
       write_text_file(tmp + "/records.csv", csv);
     }
     fs::create_directories(tmp + "/snapshots");
+    // the load-step snapshots step_NNNN.{h5,vtp} (the checkpoint folder also holds state.bin and
+    // the settling snapshots, which stay behind)
+    auto load_step_file = [](const fs::path& f, const char* ext) {
+      const std::string stem = f.stem().string();
+      return f.extension() == ext && stem.size() > 5 && stem.compare(0, 5, "step_") == 0 &&
+             std::all_of(stem.begin() + 5, stem.end(), [](char ch) { return ch >= '0' && ch <= '9'; });
+    };
     for (const auto& e : fs::directory_iterator(ck))
-      if (e.path().extension() == ".h5") fs::copy_file(e.path(), tmp + "/snapshots/" + e.path().filename().string());
+      if (load_step_file(e.path(), ".h5")) fs::copy_file(e.path(), tmp + "/snapshots/" + e.path().filename().string());
     // ParaView: the snapshots kept as VTP, with a PVD time series
     std::string pvd = "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n";
     for (const auto& e : fs::directory_iterator(ck))
-      if (e.path().extension() == ".vtp") {
+      if (load_step_file(e.path(), ".vtp")) {
         fs::copy_file(e.path(), tmp + "/" + e.path().filename().string());
         const std::string name = e.path().filename().string();
-        pvd += "<DataSet timestep=\"" + std::to_string(std::stol(name.substr(5, 4))) + "\" file=\"" + name + "\"/>\n";
+        pvd += "<DataSet timestep=\"" + std::to_string(std::stol(e.path().stem().string().substr(5))) + "\" file=\"" + name + "\"/>\n";
         files.push_back(name);
       }
     pvd += "</Collection>\n</VTKFile>\n";
