@@ -373,7 +373,9 @@ std::string summary_json(const CalibrationCase& c, const Geometry& G, const Reco
     j.value("modulus_window", std::vector<double>{c.modulus_window[0], c.modulus_window[1]});
     j.value("window_records", static_cast<long>(A.window_records));
     j.value("young_modulus_Pa", A.window_records >= 3 ? A.modulus.slope : NAN).value("young_modulus_r2", A.modulus.r2);
-    j.value("poisson_ratio", A.window_records >= 3 ? A.poisson.slope : NAN);
+    j.value("poisson_ratio", A.window_records >= 3 ? A.poisson.slope : NAN).value("poisson_ratio_r2", A.poisson.r2);
+    // isotropic elasticity needs -1 < nu < 0.5: outside, the lateral strain of the window holds cracking
+    j.value("poisson_ratio_elastic", A.window_records >= 3 && A.poisson.slope > -1 && A.poisson.slope < 0.5);
     j.value("young_modulus_platen_strain_Pa", A.window_records >= 3 ? A.modulus_platen.slope : NAN);
     if (c.lattice) j.value("lattice_young_modulus_by_hand_Pa", A.lattice_modulus).value("lattice_spacing_m", G.lattice_spacing);
   } else {
@@ -492,7 +494,11 @@ std::string run_calibration(const CalibrationCase& c, const CalibrationOptions& 
                 A.peak_stress * 1e-6, A.peak_strain, A.window_records >= 3 ? A.modulus.slope * 1e-9 : NAN,
                 A.window_records >= 3 ? A.poisson.slope : NAN, A.window_records, c.modulus_window[0], c.modulus_window[1],
                 c.lattice ? (", lattice by hand E = " + std::to_string(A.lattice_modulus * 1e-9) + " GPa").c_str() : "");
-  else
+  if (c.test == CalibrationTest::kUniaxial && A.window_records >= 3 && !(A.poisson.slope > -1 && A.poisson.slope < 0.5))
+    std::printf("warning: nu = %.3f is outside the elastic range (-1, 0.5): the lateral strain in [%.2f, %.2f] x peak includes "
+                "cracking (poisson_ratio_elastic = false in summary.json); a narrower test.modulus_window gives the elastic value\n",
+                A.poisson.slope, c.modulus_window[0], c.modulus_window[1]);
+  if (c.test != CalibrationTest::kUniaxial)
     std::printf("Brazilian: peak load %.4g N, 2P/(pi D t) = %.4g MPa; %s (%.0f%% of the broken bonds on the central part of the loaded diameter)\n", A.peak_force,
                 A.tensile_strength * 1e-6, A.split ? "a splitting failure" : "NO splitting failure: crushed at its loading points, not a tensile strength",
                 100 * A.central_break_share);
