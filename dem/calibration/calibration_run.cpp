@@ -77,6 +77,8 @@ struct Analysis {
   bool split = false;                          // Brazilian: a splitting failure (below)
   double central_break_share = 0;              // Brazilian: share of the broken bonds in the central zone
   double effective_thickness = NAN;            // Brazilian: V_micro (1 + e_core) / (pi D^2/4)
+  // isotropic elasticity needs -1 < nu < 0.5: outside, the lateral strain of the window holds cracking
+  bool poisson_elastic() const { return window_records >= 3 && poisson.slope > -1 && poisson.slope < 0.5; }
 };
 
 // --- step 1 ---------------------------------------------------------------------------------------
@@ -374,8 +376,7 @@ std::string summary_json(const CalibrationCase& c, const Geometry& G, const Reco
     j.value("window_records", static_cast<long>(A.window_records));
     j.value("young_modulus_Pa", A.window_records >= 3 ? A.modulus.slope : NAN).value("young_modulus_r2", A.modulus.r2);
     j.value("poisson_ratio", A.window_records >= 3 ? A.poisson.slope : NAN).value("poisson_ratio_r2", A.poisson.r2);
-    // isotropic elasticity needs -1 < nu < 0.5: outside, the lateral strain of the window holds cracking
-    j.value("poisson_ratio_elastic", A.window_records >= 3 && A.poisson.slope > -1 && A.poisson.slope < 0.5);
+    j.value("poisson_ratio_elastic", A.poisson_elastic());
     j.value("young_modulus_platen_strain_Pa", A.window_records >= 3 ? A.modulus_platen.slope : NAN);
     if (c.lattice) j.value("lattice_young_modulus_by_hand_Pa", A.lattice_modulus).value("lattice_spacing_m", G.lattice_spacing);
   } else {
@@ -494,7 +495,7 @@ std::string run_calibration(const CalibrationCase& c, const CalibrationOptions& 
                 A.peak_stress * 1e-6, A.peak_strain, A.window_records >= 3 ? A.modulus.slope * 1e-9 : NAN,
                 A.window_records >= 3 ? A.poisson.slope : NAN, A.window_records, c.modulus_window[0], c.modulus_window[1],
                 c.lattice ? (", lattice by hand E = " + std::to_string(A.lattice_modulus * 1e-9) + " GPa").c_str() : "");
-  if (c.test == CalibrationTest::kUniaxial && A.window_records >= 3 && !(A.poisson.slope > -1 && A.poisson.slope < 0.5))
+  if (c.test == CalibrationTest::kUniaxial && A.window_records >= 3 && !A.poisson_elastic())
     std::printf("warning: nu = %.3f is outside the elastic range (-1, 0.5): the lateral strain in [%.2f, %.2f] x peak includes "
                 "cracking (poisson_ratio_elastic = false in summary.json); a narrower test.modulus_window gives the elastic value\n",
                 A.poisson.slope, c.modulus_window[0], c.modulus_window[1]);

@@ -13,7 +13,7 @@ bool started = false;
 int my_rank = 0, n_ranks = 1;
 
 bool launched_with_several_tasks() {
-  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "SLURM_NTASKS", "MPI_LOCALNRANKS"})
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "SLURM_STEP_NUM_TASKS", "MPI_LOCALNRANKS"})
     if (const char* s = std::getenv(v)) return std::atoi(s) > 1;
   return std::getenv("PMIX_RANK") != nullptr;
 }
@@ -36,10 +36,6 @@ void start_if_launched(int* argc, char*** argv) {
 
 int rank() { return my_rank; }
 int size() { return n_ranks; }
-
-void barrier() {
-  if (started) MPI_Barrier(MPI_COMM_WORLD);
-}
 
 std::string broadcast(const std::string& s) {
   if (!started) return s;

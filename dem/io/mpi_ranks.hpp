@@ -7,12 +7,11 @@
 
 namespace crushlab::ranks {
 
-// MPI_Init when launched by mpirun/srun (OMPI_COMM_WORLD_SIZE, PMIX_RANK, PMI_SIZE or SLURM_NTASKS
-// set with more than one task); MPI_Finalize at exit. Safe to call more than once.
+// MPI_Init when launched by mpirun/srun (OMPI_COMM_WORLD_SIZE, PMIX_RANK, PMI_SIZE or SLURM_STEP_NUM_TASKS
+// set with more than one task: srun's step, not a batch job's shell); MPI_Finalize at exit. Safe to call more than once.
 void start_if_launched(int* argc, char*** argv);
 int rank();  // 0 without MPI
 int size();  // 1 without MPI
-void barrier();
 // Rank 0's string on every rank.
 std::string broadcast(const std::string& s);
 long max_all(long v);

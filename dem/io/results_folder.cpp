@@ -204,7 +204,7 @@ bool settle_checkpoint_folder(const std::string& ck, const std::string& dir, con
     for (const std::string& k : changed) list += (list.empty() ? "" : ", ") + k;
     std::fprintf(stderr, "note: %s: resuming with %s changed in %s (limits, not physics)\n", ck.c_str(),
                  list.empty() ? "only comments or layout" : list.c_str(), case_file.c_str());
-    std::ofstream(ck + "/case.toml", std::ios::trunc) << case_text;
+    write_text_file(ck + "/case.toml", case_text);
     return true;
   }
   if (started_with != case_text) {

@@ -25,6 +25,7 @@
 #include "grain_problem.hpp"
 #include "fem_command.hpp"
 #include "io/case_error.hpp"
+#include "io/json_reader.hpp"
 
 #include <gtest/gtest.h>
 
@@ -691,15 +692,9 @@ TEST(FemCase, DefaultMeshMeetsOnePercentForPointLoads) {
     std::ofstream(f) << "[grain]\ndimension = " << dim << "\ndiameter = 4e-3\npoisson_ratio = 0.25\n"
                      << "[load]\ntype = \"diametral\"\nforce = 100\nprofile = \"point\"\n[output]\nvtu = false\n";
     ASSERT_EQ(run_fem_command({f, "--output", out}), 0) << f;
-    std::ifstream in(out + "/summary.json");
-    const std::string text((std::istreambuf_iterator<char>(in)), {});
-    auto number_after = [&](const std::string& key) {
-      const std::size_t at = text.find("\"" + key + "\":");
-      EXPECT_NE(at, std::string::npos) << key;
-      return at == std::string::npos ? NAN : std::stod(text.substr(at + key.size() + 3));
-    };
-    EXPECT_EQ(number_after("local_refinements"), 2.0) << dim << "D";
-    const double err = number_after("relative_error");
+    const crushlab::JsonValue run = crushlab::read_json_file(out + "/summary.json")["runs"].at(0);
+    EXPECT_EQ(run["local_refinements"].num(), 2.0) << dim << "D";
+    const double err = run["centre"]["relative_error"].num();
     EXPECT_LT(std::abs(err), 0.01) << dim << "D centre error " << err;
   }
 }
