@@ -401,7 +401,7 @@ int main(int argc, char** argv) {
   } catch (const QuietExit& q) {
     return q.code;
   } catch (const CaseError& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
+    if (ranks::rank() == 0) std::fprintf(stderr, "error: %s\n", e.what());  // every MPI rank read the same input
     return 1;
   } catch (const RunFailed& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
