@@ -7,6 +7,8 @@
 //  * under many random moves, rebuilding only when needs_rebuild(), no pair closer than
 //    r_i + r_j + skin - 2 max|displacement| (in particular no touching pair) is ever missing; a
 //    negative control without rebuilds shows the check does catch missing contacts;
+//  * with a group per sphere (the members of rigid clumps), exactly the brute-force pairs of
+//    different groups are listed (ungrouped spheres, -1, pair with everything);
 //  * shear history carried over by a rebuild for persisting pairs, zero for new pairs;
 //  * in the engine: a sheared ball-ball and ball-wall contact carried along at high speed (many
 //    rebuilds) evolves exactly like the same contact at rest (Galilean invariance), which fails if
@@ -123,6 +125,23 @@ TEST(NeighborList, MatchesBruteForceOnPolydispersePackings) {
     expect_consistent(nl, p, expected);
     EXPECT_FALSE(nl.needs_rebuild(p));
   }
+}
+
+TEST(NeighborList, PairsOfOneGroupAreLeftOut) {
+  Particles p = random_packing(2000, 1e-4, 0.4, 21);
+  std::vector<std::int32_t> group(p.size());
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> g(-1, 30);  // 31 groups and ungrouped spheres
+  for (auto& x : group) x = g(rng);
+  const double skin = 0.2e-4;
+  PairList expected;
+  for (const auto& [i, j] : brute_force(p, skin))
+    if (group[i] < 0 || group[i] != group[j]) expected.emplace_back(i, j);
+  NeighborList nl;
+  nl.build(p, skin, group.data());
+  std::printf("  %zu of %zu pairs listed across groups\n", nl.size(), brute_force(p, skin).size());
+  ASSERT_LT(expected.size(), brute_force(p, skin).size());  // some pairs are inside a group
+  expect_consistent(nl, p, expected);
 }
 
 TEST(NeighborList, MatchesBruteForceWithFarOutliers) {

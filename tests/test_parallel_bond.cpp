@@ -15,8 +15,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "engine/simulation.hpp"
+#include "engine/time_step_policy.hpp"
+#include "physics_test_util.hpp"
 
 namespace crushlab {
 namespace {
@@ -300,6 +303,89 @@ TEST(ParallelBondLaw, SingleBondShearSlideFailsInShearWithLeverArmTorques) {
   }
   EXPECT_EQ(r.mode, BondFailure::kShear);
   EXPECT_NEAR(fs * step, p.tau_c * sec.area, 1.01 * fs);
+}
+
+}  // namespace
+}  // namespace crushlab
+
+namespace crushlab {
+namespace {
+
+// Time step bound (Simulation::critical_time_step, docs/physics.md §3).
+//  * Two balls on one bond, rotations fixed: the block-Gershgorin bound is the exact
+//    2/omega = 2/sqrt(k_n A (1/m + 1/m)) of the axial mode (to round-off); the leapfrog stays
+//    bounded at 0.99 of it and diverges at 1.01 (|lambda| = 1.33 per step there).
+//  * A bonded cluster (a 4x4x4 cubic lattice of 0.3 mm balls, every touching pair bonded, random
+//    velocities, no damping): at the automatic step (0.8 of the bound) the energy residual stays
+//    small and scales as dt^2 against a step half as long — integration error, not instability.
+TEST(TimeStepBound, ExactForTwoBallsOnABond) {
+  const double gap = 1e-6;  // no contact: the bond alone
+  for (double factor : {0.99, 1.01}) {
+    Simulation sim;
+    sim.materials = {quartz()};
+    sim.particles.add_sphere({0, 0, 0}, R, rho, 0, {}, {}, kFixedRotation);
+    sim.particles.add_sphere({2 * R + gap, 0, 0}, R, rho, 0, {}, {}, kFixedRotation);
+    sim.bonds.add(sim.particles, 0, 1, strong_bond());
+    sim.settings.gravity = {};
+    sim.settings.time_step = 1e-9;
+    sim.initialize();
+    const double m = sim.particles.mass[0], K = kn * bond_section(0.5 * R).area;
+    const double omega = std::sqrt(2.0 * K / m), exact = 2.0 / omega;
+    const TimeStepEstimate est = sim.critical_time_step();
+    EXPECT_NEAR(est.stability, exact, 1e-12 * exact);
+    EXPECT_DOUBLE_EQ(est.critical, std::min(est.stability, est.rayleigh));
+    sim.set_time_step(factor * exact);
+    const double v = 1e-6, x0 = sim.particles.position[1].x;
+    sim.particles.velocity[1] = {v, 0, 0};
+    double amp = 0.0;
+    for (int s = 0; s < 60; ++s) {
+      sim.step();
+      amp = std::max(amp, std::abs(sim.particles.position[1].x - x0 - (sim.particles.position[0].x)));
+    }
+    std::printf("two balls on a bond, dt = %.2f x bound: max axial excursion %.3g x v/omega\n", factor, amp * omega / v);
+    if (factor < 1) EXPECT_LT(amp * omega / v, 50.0);
+    else EXPECT_GT(amp * omega / v, 1e4);
+  }
+}
+
+double max_energy_residual(double dt_factor, double& dt_used) {
+  Simulation sim;
+  sim.materials = {quartz()};
+  test::add_lattice_pack(sim, {0, 0, 0}, 2.0 * 0.3e-3, 4, 4, 4, 0.3e-3, 0.3e-3, rho, 0.0, 7);
+  // neighbours touch (spacing = diameter): bond every touching pair
+  BondProperties b = strong_bond();
+  sim.bonds.install_at_contacts(sim.particles, 1e-6, b);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (std::size_t i = 0; i < sim.particles.size(); ++i) {
+    sim.particles.velocity[i] = {1e-3 * u(rng), 1e-3 * u(rng), 1e-3 * u(rng)};
+    sim.particles.angular_velocity[i] = {3.0 * u(rng), 3.0 * u(rng), 3.0 * u(rng)};
+  }
+  sim.settings.gravity = {};
+  sim.settings.time_step = 1e-9;
+  sim.initialize();
+  const TimeStepEstimate est = sim.critical_time_step();
+  dt_used = dt_factor * est.stability;
+  sim.set_time_step(dt_used);
+  double worst = 0.0;
+  for (int s = 0; s < 200; ++s) {
+    sim.run(100);
+    worst = std::max(worst, std::abs(sim.energy().residual()) / sim.energy().initial);
+  }
+  EXPECT_EQ(sim.bonds.intact(), static_cast<long>(sim.bonds.size()));
+  return worst;
+}
+
+TEST(TimeStepBound, AutomaticStepConservesEnergyOfABondedCluster) {
+  double dt_auto = 0, dt_half = 0;
+  const double e_auto = max_energy_residual(TimeStepPolicy{}.safety, dt_auto);
+  const double e_half = max_energy_residual(0.5 * TimeStepPolicy{}.safety, dt_half);
+  std::printf("bonded cluster: max |energy residual| / E0 = %.3g at dt = %.3g s (auto), %.3g at %.3g s\n", e_auto,
+              dt_auto, e_half, dt_half);
+  EXPECT_LT(e_auto, 0.1);  // every mode excited equally (white noise): the worst case for the leapfrog
+  // second-order integrator: halving the step divides the error by ~4 (2.5 - 6 accepted)
+  EXPECT_GT(e_auto / e_half, 2.5);
+  EXPECT_LT(e_auto / e_half, 6.0);
 }
 
 }  // namespace

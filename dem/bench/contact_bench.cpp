@@ -142,7 +142,7 @@ double run_bond_bench(const ContactBenchOptions& o) {
   sim.settings.local_damping = 0.7;  // as the crushing tests
   sim.settings.time_step = 1.0;
   sim.initialize();
-  TimeStepPolicy policy;  // auto: 0.5 x critical, as the crushing cases
+  TimeStepPolicy policy;  // auto: 0.8 x the stability bound, as the crushing cases
   apply_time_step_policy(sim, policy, "time_step");
   return time_and_report("bonds", sim, o, bytes0);
 }

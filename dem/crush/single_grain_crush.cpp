@@ -126,7 +126,8 @@ void set_up_grain_and_platens(const CrushTestSpec& spec, const std::vector<Vec3>
 // Time step of the rigid clump on Hertzian contacts (engine/time_step_policy.hpp).
 double clump_time_step(const CrushTestSpec& spec, double M) {
   const double rmax = *std::max_element(spec.grain.radii.begin(), spec.grain.radii.end());
-  return clump_time_step(spec.material, M, rmax, spec.gravity, spec.time_step.safety);
+  // an estimate, not a bound (time_step_policy.hpp): at most the 0.5 it was validated with
+  return clump_time_step(spec.material, M, rmax, spec.gravity, std::min(0.5, spec.time_step.safety));
 }
 
 // --- 2. drop as a rigid clump under gravity with local damping until at rest; the orientation

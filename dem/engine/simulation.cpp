@@ -358,7 +358,9 @@ bool Simulation::walls_need_rebuild() const {
 }
 
 void Simulation::rebuild_contact_lists() {
-  neighbors_.build(particles, settings.skin);
+  // members of one clump are not listed (rigid: they never touch); releasing a clump rebuilds
+  const bool grouped = clumps.size() > 0 && clumps.clump_of.size() == particles.size();
+  neighbors_.build(particles, settings.skin, grouped ? clumps.clump_of.data() : nullptr);
   const std::size_t np = neighbors_.size();
   pair_force_.resize(np);
   pair_torque_dir_.resize(np);
@@ -838,32 +840,92 @@ void Simulation::accumulate_stiffness(std::vector<double>& k_trans, std::vector<
 }
 
 TimeStepEstimate Simulation::critical_time_step() const {
+  // Stability of the velocity-Verlet (central-difference) integrator for the system linearised
+  // at the current state: dt < 2 / omega_max, omega_max^2 the largest eigenvalue of
+  // M^-1/2 K M^-1/2 (6 DOF per ball: translation scaled by sqrt(m), rotation by sqrt(I)).
+  // Block Gershgorin bounds it from above without an eigen-solve:
+  //   omega_max^2 <= max_b sum_b' ||K~_bb'||
+  // (Feingold & Varga 1962; docs/physics.md §3). Per contact or bond between balls i and j, with
+  // normal and shear stiffness Kn, Ks [N/m], lever arms a_i, a_j and s_b = sqrt(1/m_b + a_b^2/I_b):
+  // the normal spring acts on (n, 0), each shear spring on (t, a n x t) — mutually orthogonal
+  // directions — so ||K~_ij|| = max(Kn / sqrt(m_i m_j), Ks s_i s_j) exactly; a bond's bending and
+  // twisting springs (k_n I, k_s J) add max(.)/sqrt(I_i I_j). A wall is a body of infinite mass
+  // (only the diagonal block). For two balls on one normal spring the bound is the exact
+  // omega^2 = Kn (1/m_i + 1/m_j). Viscous contact damping of ratio zeta lowers the limit to
+  // (2 / omega) (sqrt(1 + zeta^2) - zeta) (Belytschko & Hughes 1983, central difference).
+  // For Hertz materials the Rayleigh step pi R sqrt(rho/G)/(0.1631 nu + 0.8766) bounds it too: a
+  // ball resting under a small load has a tiny Hertz stiffness that says nothing about the next
+  // collision. Clump members are judged as free balls (conservative: a clump is heavier).
   const Particles& p = particles;
   const std::size_t n = p.size();
-  std::vector<double> k_trans, k_rot;
+  std::vector<double> row(n, 0.0);
+  auto member = [&](std::uint32_t i) { return i < clumps.clump_of.size() && clumps.clump_of[i] >= 0; };
+  auto free_ball = [&](std::uint32_t i) { return p.inv_mass[i] > 0.0 || p.inv_inertia[i] > 0.0 || member(i); };
+  // 1/m and 1/I of a ball, zero for a fixed degree of freedom (infinite mass)
+  auto inv_m = [&](std::uint32_t i) { return p.inv_mass[i] > 0.0 || member(i) ? 1.0 / p.mass[i] : 0.0; };
+  auto inv_i = [&](std::uint32_t i) { return p.inv_inertia[i] > 0.0 || member(i) ? 1.0 / p.inertia[i] : 0.0; };
+  auto add_pair = [&](std::uint32_t i, std::uint32_t j, double kn, double ks, double ai, double aj, double krot) {
+    const double mi = inv_m(i), mj = inv_m(j), ii = inv_i(i), ij = inv_i(j);
+    const double si = std::sqrt(mi + ai * ai * ii), sj = std::sqrt(mj + aj * aj * ij);
+    const double diag_i = std::max(kn * mi, ks * si * si) + krot * ii;
+    const double diag_j = std::max(kn * mj, ks * sj * sj) + krot * ij;
+    const double off = std::max(kn * std::sqrt(mi * mj), ks * si * sj) + krot * std::sqrt(ii * ij);
+    row[i] += diag_i + off;
+    row[j] += diag_j + off;
+  };
   bool any = false;
-  accumulate_stiffness(k_trans, k_rot, any);
-  // Per ball: sqrt(m / k_trans) and sqrt(I / k_rot) from its current contacts; for Hertz
-  // materials also the Rayleigh step, which bounds the stiffness an impact can reach (a ball
-  // resting under a small load has a tiny Hertz stiffness that says nothing about the next
-  // collision). Linear law without contacts: its springs.
+  double zeta = 0.0;
+  const bool viscous = settings.model.damping == DampingLaw::kViscous;
+  for (std::size_t b = 0; b < bonds.size(); ++b) {
+    if (bonds.failure[b] != BondFailure::kIntact) continue;
+    const std::uint32_t i = bonds.first[b], j = bonds.second[b];
+    if (clumps.clump_of[i] >= 0 && clumps.clump_of[i] == clumps.clump_of[j]) continue;  // rigid: no force
+    const BondSection sec = bond_section(bonds.radius[b]);
+    add_pair(i, j, bonds.kn[b] * sec.area, bonds.ks[b] * sec.area, p.radius[i], p.radius[j],
+             std::max(bonds.kn[b] * sec.inertia, bonds.ks[b] * sec.polar));
+  }
+  for (std::size_t k = 0; k < neighbors_.size(); ++k) {
+    if (pair_kn_[k] <= 0.0) continue;
+    any = true;
+    const std::uint32_t i = neighbors_.first[k], j = neighbors_.second[k];
+    add_pair(i, j, pair_kn_[k], pair_ks_[k], pair_arm_first_[k], pair_arm_second_[k], 0.0);
+    if (viscous) {
+      const PairProperties& pp = pair_table_(p.material[i], p.material[j]);
+      zeta = std::max({zeta, pp.beta_normal, pp.beta_shear});
+    }
+  }
+  const std::size_t nmat = materials.size();
+  for (std::size_t wi = 0; wi < walls.size(); ++wi) {
+    const Wall& w = walls[wi];
+    for (std::uint32_t i : w.candidates) {
+      const double s = w.distance(p.position[i]), r = p.radius[i];
+      if (s >= r || !w.covers(p.position[i]) || !free_ball(i)) continue;
+      any = true;
+      const PairProperties& pp = wall_props_[wi * nmat + p.material[i]];
+      const double U = r - s;
+      const double kn = normal_response(settings.model, pp, r, U).stiffness;
+      const double ks = shear_stiffness(settings.model, pp, r, U);
+      const double arm = settings.model.wall_torque_arm == WallTorqueArm::kContactPoint ? s : r;
+      row[i] += std::max(kn * inv_m(i), ks * (inv_m(i) + arm * arm * inv_i(i)));
+      if (viscous) zeta = std::max({zeta, pp.beta_normal, pp.beta_shear});
+    }
+  }
+  const double damping_factor = std::sqrt(1.0 + zeta * zeta) - zeta;
   TimeStepEstimate est;
   est.critical = std::numeric_limits<double>::infinity();
   est.from_contacts = false;
   const bool hertz = settings.model.normal == NormalLaw::kHertz;
   for (std::size_t i = 0; i < n; ++i) {
     const Material& m = materials[p.material[i]];
-    double dt_contacts = std::numeric_limits<double>::infinity();
-    // clump members are judged as if free (conservative: a clump is heavier than its members)
-    const bool member = i < clumps.clump_of.size() && clumps.clump_of[i] >= 0;
-    if (k_trans[i] > 0.0 && (p.inv_mass[i] > 0.0 || member)) dt_contacts = std::sqrt(p.mass[i] / k_trans[i]);
-    if (k_rot[i] > 0.0 && (p.inv_inertia[i] > 0.0 || member))
-      dt_contacts = std::min(dt_contacts, std::sqrt(p.inertia[i] / k_rot[i]));
+    const double dt_contacts = row[i] > 0.0 ? 2.0 / std::sqrt(row[i]) * damping_factor
+                                            : std::numeric_limits<double>::infinity();
     double dt_bound = std::numeric_limits<double>::infinity();
     if (hertz) dt_bound = rayleigh_time_step(p.radius[i], m);
-    else if (!any && m.normal_stiffness + m.shear_stiffness > 0.0)
-      dt_bound = std::sqrt(p.mass[i] / (m.normal_stiffness + m.shear_stiffness));
+    else if (!any && m.normal_stiffness + m.shear_stiffness > 0.0)  // linear law, no contact yet: its springs
+      dt_bound = 2.0 / std::sqrt(2.0 * std::max(m.normal_stiffness, 3.5 * m.shear_stiffness) / p.mass[i]);
     const double dt_i = std::min(dt_contacts, dt_bound);
+    est.stability = std::min(est.stability, dt_contacts);
+    if (hertz) est.rayleigh = std::min(est.rayleigh, dt_bound);
     if (dt_i < est.critical) {
       est.critical = dt_i;
       est.limiting_particle = static_cast<long>(i);

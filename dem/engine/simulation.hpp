@@ -14,6 +14,7 @@
 // The numbers are bit-identical for any number of threads.
 #pragma once
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -38,9 +39,13 @@ struct SimulationSettings {
 };
 
 struct TimeStepEstimate {
-  // min over balls of sqrt(m/k_trans), sqrt(I/k_rot) and, for Hertz, the Rayleigh step
-  // pi R sqrt(rho/G)/(0.1631 nu + 0.8766) [s]
+  // min(stability, rayleigh) [s]: a fixed time step above it is refused
   double critical = 0.0;
+  // 2/omega_max from the block-Gershgorin bound on the current contact and bond stiffnesses
+  // (Simulation::critical_time_step; a lower bound of the true stability limit) [s]
+  double stability = std::numeric_limits<double>::infinity();
+  // Hertz materials: the smallest Rayleigh step pi R sqrt(rho/G)/(0.1631 nu + 0.8766) [s]
+  double rayleigh = std::numeric_limits<double>::infinity();
   long limiting_particle = -1; // internal index of the ball that sets it
   bool from_contacts = false;  // true: set by contact stiffnesses, false: by the Rayleigh bound
   // Shortest estimated collision duration at the current speeds (Simulation::impact_duration),

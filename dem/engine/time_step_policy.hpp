@@ -1,10 +1,14 @@
 // How a run chooses its time step; shared by scene runs (scene/scene_run.cpp) and
 // crushing tests (crush/single_grain_crush.cpp).
-//   automatic: dt = safety x the critical estimate of Simulation::critical_time_step(),
-//              re-evaluated during the run as the contact stiffnesses change;
+//   automatic: dt = min(safety x stability bound, 0.5 x Rayleigh step) from
+//              Simulation::critical_time_step(), re-evaluated during the run as the contact
+//              stiffnesses change;
 //   fixed:     the user's dt, rejected when it exceeds the critical estimate unless forced.
-// Central-difference stability needs dt < 2/omega_max; the estimate sqrt(m/k) per ball (and the
-// Rayleigh step for Hertz) is the usual conservative DEM bound (O'Sullivan & Bray 2004).
+// Central-difference stability needs dt < 2/omega_max. The stability bound is 2/omega_G with
+// omega_G^2 >= omega_max^2 the block-Gershgorin bound on the mass-scaled stiffness of the current
+// contacts and bonds (docs/physics.md §3): a rigorous lower bound of the stable step, so the
+// default safety is 0.8 (until 2026-12 the per-ball sqrt(m/k) estimate x 0.5 was used, about
+// 0.53x the present default step for a bonded grain). The Rayleigh step bounds Hertz impacts.
 #pragma once
 #include <stdexcept>
 #include <string>
@@ -15,7 +19,7 @@ namespace crushlab {
 
 struct TimeStepPolicy {
   bool automatic = true;
-  double safety = 0.5;   // automatic: fraction of the critical estimate
+  double safety = 0.8;   // automatic: fraction of the stability bound
   double fixed = 0.0;    // [s], when !automatic
   bool force = false;    // allow a fixed dt above the estimate
   // automatic: also dt <= (estimated impact duration) / steps_per_impact, so that a collision is
@@ -23,6 +27,9 @@ struct TimeStepPolicy {
   // resolved a Hertz impact with 6-14 steps, contact time +1.8%); 0 switches it off.
   double steps_per_impact = 50;
 };
+
+// Largest fraction of the Rayleigh step an automatic step takes (Hertz materials).
+constexpr double kRayleighFraction = 0.5;
 
 // A fixed time step above the critical estimate (the message names the case key and the ball).
 struct TimeStepError : std::runtime_error {

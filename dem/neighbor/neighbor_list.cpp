@@ -27,7 +27,7 @@ long NeighborList::find(std::uint32_t i, std::uint32_t j) const {
   return (it != e && *it == j) ? static_cast<long>(it - second.begin()) : -1;
 }
 
-void NeighborList::build(const Particles& p, double skin_) {
+void NeighborList::build(const Particles& p, double skin_, const std::int32_t* group) {
   skin = skin_;
   const std::size_t n = p.size();
   std::vector<std::uint32_t> new_first, new_second;
@@ -79,6 +79,7 @@ void NeighborList::build(const Particles& p, double skin_) {
     for (std::size_t i = 0; i < n; ++i) {
       const Vec3& xi = p.position[i];
       const double ri = p.radius[i];
+      const std::int32_t gi = group ? group[i] : -1;
       const long c = cell_of_[i];
       const long cx = c % nx, cy = (c / nx) % ny, cz = c / (nx * ny);
       row.clear();
@@ -88,7 +89,7 @@ void NeighborList::build(const Particles& p, double skin_) {
             const long cc = (z * ny + y) * nx + x;
             for (std::uint32_t k = cell_start_[cc]; k < cell_start_[cc + 1]; ++k) {
               const std::uint32_t j = cell_items_[k];
-              if (j <= i) continue;
+              if (j <= i || (gi >= 0 && group[j] == gi)) continue;
               const double cut = ri + p.radius[j] + skin;
               if (norm2(p.position[j] - xi) < cut * cut) row.push_back(j);
             }

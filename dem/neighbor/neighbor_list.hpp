@@ -7,6 +7,8 @@
 // with it every floating-point sum in the engine, is independent of the cell layout and of the
 // number of threads. Per-pair history (the shear force and stiffness) is carried over across rebuilds by a
 // merge of the old and new sorted lists, and is zeroed by the engine when a pair separates.
+// Pairs of one rigid group (two members of the same clump: group[i] == group[j] >= 0) are not
+// listed: they can never touch, and in a sedimenting specimen they are most of the candidates.
 #pragma once
 #include <cstdint>
 #include <vector>
@@ -19,7 +21,8 @@ namespace crushlab {
 class NeighborList {
  public:
   // Rebuilds the list around the current positions, keeping the history of surviving pairs.
-  void build(const Particles& p, double skin);
+  // `group` (optional, one entry per particle, -1 = none): pairs of one group are left out.
+  void build(const Particles& p, double skin, const std::int32_t* group = nullptr);
   // True when some particle has moved more than skin/2 since the last build (or never built).
   bool needs_rebuild(const Particles& p) const;
   double max_displacement2(const Particles& p) const;

@@ -41,7 +41,7 @@ const KeySchema& oedometer_case_keys() {
      {"compression.final_height_ratio", "number", "0.375", "(0, 1)", "stop when the height is this times h0 (report: 0.375)"},
      {"compression.local_damping", "number", "0.7", "[0, 1)", "local damping during compression (PFC's default, kept by the report)"},
      {"compression.damping_ratio", "number", "0", "[0, 1]", "viscous contact damping during compression (report: 0; the 'cd' case 0.5)"},
-     {"compression.time_step", "number or \"auto\"", "1e-6", "(0, inf)", "time step [s] (report: 1e-6 reference, 1e-7 'small timestep'); \"auto\": 0.5 x the critical step, no scaling"},
+     {"compression.time_step", "number or \"auto\"", "1e-6", "(0, inf)", "time step [s] (report: 1e-6 reference, 1e-7 'small timestep'); \"auto\": 0.8 x the stability bound (docs/physics.md §3), no scaling"},
      {"compression.inertia_scaling", "bool", "true", "not with time_step = \"auto\"", "scale each micrograin's inertial mass and moment of inertia by the smallest factor that makes it stable at time_step (gravity keeps the true mass); the factors are recorded"},
      {"compression.scaling_safety", "number", "0.5", "(0, 1]", "the scaled critical step of every ball is at least time_step / scaling_safety"},
      {"compression.scaling_interval", "integer", "100", "[1, 1e9]", "steps between updates of the scaling factors (the contacts stiffen under load)"},

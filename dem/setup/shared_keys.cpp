@@ -68,7 +68,7 @@ TimeStepPolicy read_time_step_policy(CheckedTable& t) {
     p.automatic = false;
     p.fixed = t.number("time_step", positive());
   }
-  p.safety = t.number("time_step_safety", right_closed(0.0, 1.0), 0.5);
+  p.safety = t.number("time_step_safety", right_closed(0.0, 1.0), 0.8);
   p.force = t.boolean("force_time_step", false);
   p.steps_per_impact = t.number("steps_per_impact", non_negative(), 50.0);
   return p;
@@ -77,7 +77,7 @@ TimeStepPolicy read_time_step_policy(CheckedTable& t) {
 std::vector<KeyDoc> time_step_keys(const std::string& prefix, const std::string& auto_meaning) {
   return {
       {prefix + "time_step", "number or \"auto\"", "\"auto\"", "(0, inf)", "time step [s]; \"auto\": " + auto_meaning},
-      {prefix + "time_step_safety", "number", "0.5", "(0, 1]", "factor on the critical estimate in auto mode"},
+      {prefix + "time_step_safety", "number", "0.8", "(0, 1]", "auto mode: dt = min(safety x the block-Gershgorin stability bound 2/omega, 0.5 x the Rayleigh step) (docs/physics.md §3)"},
       {prefix + "force_time_step", "bool", "false", "",
        "accept a fixed time_step above the critical estimate (otherwise an error naming the limiting particle)"},
       {prefix + "steps_per_impact", "number", "50", "[0, inf)",
