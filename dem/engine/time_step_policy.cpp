@@ -15,9 +15,9 @@ TimeStepEstimate apply_time_step_policy(Simulation& sim, const TimeStepPolicy& p
   if (policy.steps_per_impact > 0) est.impact_duration = sim.impact_duration();
   if (!std::isfinite(est.critical)) return est;
   if (policy.automatic) {
-    // safety x the stability bound (a rigorous lower bound of 2/omega_max), and at most half the
-    // Rayleigh step for Hertz materials (the impact guard; the step of the earlier releases)
-    double dt = std::min(policy.safety * est.stability, kRayleighFraction * est.rayleigh);
+    // safety x the stability bound (a rigorous lower bound of 2/omega_max), and for Hertz
+    // materials at most min(safety, 0.5) x the Rayleigh step (the impact guard; as before 2026-12)
+    double dt = std::min(policy.safety * est.stability, std::min(policy.safety, kRayleighFraction) * est.rayleigh);
     if (policy.steps_per_impact > 0 && std::isfinite(est.impact_duration))
       dt = std::min(dt, est.impact_duration / policy.steps_per_impact);
     sim.set_time_step(dt);

@@ -1,6 +1,6 @@
 // How a run chooses its time step; shared by scene runs (scene/scene_run.cpp) and
 // crushing tests (crush/single_grain_crush.cpp).
-//   automatic: dt = min(safety x stability bound, 0.5 x Rayleigh step) from
+//   automatic: dt = min(safety x stability bound, min(safety, 0.5) x Rayleigh step) from
 //              Simulation::critical_time_step(), re-evaluated during the run as the contact
 //              stiffnesses change;
 //   fixed:     the user's dt, rejected when it exceeds the critical estimate unless forced.
@@ -28,7 +28,8 @@ struct TimeStepPolicy {
   double steps_per_impact = 50;
 };
 
-// Largest fraction of the Rayleigh step an automatic step takes (Hertz materials).
+// Largest fraction of the Rayleigh step an automatic step takes (Hertz materials; a smaller
+// time_step_safety lowers it too).
 constexpr double kRayleighFraction = 0.5;
 
 // A fixed time step above the critical estimate (the message names the case key and the ball).

@@ -77,7 +77,7 @@ TimeStepPolicy read_time_step_policy(CheckedTable& t) {
 std::vector<KeyDoc> time_step_keys(const std::string& prefix, const std::string& auto_meaning) {
   return {
       {prefix + "time_step", "number or \"auto\"", "\"auto\"", "(0, inf)", "time step [s]; \"auto\": " + auto_meaning},
-      {prefix + "time_step_safety", "number", "0.8", "(0, 1]", "auto mode: dt = min(safety x the block-Gershgorin stability bound 2/omega, 0.5 x the Rayleigh step) (docs/physics.md §3)"},
+      {prefix + "time_step_safety", "number", "0.8", "(0, 1]", "auto mode: dt = min(safety x the block-Gershgorin stability bound 2/omega, min(safety, 0.5) x the Rayleigh step) (docs/physics.md §3)"},
       {prefix + "force_time_step", "bool", "false", "",
        "accept a fixed time_step above the critical estimate (otherwise an error naming the limiting particle)"},
       {prefix + "steps_per_impact", "number", "50", "[0, inf)",
