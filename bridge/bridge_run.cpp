@@ -335,6 +335,16 @@ void write_report(const BridgeCase& c, const DemSeries& S, const MaterialData& m
     for (double f : F.jaeger.force) xj.push_back(std::log(f / 1e6));
     for (double f : F.fem.force) xf.push_back(std::log(f / 1e6));
     w.scatter(xj, F.jaeger.ln_ln_inv_ps, "Jaeger F/D²", "black").scatter(xf, F.fem.ln_ln_inv_ps, "FEM c_away F/D²", "#d62728");
+    // each fit as its Weibull line ln ln(1/P_s) = m (ln σ − ln σ0) over the range of its points
+    auto fit_line = [&](const std::vector<double>& x, const WeibullFit& f, const char* colour) {
+      if (x.empty() || !(f.m > 0) || !(f.sigma0 > 0)) return;
+      const auto [lo, hi] = std::minmax_element(x.begin(), x.end());
+      const double l0 = std::log(f.sigma0 / 1e6);
+      std::snprintf(b, sizeof b, "fit: m = %.3g, σ0 = %.4g MPa", f.m, f.sigma0 * 1e-6);
+      w.line({*lo, *hi}, {f.m * (*lo - l0), f.m * (*hi - l0)}, b, colour, true);
+    };
+    fit_line(xj, F.jaeger, "black");
+    fit_line(xf, F.fem, "#d62728");
     w.write(tmp + "/weibull.svg");
   }
   if (std::isfinite(m.sigma_t) && c.at == "peak") {
