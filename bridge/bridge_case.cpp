@@ -26,6 +26,10 @@ const KeySchema& bridge_case_keys() {
     {"fem.exclusion_distance", "number", "0.1", "[0, 1)", "× D: the largest principal tension away from the loads leaves out points closer than cap radius + this to a cap centre"},
     {"series.tests", "integer", "0", "[0, 100000]", "the first N valid tests (0: all)"},
     {"series.workers", "integer", "1", "[1, 64]", "FEM solves at a time (each one process)"},
+    {"profile.crush_case", "string", "-", "the crushlab crush case of dem.results", "the series' case file (relative to this case): one test is replayed to its half-peak record for the DEM stress profile along the loading axis against the FEM one; without it, no profile"},
+    {"profile.test", "integer", "-1", "-1 or a valid test's index", "the test replayed (-1: the valid test of the median peak force)"},
+    {"profile.points", "integer", "11", "[3, 101]", "measurement spheres along the loading axis, evenly over |s| <= D/2 - their radius"},
+    {"profile.sphere_radius", "number", "1/6", "(0, 0.4]", "× D: radius of each measurement sphere"},
     {"output.directory", "string", "results/<name>", "not empty", "results folder (never replaced without --overwrite)"},
   });
   return schema;
@@ -78,6 +82,16 @@ BridgeCase read_bridge_case(const std::string& path) {
     c.tests = st->integer("tests", 0, 100000, 0);
     c.workers = st->integer("workers", 1, 64, 1);
     st->finish();
+  }
+  if (auto pt = top.table("profile")) {
+    if (pt->has("crush_case")) {
+      c.crush_case = rel(pt->string("crush_case"));
+      if (!fs::is_regular_file(c.crush_case)) pt->fail("crush_case", c.crush_case + ": no such file");
+    }
+    c.profile_test = pt->integer("test", -1, 100000000, -1);
+    c.profile_points = pt->integer("points", 3, 101, 11);
+    c.profile_sphere_radius = pt->number("sphere_radius", right_closed(0, 0.4), 1.0 / 6);
+    pt->finish();
   }
   c.output_directory = "results/" + c.name;
   if (auto ot = top.table("output")) {

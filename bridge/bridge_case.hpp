@@ -21,6 +21,10 @@ struct BridgeCase {
   double exclusion_distance = 0.1;    // x D: the away-from-load maximum leaves out this much
   long tests = 0;                     // 0: every valid test
   long workers = 1;                   // FEM solves at a time
+  std::string crush_case;             // optional: the crushing case of the series (replayed for the stress profile)
+  long profile_test = -1;             // -1: the valid test of the median peak force
+  long profile_points = 11;           // measurement spheres along the loading axis
+  double profile_sphere_radius = 1.0 / 6;  // x D
   std::string output_directory;
 };
 

@@ -13,13 +13,18 @@
 #include <mutex>
 #include <thread>
 
+#include "analysis/stress_average.hpp"
 #include "analysis/weibull.hpp"
+#include "crush/crush_case.hpp"
+#include "crush/single_grain_crush.hpp"
+#include "engine/simulation.hpp"
 #include "io/case_error.hpp"
 #include "io/hdf5_file.hpp"
 #include "io/json_reader.hpp"
 #include "io/json_writer.hpp"
 #include "io/results_folder.hpp"
 #include "io/svg_plot.hpp"
+#include "setup/love_weber.hpp"
 
 namespace crushlab {
 
@@ -78,6 +83,7 @@ struct DemSeries {
   std::string name;
   double diameter = 0;
   std::vector<DemTest> tests;
+  std::vector<std::pair<long, double>> valid_tests;  // index and peak force of every valid test
   long valid = 0, total = 0;
 };
 
@@ -96,6 +102,25 @@ struct TestResult {
 };
 
 // --- step 1 -----------------------------------------------------------------------------------------
+// The platen contacts of one test at `at` ("peak" or "half_peak").
+DemTest read_dem_test(const BridgeCase& c, const Hdf5Reader& h5, long index, double peak_force, const std::string& at) {
+  DemTest t;
+  t.index = index;
+  t.peak_force = peak_force;
+  const std::string q = "/tests/" + test_name(t.index) + "/platen_contacts/" + at + "/";
+  if (!h5.has(q + "wall"))
+    throw CaseError(c.dem_results + "/results.h5: " + q + "wall missing (a series run before the platen contacts were recorded: run it again with this crushlab)");
+  const auto wall = h5.integers(q + "wall");
+  const auto point = h5.vectors(q + "point"), force = h5.vectors(q + "force");
+  const auto radius = h5.doubles(q + "radius");
+  if (point.size() != wall.size() || force.size() != wall.size() || radius.size() != wall.size())
+    throw CaseError(c.dem_results + "/results.h5: " + q + " datasets differ in length");
+  t.force_top = std::stod(h5.attribute(q, "force_top_N"));
+  t.strain = std::stod(h5.attribute(q, "strain"));
+  for (std::size_t i = 0; i < wall.size(); ++i) t.contacts.push_back({int(wall[i]), point[i], force[i], radius[i]});
+  return t;
+}
+
 DemSeries read_dem_series(const BridgeCase& c) {
   DemSeries S;
   const JsonValue sum = read_json_file(c.dem_results + "/summary.json");
@@ -109,22 +134,9 @@ DemSeries read_dem_series(const BridgeCase& c) {
   for (std::size_t k = 0; k < valid.size(); ++k) {
     if (valid[k] != 1) continue;
     ++S.valid;
+    S.valid_tests.emplace_back(index.empty() ? long(k) : long(index[k]), peak[k]);
     if (c.tests > 0 && static_cast<long>(S.tests.size()) >= c.tests) continue;
-    DemTest t;
-    t.index = index.empty() ? long(k) : long(index[k]);
-    t.peak_force = peak[k];
-    const std::string q = "/tests/" + test_name(t.index) + "/platen_contacts/" + c.at + "/";
-    if (!h5.has(q + "wall"))
-      throw CaseError(c.dem_results + "/results.h5: " + q + "wall missing (a series run before the platen contacts were recorded: run it again with this crushlab)");
-    const auto wall = h5.integers(q + "wall");
-    const auto point = h5.vectors(q + "point"), force = h5.vectors(q + "force");
-    const auto radius = h5.doubles(q + "radius");
-    if (point.size() != wall.size() || force.size() != wall.size() || radius.size() != wall.size())
-      throw CaseError(c.dem_results + "/results.h5: " + q + " datasets differ in length");
-    t.force_top = std::stod(h5.attribute(q, "force_top_N"));
-    t.strain = std::stod(h5.attribute(q, "strain"));
-    for (std::size_t i = 0; i < wall.size(); ++i) t.contacts.push_back({int(wall[i]), point[i], force[i], radius[i]});
-    S.tests.push_back(t);
+    S.tests.push_back(read_dem_test(c, h5, index.empty() ? long(k) : long(index[k]), peak[k], c.at));
   }
   if (S.tests.empty()) throw CaseError(c.dem_results + ": no valid test to compare");
   return S;
@@ -218,8 +230,8 @@ std::string fem_case_text(const BridgeCase& c, const MaterialData& m, double D, 
 
 // --- step 4 -----------------------------------------------------------------------------------------
 void solve_fem(const BridgeCase& c, const BridgeOptions& o, const std::string& ck, const MaterialData& m, double D,
-               std::vector<TestResult>& T) {
-  fs::create_directories(ck + "/fem");
+               std::vector<TestResult>& T, const std::string& sub = "fem") {
+  fs::create_directories(ck + "/" + sub);
   std::atomic<std::size_t> next{0};
   std::atomic<long> done{0};
   std::mutex io_mutex;
@@ -230,7 +242,7 @@ void solve_fem(const BridgeCase& c, const BridgeOptions& o, const std::string& c
       const std::size_t k = next++;
       if (k >= T.size()) return;
       TestResult& r = T[k];
-      const std::string dir = ck + "/fem/" + test_name(r.dem.index), out = dir + "/fem";
+      const std::string dir = ck + "/" + sub + "/" + test_name(r.dem.index), out = dir + "/fem";
       if (!fs::exists(out + "/summary.json")) {
         fs::create_directories(dir);
         write_text_file(dir + "/case.toml", fem_case_text(c, m, D, r, k == 0));
@@ -305,8 +317,140 @@ double mean_of(const std::vector<TestResult>& T, double TestResult::*f) {
   return s;
 }
 
+// --- step 7 -----------------------------------------------------------------------------------------
+// The DEM stress along the loading axis of one grain at half its peak against the FEM stress of the
+// same loads (issue 15). The test is replayed from the series' case and seed to the record of its
+// half-peak platen contacts (the run is deterministic: the replay must give the recorded platen
+// force, else the case or the build is not the series'). The DEM stress is the Love–Weber average
+// in measurement spheres centred on the axis through the grain's centroid, of the increment since
+// the start of the compression (the released grain holds self-equilibrated locked-in forces; the
+// elastic solution describes what the loads add, as in the Brazilian test of calibrate).
+struct StressProfile {
+  bool available = false;
+  std::string note;
+  long test = -1;
+  double force = 0, strain = 0, replay_force = 0, sphere_radius = 0;
+  Vec3 axis;
+  std::vector<double> s, dem_transverse, dem_axial, fem_transverse, fem_axial;  // [m], [Pa] (tension positive)
+  std::vector<double> fem_s_all, fem_transverse_all, fem_axial_all;            // the FEM's own axis samples
+};
+
+// Normal stress along n and the largest normal stress across n (as crushlab-fem defines them).
+std::pair<double, double> transverse_and_axial(const Sym3& t, const Vec3& n) {
+  const Vec3 e1 = [&] {
+    const Vec3 a = std::abs(n.z) < 0.9 ? cross(n, Vec3{0, 0, 1}) : cross(n, Vec3{1, 0, 0});
+    return a / norm(a);
+  }();
+  const Vec3 e2 = cross(n, e1);
+  auto apply = [&](const Vec3& v) {
+    return Vec3{t.xx * v.x + t.xy * v.y + t.xz * v.z, t.xy * v.x + t.yy * v.y + t.yz * v.z, t.xz * v.x + t.yz * v.y + t.zz * v.z};
+  };
+  const double a = dot(e1, apply(e1)), b = dot(e1, apply(e2)), d = dot(e2, apply(e2));
+  return {0.5 * (a + d) + std::sqrt(0.25 * (a - d) * (a - d) + b * b), dot(n, apply(n))};
+}
+
+double interpolate(const std::vector<double>& x, const std::vector<double>& y, double at) {
+  if (x.empty()) return NAN;
+  if (at <= x.front()) return y.front();
+  for (std::size_t k = 1; k < x.size(); ++k)
+    if (at <= x[k]) return y[k - 1] + (y[k] - y[k - 1]) * (at - x[k - 1]) / (x[k] - x[k - 1]);
+  return y.back();
+}
+
+StressProfile stress_profile(const BridgeCase& c, const BridgeOptions& o, const std::string& ck, const MaterialData& m,
+                             const DemSeries& S) {
+  StressProfile P;
+  if (c.crush_case.empty()) return P.note = "no DEM stress profile (profile.crush_case not given)", P;
+  // the test: given, or the median peak force of the valid ones
+  std::vector<std::pair<long, double>> v = S.valid_tests;
+  std::pair<long, double> pick{-1, 0};
+  if (c.profile_test >= 0) {
+    for (const auto& t : v)
+      if (t.first == c.profile_test) pick = t;
+    if (pick.first < 0)
+      throw CaseError(c.file + ": profile.test = " + std::to_string(c.profile_test) + " is not a valid test of " + c.dem_results);
+  } else {
+    std::sort(v.begin(), v.end(), [](const auto& a, const auto& b) { return a.second < b.second; });
+    pick = v[(v.size() - 1) / 2];
+  }
+  Hdf5Reader h5(c.dem_results + "/results.h5");
+  TestResult half;
+  half.dem = read_dem_test(c, h5, pick.first, pick.second, "half_peak");
+  contact_set(c, S.diameter, half);
+  P.test = pick.first, P.force = half.dem.force_top, P.strain = half.dem.strain;
+  P.axis = half.loads.front().direction;  // crushlab-fem's loading axis: its first load's direction
+  const CrushCase cc = read_crush_case(c.crush_case);
+  if (std::abs(cc.test.grain_diameter - S.diameter) > 1e-9 * S.diameter)
+    throw CaseError(c.file + ": profile.crush_case: " + c.crush_case + " crushes grains of " + std::to_string(cc.test.grain_diameter * 1e3) +
+                    " mm, the series " + std::to_string(S.diameter * 1e3) + " mm: not the case of dem.results");
+  if (o.progress) std::fprintf(stderr, "  stress profile: replaying test %ld of %s to its half-peak record (strain %.5f)\n", P.test, c.crush_case.c_str(), P.strain);
+  // the replay
+  std::vector<Sym3> m0, m1;
+  std::vector<Vec3> x0, x1;
+  Vec3 c0, c1;
+  bool reached = false;
+  const CrushSampleObserver observe = [&](const Simulation& sim, double strain, const Vec3& centroid) {
+    if (m0.empty()) m0 = love_weber_moments(sim), x0 = sim.particles.position, c0 = centroid;
+    // the recorded strain has 6 decimals (std::to_string); samples lie sample_strain apart
+    if (strain < P.strain - 0.5 * cc.test.sample_strain) return false;
+    m1 = love_weber_moments(sim), x1 = sim.particles.position, c1 = centroid;
+    P.replay_force = -dot(sim.walls[1].force, sim.walls[1].normal);
+    return reached = true;
+  };
+  const CrushTestResult rr = run_crushing_test(cc.test, P.test, crush_test_seed(cc.seed, P.test), observe);
+  if (!rr.error.empty()) throw RunFailed("stress profile: the replay of test " + std::to_string(P.test) + " failed: " + rr.error);
+  // the force is recorded with 6 decimals (std::to_string): 1e-9 relative + 1e-6 N
+  if (!reached || std::abs(P.replay_force - P.force) > 1e-9 * P.force + 1e-6)
+    throw CaseError(c.file + ": profile.crush_case: the replay of test " + std::to_string(P.test) + " gives F_top = " +
+                    std::to_string(P.replay_force) + " N at its half-peak record, the series recorded " + std::to_string(P.force) +
+                    " N: " + c.crush_case + " is not the case of " + c.dem_results + ", or this build's physics differs from the series'");
+  const std::vector<double>& radii = cc.test.grain.radii;
+  const double R = 0.5 * S.diameter;
+  P.sphere_radius = c.profile_sphere_radius * S.diameter;
+  for (long k = 0; k < c.profile_points; ++k) {
+    const double s = -(R - P.sphere_radius) + 2 * (R - P.sphere_radius) * k / (c.profile_points - 1);
+    Sym3 t = sphere_stress(x1, radii, m1, c1 + s * P.axis, P.sphere_radius);
+    t += sphere_stress(x0, radii, m0, c0 + s * P.axis, P.sphere_radius) * -1.0;
+    const auto [tr, ax] = transverse_and_axial(t, P.axis);
+    P.s.push_back(s), P.dem_transverse.push_back(tr), P.dem_axial.push_back(ax);
+  }
+  // the FEM of the same loads
+  std::vector<TestResult> one{half};
+  solve_fem(c, o, ck, m, S.diameter, one, "profile");
+  const JsonValue j = read_json_file(ck + "/profile/" + test_name(P.test) + "/fem/summary.json");
+  const JsonValue& axis = j["runs"].at(0)["axis"];
+  P.fem_s_all = axis["s"].numbers(), P.fem_transverse_all = axis["sigma_transverse"].numbers(), P.fem_axial_all = axis["sigma_axial"].numbers();
+  for (double s : P.s)
+    P.fem_transverse.push_back(interpolate(P.fem_s_all, P.fem_transverse_all, s)), P.fem_axial.push_back(interpolate(P.fem_s_all, P.fem_axial_all, s));
+  P.available = true;
+  return P;
+}
+
+void write_profile(const BridgeCase& c, const DemSeries& S, const StressProfile& P, const std::string& ck, const std::string& tmp) {
+  const double J = P.force / (S.diameter * S.diameter), R = 0.5 * S.diameter;
+  std::string csv = "s_m,s_over_R,dem_sigma_transverse_Pa,dem_sigma_axial_Pa,fem_sigma_transverse_Pa,fem_sigma_axial_Pa\n";
+  char b[256];
+  std::vector<double> x, dt, da, fx, ft, fa;
+  for (std::size_t k = 0; k < P.s.size(); ++k) {
+    std::snprintf(b, sizeof b, "%.10g,%.6g,%.10g,%.10g,%.10g,%.10g\n", P.s[k], P.s[k] / R, P.dem_transverse[k], P.dem_axial[k],
+                  P.fem_transverse[k], P.fem_axial[k]);
+    csv += b;
+    x.push_back(P.s[k] / R), dt.push_back(P.dem_transverse[k] / J), da.push_back(P.dem_axial[k] / J);
+  }
+  write_text_file(tmp + "/stress_profile.csv", csv);
+  for (std::size_t k = 0; k < P.fem_s_all.size(); ++k)  // the FEM where the spheres are (its axial stress is singular at the loads)
+    if (std::abs(P.fem_s_all[k]) <= R - P.sphere_radius * (1 - 1e-9))
+      fx.push_back(P.fem_s_all[k] / R), ft.push_back(P.fem_transverse_all[k] / J), fa.push_back(P.fem_axial_all[k] / J);
+  std::snprintf(b, sizeof b, "%s: test %ld at half its peak (F = %.4g N): stress on the loading axis", c.name.c_str(), P.test, P.force);
+  SvgPlot p(b, PlotAxis{"s / R (position on the axis through the centroid)"}, PlotAxis{"σ / (F/D²) [-], tension positive", false, NAN, NAN, 0.0, 0.35});
+  p.scatter(x, dt, "DEM largest across the axis (measurement spheres)", "#d62728").scatter(x, da, "DEM along the axis", "#1f77b4");
+  p.line(fx, ft, "FEM largest across the axis", "#d62728", true).line(fx, fa, "FEM along the axis", "#1f77b4", true);
+  p.write(tmp + "/stress_profile.svg");
+  fs::copy(ck + "/profile", tmp + "/profile", fs::copy_options::recursive);
+}
+
 void write_report(const BridgeCase& c, const DemSeries& S, const MaterialData& m, const std::vector<TestResult>& T,
-                  const Fits& F, const std::string& ck, const std::string& tmp) {
+                  const Fits& F, const StressProfile& P, const std::string& ck, const std::string& tmp) {
   // tests.csv
   std::string csv = "test,peak_force_N,force_top_N,strain,contacts,dropped,correction,c_centre,c_axis,c_away,jaeger_Pa,fem_strength_Pa,f_pred_N,dofs,fem_seconds\n";
   char b[512];
@@ -369,6 +513,17 @@ void write_report(const BridgeCase& c, const DemSeries& S, const MaterialData& m
     j.begin_object("weibull_fem").value("m", F.fem.m).value("sigma0_Pa", F.fem.sigma0).value("r2", F.fem.r2_weibull_plot).end_object();
   }
   j.value("note", F.note);
+  j.begin_object("stress_profile").value("available", P.available).value("note", P.note);
+  if (P.available) {
+    const std::size_t mid = P.s.size() / 2;
+    j.value("test", P.test).value("force_top_N", P.force).value("strain", P.strain).value("replay_force_top_N", P.replay_force);
+    j.value("axis", std::vector<double>{P.axis.x, P.axis.y, P.axis.z}).value("sphere_radius_m", P.sphere_radius);
+    j.value("s_m", P.s).value("dem_sigma_transverse_Pa", P.dem_transverse).value("dem_sigma_axial_Pa", P.dem_axial);
+    j.value("fem_sigma_transverse_Pa", P.fem_transverse).value("fem_sigma_axial_Pa", P.fem_axial);
+    j.value("centre_dem_over_fem_transverse", P.dem_transverse[mid] / P.fem_transverse[mid]);
+    j.value("centre_dem_over_fem_axial", P.dem_axial[mid] / P.fem_axial[mid]);
+  }
+  j.end_object();
   j.begin_array("tests");
   for (const TestResult& r : T)
     j.begin_object().value("test", r.dem.index).value("force_top_N", r.dem.force_top).value("contacts", static_cast<long>(r.loads.size()))
@@ -394,6 +549,19 @@ void write_report(const BridgeCase& c, const DemSeries& S, const MaterialData& m
   if (std::isfinite(m.sigma_t) && c.at == "peak") {
     std::snprintf(b, sizeof b, "Brazilian σ_t = %.4g MPa: F_pred = σ_t D² / c_away against the measured peaks: ![](f_pred.svg)\n\n", m.sigma_t * 1e-6);
     md += b;
+  }
+  if (P.available) {
+    const std::size_t mid = P.s.size() / 2;
+    const double J = P.force / (S.diameter * S.diameter);
+    std::snprintf(b, sizeof b, "Stress on the loading axis of test %ld at half its peak (F_top = %.4g N; replayed, F_top %.6g N): the DEM "
+                  "increment since the start of the compression in measurement spheres of radius %.3g mm (Love–Weber) against the FEM of "
+                  "the same loads. At the centre: across the axis DEM %.3f, FEM %.3f; along it DEM %.3f, FEM %.3f (× F/D²). "
+                  "![](stress_profile.svg) (stress_profile.csv)\n\n",
+                  P.test, P.force, P.replay_force, P.sphere_radius * 1e3, P.dem_transverse[mid] / J, P.fem_transverse[mid] / J,
+                  P.dem_axial[mid] / J, P.fem_axial[mid] / J);
+    md += b;
+  } else {
+    md += P.note + ".\n\n";
   }
   if (!m.note.empty()) md += m.note + ".\n\n";
   md += "Per test: tests.csv; the FEM cases and results: fem/test_NNNN/. Definitions: docs/bridge.md.\n";
@@ -426,10 +594,14 @@ std::string run_bridge(const BridgeCase& c, const BridgeOptions& o) {
   std::printf("bridge %s: %zu tests of %s (D = %.4g mm), E = %.4g GPa, nu = %.4f, %ld worker(s)%s\n", c.name.c_str(), T.size(),
               S.name.c_str(), S.diameter * 1e3, m.E * 1e-9, m.nu, c.workers, resume ? ", resuming" : "");
   std::fflush(stdout);
+  const StressProfile P = stress_profile(c, o, ck, m, S);  // first: a replay that does not match fails fast
   solve_fem(c, o, ck, m, S.diameter, T);
   coefficients(ck, S.diameter, m, T);
   const Fits F = weibull(c, T);
-  write_results_folder(dir, o.overwrite, [&](const std::string& tmp) { write_report(c, S, m, T, F, ck, tmp); });
+  write_results_folder(dir, o.overwrite, [&](const std::string& tmp) {
+    write_report(c, S, m, T, F, P, ck, tmp);
+    if (P.available) write_profile(c, S, P, ck, tmp);
+  });
   fs::remove_all(ck);
   std::printf("mean c: centre %.3f, axis %.3f, away from the loads %.3f (Jaeger: 1)\n", mean_of(T, &TestResult::c_centre),
               mean_of(T, &TestResult::c_axis), mean_of(T, &TestResult::c_away));

@@ -15,6 +15,10 @@
 //                       its force and moment on the sphere (the DEM set at one instant is not
 //                       quite balanced: the platens differ by the grain's inertia, and the points
 //                       move onto the sphere)
+//   stress_profile      (with profile.crush_case) one test replayed from its case and seed to its
+//                       half-peak record (the replay must give the recorded platen force): the DEM
+//                       stress increment since the start of the compression in measurement spheres
+//                       on the loading axis (Love–Weber), against the FEM of the same contacts
 //   solve_fem           one crushlab-fem case per test (series.workers at a time); a killed run
 //                       continues with --resume, solved tests are kept in <dir>.checkpoint/fem/
 //   coefficients        per test c = σ / (F/D²) with F the top platen force at that moment: the
@@ -24,7 +28,8 @@
 //   weibull             Weibull fits of Jaeger's F/D² and of the FEM strength c_away F/D² over the
 //                       tests (only with load.at = "peak"); F_pred = σ_t D² / c_away against the
 //                       measured peak
-//   write_report        bridge_report.md, summary.json, tests.csv, SVG plots, fem/test_NNNN/
+//   write_report        bridge_report.md, summary.json, tests.csv, SVG plots, fem/test_NNNN/,
+//                       stress_profile.csv/.svg and profile/test_NNNN/ (its FEM)
 #pragma once
 #include <string>
 #include <vector>

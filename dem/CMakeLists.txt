@@ -57,8 +57,8 @@ crushlab_layer(crushlab_engine
   LINKS crushlab_models OpenMP::OpenMP_CXX)
 
 crushlab_layer(crushlab_setup
-  SOURCES setup/shared_keys.cpp setup/bond_variation.cpp
-  LINKS crushlab_engine crushlab_io)
+  SOURCES setup/shared_keys.cpp setup/bond_variation.cpp setup/love_weber.cpp
+  LINKS crushlab_engine crushlab_analysis crushlab_io)
 
 crushlab_layer(crushlab_scene
   SOURCES scene/scene_case.cpp scene/scene_run.cpp

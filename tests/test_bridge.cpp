@@ -121,7 +121,9 @@ TEST(Bridge, SymmetricRecordReproducesTheDiametralFemSolution) {
   std::ofstream(d / "full.toml") << "name = \"full\"\n[dem]\nresults = \"series\"\n[material]\ncalibration = \"cal\"\nbrazilian = \"braz\"\n"
                                     "[load]\nat = \"peak\"\nprofile = \"hertz\"\nradius_factor = 1.5\n"
                                     "[fem]\nfe_degree = 2\nglobal_refinements = 1\nlocal_refinements = 1\nexclusion_distance = 0.2\n"
-                                    "[series]\ntests = 1\nworkers = 2\n[output]\ndirectory = \"x\"\n";
+                                    "[series]\ntests = 1\nworkers = 2\n[output]\ndirectory = \"x\"\n"
+                                    "[profile]\ncrush_case = \"crush.toml\"\ntest = 0\npoints = 7\nsphere_radius = 0.2\n";
+  std::ofstream(d / "crush.toml") << "# exists\n";
   fs::create_directories(d / "cal");
   fs::create_directories(d / "braz");
   std::ofstream(d / "cal" / "summary.json") << "{\"test\": \"uniaxial\", \"young_modulus_Pa\": 3e10, \"poisson_ratio\": 0.2}";
@@ -132,6 +134,47 @@ TEST(Bridge, SymmetricRecordReproducesTheDiametralFemSolution) {
   read_bridge_case((d / "full2.toml").string());
   const std::set<std::string> read = bridge_case_keys().read_keys();
   for (const KeyDoc& k : bridge_case_keys().keys()) EXPECT_TRUE(read.count(k.key)) << k.key << " is documented but never read";
+  fs::remove_all(d);
+}
+
+// The DEM stress profile: a real 2 mm crushing test (tests/cases_crush/short_2mm.toml, test 0) is
+// replayed to its half-peak record; the replay must give the recorded platen force (1e-6 N: the
+// record has 6 decimals), and along the loading axis both the DEM (measurement spheres) and the FEM
+// of the same loads must show compression along the axis (negative on average) and the FEM tension
+// across it at the centre. A case with another seed is a different test: the replay refuses it
+// (exit 1, naming the mismatch), nothing written.
+TEST(Bridge, ReplayedTestGivesTheStressProfileAndRefusesAnotherCase) {
+  const fs::path d = fs::temp_directory_path() / ("crushlab_bridge_profile_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  const std::string src = CRUSHLAB_SOURCE_DIR, crush_case = src + "/tests/cases_crush/short_2mm.toml";
+  ASSERT_EQ(run("crush " + crush_case + " --tests 1 --workers 1 --quiet --output " + (d / "series").string(), d / "log0"), 0) << slurp(d / "log0");
+  const std::string common = "[dem]\nresults = \"series\"\n[material]\nyoung_modulus = 37.5e9\npoisson_ratio = 0.12\n"
+                             "[fem]\nfe_degree = 2\nglobal_refinements = 1\n[profile]\npoints = 7\n";
+  std::ofstream(d / "bridge.toml") << common << "crush_case = \"" << crush_case << "\"\n";
+  ASSERT_EQ(run("bridge " + (d / "bridge.toml").string() + " --output " + (d / "out").string() + " --quiet", d / "log1"), 0) << slurp(d / "log1");
+  const JsonValue p = read_json_file((d / "out" / "summary.json").string())["stress_profile"];
+  ASSERT_TRUE(p["available"].boolean) << p["note"].str();
+  EXPECT_NEAR(p["replay_force_top_N"].num(), p["force_top_N"].num(), 1e-6 + 1e-9 * p["force_top_N"].num());
+  const std::vector<double> s = p["s_m"].numbers(), da = p["dem_sigma_axial_Pa"].numbers(), fa = p["fem_sigma_axial_Pa"].numbers(),
+                            ft = p["fem_sigma_transverse_Pa"].numbers();
+  ASSERT_EQ(s.size(), 7u);
+  double mean_dem = 0, mean_fem = 0;
+  for (std::size_t k = 0; k < s.size(); ++k) mean_dem += da[k] / s.size(), mean_fem += fa[k] / s.size();
+  EXPECT_LT(mean_dem, 0.0);
+  EXPECT_LT(mean_fem, 0.0);
+  EXPECT_GT(ft[3], 0.0);
+  EXPECT_TRUE(fs::exists(d / "out" / "stress_profile.svg"));
+  // another seed: another test
+  std::ifstream in(crush_case);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  text.replace(text.find("seed = 7"), 8, "seed = 8");
+  text.replace(text.find("\"../../cases/"), 13, "\"" + src + "/cases/");
+  std::ofstream(d / "other_seed.toml") << text;
+  std::ofstream(d / "bad.toml") << common << "crush_case = \"other_seed.toml\"\n";
+  EXPECT_EQ(run("bridge " + (d / "bad.toml").string() + " --output " + (d / "o3").string() + " --quiet", d / "log2"), 1);
+  EXPECT_NE(slurp(d / "log2").find("is not the case of"), std::string::npos) << slurp(d / "log2");
+  EXPECT_FALSE(fs::exists(d / "o3"));
   fs::remove_all(d);
 }
 

@@ -20,6 +20,8 @@
 #include "io/case_error.hpp"
 #include "crush/crush_checkpoint.hpp"
 #include "crush/crush_case.hpp"
+#include "engine/simulation.hpp"
+#include "setup/love_weber.hpp"
 
 namespace crushlab {
 namespace {
@@ -239,6 +241,47 @@ TEST(CrushTest, RateAndTimeStepIndependentUpToThePeak) {
     EXPECT_GT(compared, 5);
     EXPECT_NEAR(r.peak_force, ref.peak_force, 0.05 * ref.peak_force);
   }
+}
+
+// The sample observer (the bridge's replay of a test to its half-peak record): it sees exactly the
+// recorded samples — the same strain and platen force as the full run, bit for bit — and ending
+// the test at a sample leaves the record up to it. There, the Love–Weber moments of all
+// micrograins add up to the external moment: sum_i M_i = sum_ext x_c (x) f_c - sum_i x_i (x) F_i,
+// the internal pair forces acting at one point cancel, and F_i (inertia, gravity) is small in this
+// quasi-static test; zz: -F_top z_top + F_bottom z_base within 2% of F_top (z_top - z_base).
+TEST(CrushTest, SampleObserverSeesTheRecordAndCanEndTheTest) {
+  CrushCase c = read_crush_case(kCases + "short_2mm.toml");
+  c.test.max_strain = 0.012;
+  const std::uint64_t seed = crush_test_seed(c.seed, 0);
+  const CrushTestResult ref = run_crushing_test(c.test, 0, seed);
+  ASSERT_TRUE(ref.error.empty()) << ref.error;
+  const double stop_at = ref.contacts_at_half_peak.strain;
+  ASSERT_GT(stop_at, 0.0);
+  std::vector<double> strain, force;
+  double mzz = 0, external = 0, lever = 0;
+  const CrushSampleObserver observe = [&](const Simulation& sim, double e, const Vec3&) {
+    strain.push_back(e);
+    force.push_back(-dot(sim.walls[1].force, sim.walls[1].normal));
+    if (e < stop_at) return false;
+    for (const Sym3& m : love_weber_moments(sim)) mzz += m.zz;
+    const double fb = -dot(sim.walls[0].force, sim.walls[0].normal);
+    external = -force.back() * sim.walls[1].point.z + fb * sim.walls[0].point.z;
+    lever = force.back() * (sim.walls[1].point.z - sim.walls[0].point.z);
+    return true;
+  };
+  const CrushTestResult r = run_crushing_test(c.test, 0, seed, observe);
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  ASSERT_EQ(r.record.strain.size(), strain.size());
+  ASSERT_LT(strain.size(), ref.record.strain.size());
+  for (std::size_t k = 0; k < strain.size(); ++k) {
+    ASSERT_EQ(strain[k], ref.record.strain[k]) << k;
+    ASSERT_EQ(force[k], ref.record.force_top[k]) << k;
+  }
+  EXPECT_EQ(strain.back(), stop_at);
+  EXPECT_EQ(force.back(), ref.contacts_at_half_peak.force_top);
+  ASSERT_GT(lever, 0.0);
+  EXPECT_NEAR(mzz, external, 0.02 * lever);
+  EXPECT_LT(mzz, 0.0);  // compression
 }
 
 // The size-effect command reads tests.csv folders: two series whose valid forces lie exactly on

@@ -20,6 +20,7 @@
 #include "io/results_folder.hpp"
 #include "io/svg_plot.hpp"
 #include "io/vtk_writer.hpp"
+#include "setup/love_weber.hpp"
 
 namespace crushlab {
 
@@ -186,23 +187,6 @@ Vec3 affine_strain(const Simulation& sim, const Geometry& G) {
   return {sxu[0] / sxx[0], sxu[1] / sxx[1], sxu[2] / sxx[2]};
 }
 
-std::vector<PointForce> point_forces(const Simulation& sim) {
-  std::vector<PointForce> f;
-  const auto cc = sim.ball_ball_contact_list();
-  for (std::size_t k = 0; k < cc.first.size(); ++k) {
-    f.push_back({cc.first[k], cc.point[k], cc.force_on_first[k]});
-    f.push_back({cc.second[k], cc.point[k], -1.0 * cc.force_on_first[k]});
-  }
-  const auto bb = sim.bond_force_list();
-  for (std::size_t k = 0; k < bb.first.size(); ++k) {
-    f.push_back({bb.first[k], bb.point[k], bb.force_on_first[k]});
-    f.push_back({bb.second[k], bb.point[k], -1.0 * bb.force_on_first[k]});
-  }
-  const auto ww = sim.wall_contact_list();
-  for (std::size_t k = 0; k < ww.particle.size(); ++k) f.push_back({ww.particle[k], ww.point[k], ww.force_on_particle[k]});
-  return f;
-}
-
 // Brazilian: measurement spheres of radius min(t/2, D/6) at c.profile_points heights evenly in
 // [-D/4, D/4] on the loaded diameter (away from the load points, where the spheres would leave the
 // disc). analyse() subtracts the profile at the start of loading: a generated specimen holds
@@ -210,7 +194,7 @@ std::vector<PointForce> point_forces(const Simulation& sim) {
 // not small; the elastic solution describes the increment.
 Profile brazilian_profile(const CalibrationCase& c, const Simulation& sim, const Geometry& G) {
   Profile P;
-  const std::vector<Sym3> m = love_weber_moments(sim.particles.position, point_forces(sim));
+  const std::vector<Sym3> m = love_weber_moments(sim);
   const double r = std::min(0.5 * G.thickness, G.diameter / 6);
   const double mid = 0.5 * (sim.walls[kTop].point.z + sim.walls[kBase].point.z);
   for (long k = 0; k < c.profile_points; ++k) {
@@ -243,7 +227,7 @@ void record(const CalibrationCase& c, const Simulation& sim, const Geometry& G, 
   if (c.test == CalibrationTest::kUniaxial) {
     R.add("stress_axial", "Pa", ft / G.area);
     // Love–Weber over the whole specimen, V = A h (the cylinder or the lattice block)
-    const std::vector<Sym3> m = love_weber_moments(sim.particles.position, point_forces(sim));
+    const std::vector<Sym3> m = love_weber_moments(sim);
     std::vector<std::uint32_t> all(sim.particles.size());
     for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<std::uint32_t>(i);
     const double h = sim.walls[kTop].point.z - sim.walls[kBase].point.z;

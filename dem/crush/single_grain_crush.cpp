@@ -270,7 +270,7 @@ void capture_platen_contacts(const Simulation& sim, double strain, const Vec3& m
 // --- 5. compression at constant platen velocity to max_strain (strain = platen displacement /
 // D_macro), the peak tracked every step, the record every sample_strain, the time step
 // re-checked every 1000 steps; stops early after a fracture when asked.
-void compress(const CrushTestSpec& spec, Simulation& sim, double z_top0, CrushTestResult& r) {
+void compress(const CrushTestSpec& spec, Simulation& sim, double z_top0, CrushTestResult& r, const CrushSampleObserver& observe) {
   const double D = spec.grain_diameter;
   double next_sample = 0.0;
   long steps = 0;
@@ -297,6 +297,7 @@ void compress(const CrushTestSpec& spec, Simulation& sim, double z_top0, CrushTe
       before_peak.push_back(now);
       next_sample += spec.sample_strain;
       sampled = true;
+      if (observe && observe(sim, strain, centroid)) break;
     }
     if (strain >= spec.max_strain) break;
     if (sampled && fractured_and_unloaded(spec, r, f)) break;
@@ -335,7 +336,7 @@ void judge_and_find_fragments(const CrushTestSpec& spec, const Simulation& sim, 
 
 }  // namespace
 
-CrushTestResult run_crushing_test(const CrushTestSpec& spec, long index, std::uint64_t seed) {
+CrushTestResult run_crushing_test(const CrushTestSpec& spec, long index, std::uint64_t seed, const CrushSampleObserver& observe) {
   const auto t_start = std::chrono::steady_clock::now();
   CrushTestResult r;
   r.index = index;
@@ -348,7 +349,7 @@ CrushTestResult run_crushing_test(const CrushTestSpec& spec, long index, std::ui
   drop_as_clump(spec, sim, r);
   const double z_top0 = place_platens(spec, sim);
   release_grain(spec, sim, r);
-  compress(spec, sim, z_top0, r);
+  compress(spec, sim, z_top0, r, observe);
   judge_and_find_fragments(spec, sim, r);
   r.particle_steps = n * r.drop_steps + n * r.steps;
   r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();

@@ -17,6 +17,7 @@
 // whichever worker runs it.
 #pragma once
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -78,6 +79,15 @@ struct CrushTestResult {
 // Seed of test `index` in a series with seed `series_seed` (SplitMix64 of both).
 std::uint64_t crush_test_seed(std::uint64_t series_seed, long index);
 
-CrushTestResult run_crushing_test(const CrushTestSpec& spec, long index, std::uint64_t seed);
+class Simulation;
+
+// Called at every record sample of the compression, after the sample is taken, with the strain and
+// the grain's centroid of that sample (the frame of PlatenContacts). Returning true ends the test
+// there (its result then holds the record so far). The bridge replays a test this way to read the
+// micrograin stresses at the sample of its half-peak contacts.
+using CrushSampleObserver = std::function<bool(const Simulation& sim, double strain, const Vec3& centroid)>;
+
+CrushTestResult run_crushing_test(const CrushTestSpec& spec, long index, std::uint64_t seed,
+                                  const CrushSampleObserver& observe = nullptr);
 
 }  // namespace crushlab
