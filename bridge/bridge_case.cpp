@@ -16,7 +16,8 @@ const KeySchema& bridge_case_keys() {
     {"material.calibration", "string", "-", "a crushlab calibrate uniaxial results folder", "E and ν of the bonded material from the uniaxial virtual test (its summary.json); or give young_modulus and poisson_ratio"},
     {"material.young_modulus", "number", "-", "(0, inf)", "E of the continuum grain [Pa] (without material.calibration)"},
     {"material.poisson_ratio", "number", "-", "(-1, 0.5)", "ν of the continuum grain (without material.calibration)"},
-    {"material.brazilian", "string", "-", "a crushlab calibrate Brazilian results folder", "σ_t of the bonded material, for the predicted crushing force F_pred = σ_t D² / c"},
+    {"material.brazilian", "string", "-", "a crushlab calibrate Brazilian results folder", "σ_t of the bonded material, for the predicted crushing force F_pred = σ_t D² / c (only a disc that split gives one)"},
+    {"material.tension", "string", "-", "a crushlab calibrate direct tension results folder", "instead of material.brazilian: σ_t from the direct tension test"},
     {"load.at", "string", "\"peak\"", "\"peak\", \"half_peak\"", "the platen contacts at the peak force, or at the record before it nearest half of it"},
     {"load.profile", "string", "\"uniform\"", "\"uniform\", \"hertz\"", "pressure on each contact's cap: uniform, or Hertzian"},
     {"load.radius_factor", "number", "1", "(0, 3]", "cap radius = this × the micrograin's radius (the footprint of the micrograin on the grain's surface)"},
@@ -59,6 +60,11 @@ BridgeCase read_bridge_case(const std::string& path) {
   } else {
     c.young_modulus = mt->number("young_modulus", positive());
     c.poisson_ratio = mt->number("poisson_ratio", open(-1, 0.5));
+  }
+  if (mt->has("brazilian") && mt->has("tension")) mt->fail("tension", "give either brazilian or tension, not both");
+  if (mt->has("tension")) {
+    c.tension = rel(mt->string("tension"));
+    if (!fs::exists(c.tension + "/summary.json")) mt->fail("tension", c.tension + "/summary.json: missing (a crushlab calibrate results folder)");
   }
   if (mt->has("brazilian")) {
     c.brazilian = rel(mt->string("brazilian"));

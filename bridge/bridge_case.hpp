@@ -13,6 +13,7 @@ struct BridgeCase {
   std::string dem_results;            // a crushing series results folder (crushlab crush)
   std::string calibration;            // optional: a uniaxial calibrate folder (E, nu)
   std::string brazilian;              // optional: a Brazilian calibrate folder (sigma_t)
+  std::string tension;                // optional, instead: a direct tension calibrate folder (sigma_t)
   double young_modulus = 0, poisson_ratio = 0;  // when no calibration folder [Pa], [-]
   std::string at = "peak";            // "peak" or "half_peak": which platen contacts
   std::string profile = "uniform";    // cap pressure: "uniform" or "hertz"

@@ -143,7 +143,7 @@ DemSeries read_dem_series(const BridgeCase& c) {
 }
 
 // --- step 2 -----------------------------------------------------------------------------------------
-struct MaterialData { double E = 0, nu = 0, sigma_t = NAN; std::string source, note; };
+struct MaterialData { double E = 0, nu = 0, sigma_t = NAN; std::string source, note, sigma_t_source; };
 
 MaterialData read_material(const BridgeCase& c) {
   MaterialData m;
@@ -166,7 +166,15 @@ MaterialData read_material(const BridgeCase& c) {
       std::fprintf(stderr, "warning: %s\n", m.note.c_str());
     } else {
       m.sigma_t = j["tensile_strength_Pa"].num();
+      m.sigma_t_source = "Brazilian test, " + c.brazilian;
     }
+  }
+  if (!c.tension.empty()) {
+    const JsonValue j = read_json_file(c.tension + "/summary.json");
+    if (j["test"].str() != "tension") throw CaseError(c.tension + "/summary.json: not a direct tension test (material.tension)");
+    m.sigma_t = j["tensile_strength_Pa"].num();
+    if (!(m.sigma_t > 0)) throw CaseError(c.tension + "/summary.json: tensile_strength_Pa is not positive");
+    m.sigma_t_source = "direct tension test, " + c.tension;
   }
   return m;
 }
@@ -505,7 +513,7 @@ void write_report(const BridgeCase& c, const DemSeries& S, const MaterialData& m
   j.value("series", S.name).value("grain_diameter_m", S.diameter).value("tests_in_series", S.total).value("valid_tests", S.valid);
   j.value("tests_compared", static_cast<long>(T.size())).value("at", c.at).value("profile", c.profile).value("radius_factor", c.radius_factor);
   j.value("young_modulus_Pa", m.E).value("poisson_ratio", m.nu).value("material_source", m.source);
-  j.value("brazilian_tensile_strength_Pa", m.sigma_t).value("brazilian_note", m.note);
+  j.value("tensile_strength_Pa", m.sigma_t).value("tensile_strength_source", m.sigma_t_source).value("brazilian_note", m.note);
   j.value("mean_c_centre", mean_of(T, &TestResult::c_centre)).value("mean_c_axis", mean_of(T, &TestResult::c_axis));
   j.value("mean_c_away", mean_of(T, &TestResult::c_away)).value("mean_correction", mean_of(T, &TestResult::correction));
   if (F.available) {
@@ -547,7 +555,8 @@ void write_report(const BridgeCase& c, const DemSeries& S, const MaterialData& m
     md += F.note + "\n\n";
   }
   if (std::isfinite(m.sigma_t) && c.at == "peak") {
-    std::snprintf(b, sizeof b, "Brazilian σ_t = %.4g MPa: F_pred = σ_t D² / c_away against the measured peaks: ![](f_pred.svg)\n\n", m.sigma_t * 1e-6);
+    std::snprintf(b, sizeof b, "σ_t = %.4g MPa (%s): F_pred = σ_t D² / c_away against the measured peaks: ![](f_pred.svg)\n\n", m.sigma_t * 1e-6,
+                  m.sigma_t_source.c_str());
     md += b;
   }
   if (P.available) {

@@ -9,6 +9,10 @@
 //    lateral bonds take no load under a uniaxial stress), and the Love–Weber stress of the whole
 //    block equals the platen stress within 3 % at the end (they differ by the dynamic
 //    difference between the platens);
+//  - the direct tension test of the same lattice (one layer in each grip) gives the same E within
+//    1 %, nu = 0, and the tensile strength by hand: every column of bonds along z breaks at
+//    sigma_c pi (alpha R)^2 (pure tension, no bending), so sigma_t = sigma_c pi (alpha R)^2 / s^2,
+//    within 1 % (the peak is sampled every 10 steps);
 //  - generation with grain.shape = "cylinder": every micrograin inside the cylinder, the file
 //    carries the shape and the height and reads back; crushing cases refuse it; a Brazilian test
 //    on it reports 2P/(pi D t) of the largest platen force in its records (1e-6) and its judgement;
@@ -224,6 +228,28 @@ TEST(Calibration, CylinderSpecimensAreGeneratedInsideTheirShapeAndRefusedAsGrain
   fs::remove_all(d);
 }
 
+TEST(Calibration, TensionLatticeGivesTheModulusAndTheStrengthByHand) {
+  const fs::path d = temp_dir("tension");
+  const std::string c = (d / "tension.toml").string();
+  std::ofstream(c) << "name = \"tension\"\n[specimen]\nlattice = [3, 3, 6]\nlattice_radius = 0.25e-3\n"
+                      "[material]\nyoung_modulus = 90e9\npoisson_ratio = 0.08\ndensity = 2650.0\nfriction = 0.55\n"
+                      "[bond]\nnormal_stiffness = 4.75e14\ntensile_strength = 465e6\n"
+                      "[test]\nkind = \"tension\"\nplaten_velocity = 0.01\nmax_strain = 0.01\nrecord_interval = 10\n"
+                      "modulus_window = [0.2, 0.9]\n";
+  ASSERT_EQ(run("calibrate " + c + " --output " + (d / "out").string() + " --threads 1", d / "log"), 0) << slurp(d / "log");
+  const std::string js = slurp(d / "out" / "summary.json");
+  const double s = 2 * 0.25e-3 * (1 + 1e-3), A = M_PI * std::pow(0.5 * 0.25e-3, 2), E = 4.75e14 * A / s, st = 465e6 * A / (s * s);
+  const double Edem = json_number(js, "young_modulus_Pa"), sdem = json_number(js, "tensile_strength_Pa");
+  std::printf("  E: DEM %.6g Pa, by hand %.6g Pa (%+.3f%%); sigma_t: DEM %.6g Pa, by hand %.6g Pa (%+.3f%%); nu %.3g\n", Edem, E,
+              100 * (Edem / E - 1), sdem, st, 100 * (sdem / st - 1), json_number(js, "poisson_ratio"));
+  EXPECT_NEAR(Edem / E, 1.0, 0.01);
+  EXPECT_NEAR(sdem / st, 1.0, 0.01);
+  EXPECT_NEAR(json_number(js, "lattice_tensile_strength_by_hand_Pa") / st, 1.0, 1e-9);
+  EXPECT_LT(std::abs(json_number(js, "poisson_ratio")), 1e-6);
+  EXPECT_GT(json_number(js, "peak_strain_platen"), 0.0);
+  fs::remove_all(d);
+}
+
 TEST(Calibration, BadCasesNameTheKeyAndWriteNothing) {
   const fs::path d = temp_dir("bad");
   const std::string head = "[material]\nyoung_modulus = 90e9\npoisson_ratio = 0.08\ndensity = 2650.0\nfriction = 0.55\n"
@@ -237,6 +263,8 @@ TEST(Calibration, BadCasesNameTheKeyAndWriteNothing) {
       {"brazil_lattice", "[specimen]\nlattice = [2, 2, 2]\nlattice_radius = 1e-4\n" + head + "[test]\nkind = \"brazilian\"\nplaten_velocity = 0.01\n", "test.kind"},
       {"window", "[specimen]\nlattice = [2, 2, 2]\nlattice_radius = 1e-4\n" + head + "[test]\nkind = \"uniaxial\"\nplaten_velocity = 0.01\nmodulus_window = [0.5, 0.2]\n", "test.modulus_window"},
       {"velocity", "[specimen]\nlattice = [2, 2, 2]\nlattice_radius = 1e-4\n" + head + "[test]\nkind = \"uniaxial\"\nplaten_velocity = -1\n", "test.platen_velocity"},
+      {"grip_uniaxial", "[specimen]\nlattice = [2, 2, 4]\nlattice_radius = 1e-4\n" + head + "[test]\nkind = \"uniaxial\"\nplaten_velocity = 0.01\ngrip_length = 1e-4\n", "test.grip_length"},
+      {"grip_long", "[specimen]\nlattice = [2, 2, 4]\nlattice_radius = 1e-4\n" + head + "[test]\nkind = \"tension\"\nplaten_velocity = 0.01\ngrip_length = 3e-4\n", "test.grip_length"},
       {"unknown", "[specimen]\nlattice = [2, 2, 2]\nlattice_radius = 1e-4\n" + head + "[test]\nkind = \"uniaxial\"\nplaten_velocity = 0.01\nspeed = 3\n", "test.speed"},
   };
   for (const Bad& b : cases) {

@@ -19,8 +19,9 @@ const KeySchema& calibration_case_keys() {
      {"specimen.lattice_gap", "number", "1e-3", "[0, 0.1]", "spacing s = 2 R (1 + gap): a gap keeps the Hertz contacts open, so only the bonds carry load"}},
     elastic_material_keys("material.", "required", "ball-ball Coulomb μ (report: 0.55)"),
     bond_property_keys("bond."),
-    {{"test.kind", "string", "required", "\"uniaxial\", \"brazilian\"", "uniaxial compression of the specimen along its axis between two platens; or the Brazilian test: the cylinder (a disc, thickness = height_m) lies with its axis along y and is loaded across a diameter (z)"},
-     {"test.platen_velocity", "number", "required", "(0, inf)", "speed of the top platen [m/s] (the base is fixed)"},
+    {{"test.kind", "string", "required", "\"uniaxial\", \"brazilian\", \"tension\"", "uniaxial compression of the specimen along its axis between two platens; or the Brazilian test: the cylinder (a disc, thickness = height_m) lies with its axis along y and is loaded across a diameter (z); or direct tension: the micrograins within test.grip_length of either end are held by grips (kinematic: the base grip fixed, the top one pulled along +z)"},
+     {"test.platen_velocity", "number", "required", "(0, inf)", "speed of the top platen (tension: of the top grip) [m/s] (the base is fixed)"},
+     {"test.grip_length", "number", "2 r_max", "(0, 0.3 × specimen height]", "tension: micrograins whose centre lies within this distance of the lowest / highest centre belong to the base / top grip [m]"},
      {"test.max_strain", "number", "0.02", "(0, 0.5)", "platen displacement / initial height (Brazilian: / D) at which the test ends"},
      {"test.stop_below_peak", "number", "0.5", "[0, 1)", "> 0: the test ends when the load, after its peak, falls below this fraction of it ..."},
      {"test.stop_min_broken", "number", "0.01", "[0, 1)", "... once at least this share of the bonds is broken (a fracture: a few bonds breaking under a loading point drop the load for a moment, then it climbs again)"},
@@ -37,6 +38,10 @@ const KeySchema& calibration_case_keys() {
      {"output.plots", "bool", "true", "", "write the SVG plots"}},
   }));
   return schema;
+}
+
+const char* calibration_test_name(CalibrationTest t) {
+  return t == CalibrationTest::kUniaxial ? "uniaxial" : t == CalibrationTest::kBrazilian ? "brazilian" : "tension";
 }
 
 CalibrationCase read_calibration_case(const std::string& path) {
@@ -79,8 +84,8 @@ CalibrationCase read_calibration_case(const std::string& path) {
   // [test]
   auto tt = top.table("test");
   if (!tt) top.fail("", "missing required table [test] (kind, platen_velocity)");
-  c.test = tt->string("kind", std::nullopt, {"uniaxial", "brazilian"}) == "uniaxial" ? CalibrationTest::kUniaxial
-                                                                                      : CalibrationTest::kBrazilian;
+  const std::string kind = tt->string("kind", std::nullopt, {"uniaxial", "brazilian", "tension"});
+  c.test = kind == "uniaxial" ? CalibrationTest::kUniaxial : kind == "brazilian" ? CalibrationTest::kBrazilian : CalibrationTest::kTension;
   if (c.test == CalibrationTest::kBrazilian && c.lattice)
     tt->fail("kind", "the Brazilian test needs a cylinder specimen (specimen.path), not a lattice");
   c.platen_velocity = tt->number("platen_velocity", positive());
@@ -101,6 +106,22 @@ CalibrationCase read_calibration_case(const std::string& path) {
   c.settle_ratio = tt->number("settle_ratio", open(0.0, 1.0), c.settle_ratio);
   c.settle_max_time = tt->number("settle_max_time", positive(), c.settle_max_time);
   c.profile_points = tt->integer("profile_points", 1, 101, c.profile_points);
+  {  // the specimen's extent along z (its axis) bounds the grips
+    double lo = 1e300, hi = -1e300, rmax = 0;
+    if (c.lattice) {
+      const double s = 2 * c.lattice_radius * (1 + c.lattice_gap);
+      lo = 0, hi = (c.lattice_count[2] - 1) * s, rmax = c.lattice_radius;
+    } else {
+      for (std::size_t i = 0; i < c.specimen.radii.size(); ++i)
+        lo = std::min(lo, c.specimen.centres[i].z), hi = std::max(hi, c.specimen.centres[i].z), rmax = std::max(rmax, c.specimen.radii[i]);
+    }
+    if (tt->has("grip_length")) {
+      if (c.test != CalibrationTest::kTension) tt->fail("grip_length", "is only for test.kind = \"tension\"");
+      c.grip_length = tt->number("grip_length", right_closed(0.0, 0.3 * (hi - lo)));
+    } else if (c.test == CalibrationTest::kTension) {
+      c.grip_length = std::min(2 * rmax, 0.3 * (hi - lo));
+    }
+  }
   c.time_step = read_time_step_policy(*tt);
   tt->finish();
 

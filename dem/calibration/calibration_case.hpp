@@ -14,7 +14,8 @@
 
 namespace crushlab {
 
-enum class CalibrationTest { kUniaxial, kBrazilian };
+enum class CalibrationTest { kUniaxial, kBrazilian, kTension };
+const char* calibration_test_name(CalibrationTest t);  // "uniaxial", "brazilian", "tension"
 
 struct CalibrationCase {
   std::string file, text, name;
@@ -41,6 +42,7 @@ struct CalibrationCase {
   double settle_ratio = 1e-4;               // release: equilibrium ratio before the platens come
   double settle_max_time = 0.05;            // [s]
   long profile_points = 7;                  // Brazilian: measurement spheres along the loaded diameter
+  double grip_length = 0;                   // tension: micrograins whose centre lies this close to an end grip it [m]; 0: 2 r_max
   std::string output_directory;
   bool plots = true;
 };

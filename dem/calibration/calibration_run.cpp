@@ -45,6 +45,10 @@ struct Geometry {
   double core_void_ratio = 0;  // Brazilian: void ratio in the sphere of diameter t at the centre
   std::vector<Vec3> x0;   // micrograin centres at the start of loading
   double lattice_spacing = 0;
+  // tension: the micrograins held by the base and the top grip; strains are fitted to the others
+  std::vector<std::uint32_t> base_grip, top_grip;
+  std::vector<char> in_grip;
+  double t0 = 0;          // time at the start of loading [s]
 };
 
 // The records, by column, in a fixed order.
@@ -68,11 +72,12 @@ struct Analysis {
   double peak_stress = 0, peak_force = 0, peak_strain = 0;
   LinearFit modulus, poisson, modulus_platen;  // slopes: E (specimen strain), nu, E (platen strain)
   std::size_t window_records = 0;
-  double tensile_strength = NAN;               // Brazilian sigma_t = 2P / (pi D t)
+  double tensile_strength = NAN;               // Brazilian sigma_t = 2P / (pi D t); tension: the peak stress
   long profile_record = -1;
   Profile profile;
   double max_kinetic_over_strain = 0;          // before the peak
   double lattice_modulus = NAN;                // by hand: k_n pi (alpha R)^2 / s
+  double lattice_tensile_strength = NAN;       // by hand (tension): sigma_c pi (alpha R)^2 / s^2
   double largest_fragment = 1;                 // at the end, share of the micrograins
   long fragments_over_5pc = 1;                 // fragments holding at least 5 % of the micrograins
   bool split = false;                          // Brazilian: a splitting failure (below)
@@ -170,20 +175,64 @@ void place_platens(const CalibrationCase& c, Simulation& sim, Geometry& G) {
     G.core_void_ratio = MeasurementSphere{G.centre_start, 0.5 * G.thickness}.void_ratio(p.position, p.radius);
 }
 
+// --- step 3, tension: the grips. The micrograins whose centre lies within grip_length of the
+// lowest / highest centre become kinematic (no mass in the integrator): the base grip stays, the
+// top grip moves up at platen_velocity; the load is what the specimen pulls back on them. The
+// platens are not used (they stay far away).
+void place_grips(const CalibrationCase& c, Simulation& sim, Geometry& G) {
+  Particles& p = sim.particles;
+  double lo = 1e300, hi = -1e300;
+  Vec3 m;
+  for (std::size_t i = 0; i < p.size(); ++i) lo = std::min(lo, p.position[i].z), hi = std::max(hi, p.position[i].z), m += p.position[i] / double(p.size());
+  G.in_grip.assign(p.size(), 0);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const bool base = p.position[i].z <= lo + c.grip_length, top = p.position[i].z >= hi - c.grip_length;
+    if (!base && !top) continue;
+    (base ? G.base_grip : G.top_grip).push_back(static_cast<std::uint32_t>(i));
+    G.in_grip[i] = 1;
+    p.inv_mass[i] = p.inv_inertia[i] = 0.0;
+    p.velocity[i] = base ? Vec3{} : Vec3{0, 0, c.platen_velocity};
+    p.angular_velocity[i] = {};
+  }
+  if (G.base_grip.empty() || G.top_grip.empty() || G.base_grip.size() + G.top_grip.size() == p.size())
+    throw CaseError(c.file + ": test.grip_length = " + std::to_string(c.grip_length) + " m leaves " + std::to_string(G.base_grip.size()) +
+                    " / " + std::to_string(G.top_grip.size()) + " micrograins in the base / top grip of " + std::to_string(p.size()) +
+                    ": both grips need micrograins and some must be free");
+  G.h0 = (hi - c.grip_length) - (lo + c.grip_length);  // the free length between the grips
+  G.z_top0 = hi;
+  G.centre = m;
+  G.centre_start = {m.x, m.y, 0.5 * (lo + hi)};
+  G.x0 = p.position;
+  G.t0 = sim.time();
+  std::printf("grips: %zu (base) + %zu (top) of %zu micrograins within %.4g mm of the ends; free length %.4g mm\n", G.base_grip.size(),
+              G.top_grip.size(), p.size(), c.grip_length * 1e3, G.h0 * 1e3);
+}
+
+// The pull of the specimen on a grip along +z (positive: tension) [N].
+double grip_pull(const Simulation& sim, const std::vector<std::uint32_t>& grip, double sign) {
+  double f = 0;
+  for (std::uint32_t i : grip) f += sim.particles.force[i].z;
+  return sign * f;
+}
+
 // Strains from the micrograins: the slope of each displacement component on its own coordinate
 // over all micrograins (least squares; compression negative).
 Vec3 affine_strain(const Simulation& sim, const Geometry& G) {
   const auto& x = sim.particles.position;
-  const double n = double(x.size());
+  auto fitted = [&](std::size_t i) { return G.in_grip.empty() || !G.in_grip[i]; };  // tension: the free micrograins
+  double n = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) n += fitted(i);
   double mx[3] = {}, mu[3] = {};
   for (std::size_t i = 0; i < x.size(); ++i)
-    for (int a = 0; a < 3; ++a) mx[a] += G.x0[i][a] / n, mu[a] += (x[i][a] - G.x0[i][a]) / n;
+    if (fitted(i))
+      for (int a = 0; a < 3; ++a) mx[a] += G.x0[i][a] / n, mu[a] += (x[i][a] - G.x0[i][a]) / n;
   double sxu[3] = {}, sxx[3] = {};
   for (std::size_t i = 0; i < x.size(); ++i)
-    for (int a = 0; a < 3; ++a) {
-      const double dx = G.x0[i][a] - mx[a], du = x[i][a] - G.x0[i][a] - mu[a];
-      sxu[a] += dx * du, sxx[a] += dx * dx;
-    }
+    if (fitted(i))
+      for (int a = 0; a < 3; ++a) {
+        const double dx = G.x0[i][a] - mx[a], du = x[i][a] - G.x0[i][a] - mu[a];
+        sxu[a] += dx * du, sxx[a] += dx * dx;
+      }
   return {sxu[0] / sxx[0], sxu[1] / sxx[1], sxu[2] / sxx[2]};
 }
 
@@ -206,9 +255,10 @@ Profile brazilian_profile(const CalibrationCase& c, const Simulation& sim, const
 }
 
 void record(const CalibrationCase& c, const Simulation& sim, const Geometry& G, Records& R, std::vector<Profile>& profiles) {
-  const double ft = -dot(sim.walls[kTop].force, sim.walls[kTop].normal);
-  const double fb = -dot(sim.walls[kBase].force, sim.walls[kBase].normal);
-  const double disp = G.z_top0 - sim.walls[kTop].point.z;
+  const bool tension = c.test == CalibrationTest::kTension;  // forces: the grips' pull; else the platens' push
+  const double ft = tension ? grip_pull(sim, G.top_grip, -1.0) : -dot(sim.walls[kTop].force, sim.walls[kTop].normal);
+  const double fb = tension ? grip_pull(sim, G.base_grip, 1.0) : -dot(sim.walls[kBase].force, sim.walls[kBase].normal);
+  const double disp = tension ? c.platen_velocity * (sim.time() - G.t0) : G.z_top0 - sim.walls[kTop].point.z;
   const Vec3 e = affine_strain(sim, G);
   const double nb = std::max<double>(1, sim.bonds.size());
   const EnergyLedger en = sim.energy();
@@ -232,6 +282,8 @@ void record(const CalibrationCase& c, const Simulation& sim, const Geometry& G, 
     for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<std::uint32_t>(i);
     const double h = sim.walls[kTop].point.z - sim.walls[kBase].point.z;
     R.add("love_weber_zz", "Pa", region_stress(m, all, G.area * h).zz);
+  } else if (tension) {
+    R.add("stress_axial", "Pa", ft / G.area);  // tension positive
   } else {
     R.add("tensile_stress_nominal", "Pa", 2 * ft / (M_PI * G.diameter * G.thickness));
     profiles.push_back(brazilian_profile(c, sim, G));
@@ -241,7 +293,7 @@ void record(const CalibrationCase& c, const Simulation& sim, const Geometry& G, 
 // --- step 4 ---------------------------------------------------------------------------------------
 void load(const CalibrationCase& c, Simulation& sim, const Geometry& G, Records& R, std::vector<Profile>& profiles,
           const CalibrationOptions& o) {
-  const double length = c.test == CalibrationTest::kUniaxial ? G.h0 : G.diameter;
+  const double length = c.test == CalibrationTest::kBrazilian ? G.diameter : G.h0;
   const double t_end = c.max_strain * length / c.platen_velocity;
   const double t0 = sim.time();
   double peak = 0;
@@ -303,14 +355,17 @@ Analysis analyse(const CalibrationCase& c, const Simulation& sim, const Geometry
   A.peak_force = f[A.peak];
   A.peak_strain = R["strain_platen"][A.peak];
   for (std::size_t k = 0; k <= A.peak; ++k) A.max_kinetic_over_strain = std::max(A.max_kinetic_over_strain, R["kinetic_over_strain"][k]);
-  if (c.test == CalibrationTest::kUniaxial) {
+  if (c.test != CalibrationTest::kBrazilian) {
+    // the axial strain in the loading sense (compression: -e_z, tension: +e_z); nu = -e_lateral / e_axial
+    const double sense = c.test == CalibrationTest::kTension ? 1.0 : -1.0;
     const auto& s = R["stress_axial"];
     A.peak_stress = s[A.peak];
+    if (c.test == CalibrationTest::kTension) A.tensile_strength = A.peak_stress;
     std::vector<double> ea, el, ep, sw;
     for (std::size_t k = 0; k <= A.peak; ++k)
       if (s[k] >= c.modulus_window[0] * A.peak_stress && s[k] <= c.modulus_window[1] * A.peak_stress) {
-        ea.push_back(-R["strain_z"][k]);
-        el.push_back(0.5 * (R["strain_x"][k] + R["strain_y"][k]));
+        ea.push_back(sense * R["strain_z"][k]);
+        el.push_back(-sense * 0.5 * (R["strain_x"][k] + R["strain_y"][k]));
         ep.push_back(R["strain_platen"][k]);
         sw.push_back(s[k]);
       }
@@ -320,7 +375,12 @@ Analysis analyse(const CalibrationCase& c, const Simulation& sim, const Geometry
       A.poisson = fit_line(ea, el);
       A.modulus_platen = fit_line(ep, sw);
     }
-    if (c.lattice) A.lattice_modulus = c.bond.normal_stiffness * M_PI * std::pow(c.bond.radius_multiplier * c.lattice_radius, 2) / G.lattice_spacing;
+    if (c.lattice) {
+      // a column of bonds along z per s x s: springs k_n A in series, each breaking at sigma_c A (pure tension: no bending)
+      const double Ab = M_PI * std::pow(c.bond.radius_multiplier * c.lattice_radius, 2);
+      A.lattice_modulus = c.bond.normal_stiffness * Ab / G.lattice_spacing;
+      A.lattice_tensile_strength = c.bond.tensile_strength * Ab / (G.lattice_spacing * G.lattice_spacing);
+    }
   } else {
     A.tensile_strength = 2 * A.peak_force / (M_PI * G.diameter * G.thickness);
     A.peak_stress = A.tensile_strength;
@@ -347,15 +407,21 @@ std::string summary_json(const CalibrationCase& c, const Geometry& G, const Reco
                          const Simulation& sim, double secs, int threads) {
   JsonWriter j;
   j.begin_object().value("crushlab_version", "0.1.0").value("case", c.name).value("case_file", c.file);
-  j.value("test", c.test == CalibrationTest::kUniaxial ? "uniaxial" : "brazilian");
+  j.value("test", calibration_test_name(c.test));
   j.value("specimen", c.lattice ? std::string("simple cubic lattice") : c.specimen_file);
   j.value("micrograins", static_cast<long>(sim.particles.size())).value("bonds", static_cast<long>(sim.bonds.size()));
   j.value("height_m", G.h0).value("records", static_cast<long>(R.size()));
   j.value("peak_force_N", A.peak_force).value("peak_strain_platen", A.peak_strain);
   j.value("largest_fragment_fraction", A.largest_fragment).value("fragments_over_5_percent", A.fragments_over_5pc);
   j.value("max_kinetic_over_strain_before_peak", A.max_kinetic_over_strain);
-  if (c.test == CalibrationTest::kUniaxial) {
+  if (c.test != CalibrationTest::kBrazilian) {
     j.value("area_m2", G.area).value("strength_Pa", A.peak_stress);
+    if (c.test == CalibrationTest::kTension) {
+      j.value("tensile_strength_Pa", A.tensile_strength).value("grip_length_m", c.grip_length);
+      j.value("grip_micrograins", std::vector<double>{double(G.base_grip.size()), double(G.top_grip.size())});
+      j.value("tensile_strength_note", "direct tension: the peak pull / the cross-section pi D^2 / 4");
+      if (c.lattice) j.value("lattice_tensile_strength_by_hand_Pa", A.lattice_tensile_strength);
+    }
     j.value("modulus_window", std::vector<double>{c.modulus_window[0], c.modulus_window[1]});
     j.value("window_records", static_cast<long>(A.window_records));
     j.value("young_modulus_Pa", A.window_records >= 3 ? A.modulus.slope : NAN).value("young_modulus_r2", A.modulus.r2);
@@ -401,16 +467,18 @@ void write_records(const Records& R, const std::string& dir) {
 }
 
 void write_plots(const CalibrationCase& c, const Geometry& G, const Records& R, const Analysis& A, const std::string& dir) {
-  if (c.test == CalibrationTest::kUniaxial) {
+  if (c.test != CalibrationTest::kBrazilian) {
+    const bool tension = c.test == CalibrationTest::kTension;
     std::vector<double> ea, s, ep, br;
     for (std::size_t k = 0; k < R.size(); ++k) {
-      ea.push_back(-100 * R["strain_z"][k]), ep.push_back(100 * R["strain_platen"][k]), s.push_back(1e-6 * R["stress_axial"][k]);
+      ea.push_back((tension ? 100 : -100) * R["strain_z"][k]), ep.push_back(100 * R["strain_platen"][k]), s.push_back(1e-6 * R["stress_axial"][k]);
       br.push_back(100 * (R["broken_ratio_tension"][k] + R["broken_ratio_shear"][k]));
     }
-    SvgPlot p(c.name + ": uniaxial compression", PlotAxis{"axial strain [%]"}, PlotAxis{"axial stress [MPa]"});
+    SvgPlot p(c.name + (tension ? ": direct tension" : ": uniaxial compression"), PlotAxis{"axial strain [%]"},
+              PlotAxis{tension ? "axial stress, tension [MPa]" : "axial stress [MPa]"});
     p.second_y_axis(PlotAxis{"broken bonds [%]"});
     p.line(ea, s, "from the micrograins' displacements", "black");
-    p.line(ep, s, "from the platen displacement", "#1f77b4", true);
+    p.line(ep, s, tension ? "from the grip displacement" : "from the platen displacement", "#1f77b4", true);
     p.line(ea, br, "broken bonds", "#d62728", false, true);
     if (A.window_records >= 3) {
       std::vector<double> fx, fy;
@@ -455,12 +523,13 @@ std::string run_calibration(const CalibrationCase& c, const CalibrationOptions& 
   Geometry G;
   Records R;
   std::vector<Profile> profiles;
-  std::printf("calibration %s: %s test, %d thread(s)\n", c.name.c_str(), c.test == CalibrationTest::kUniaxial ? "uniaxial" : "Brazilian", threads);
+  std::printf("calibration %s: %s test, %d thread(s)\n", c.name.c_str(), calibration_test_name(c.test), threads);
   build_specimen(c, sim, G);
   settle_free(c, sim);
-  place_platens(c, sim, G);
+  if (c.test == CalibrationTest::kTension) place_grips(c, sim, G);
+  else place_platens(c, sim, G);
   load(c, sim, G, R, profiles, o);
-  if (R["force_top"].back() == 0 && R["force_base"].back() == 0 &&
+  if (c.test != CalibrationTest::kTension && R["force_top"].back() == 0 && R["force_base"].back() == 0 &&
       R["broken_ratio_tension"].back() + R["broken_ratio_shear"].back() == 0)
     throw RunFailed(c.file + ": the specimen lost contact with the platens without breaking (it slid or turned out "
                     "between them; nothing written): give the platens friction (test.platen_friction)");
@@ -474,16 +543,22 @@ std::string run_calibration(const CalibrationCase& c, const CalibrationOptions& 
     write_bonded_vtp(tmp + "/specimen_final.vtp", sim.particles.position, sim.particles.radius, sim.bonds.pairs(),
                      sim.bonds.failure_codes());
   });
+  if (c.test == CalibrationTest::kTension)
+    std::printf("tension: tensile strength %.4g MPa at grip strain %.4f; E = %.4g GPa, nu = %.4f (%zu records in [%.2f, %.2f] x peak)%s\n",
+                A.peak_stress * 1e-6, A.peak_strain, A.window_records >= 3 ? A.modulus.slope * 1e-9 : NAN,
+                A.window_records >= 3 ? A.poisson.slope : NAN, A.window_records, c.modulus_window[0], c.modulus_window[1],
+                c.lattice ? (", lattice by hand E = " + std::to_string(A.lattice_modulus * 1e-9) + " GPa, sigma_t = " +
+                             std::to_string(A.lattice_tensile_strength * 1e-6) + " MPa").c_str() : "");
   if (c.test == CalibrationTest::kUniaxial)
     std::printf("uniaxial: strength %.4g MPa at platen strain %.4f; E = %.4g GPa, nu = %.4f (%zu records in [%.2f, %.2f] x peak)%s\n",
                 A.peak_stress * 1e-6, A.peak_strain, A.window_records >= 3 ? A.modulus.slope * 1e-9 : NAN,
                 A.window_records >= 3 ? A.poisson.slope : NAN, A.window_records, c.modulus_window[0], c.modulus_window[1],
                 c.lattice ? (", lattice by hand E = " + std::to_string(A.lattice_modulus * 1e-9) + " GPa").c_str() : "");
-  if (c.test == CalibrationTest::kUniaxial && A.window_records >= 3 && !A.poisson_elastic())
+  if (c.test != CalibrationTest::kBrazilian && A.window_records >= 3 && !A.poisson_elastic())
     std::printf("warning: nu = %.3f is outside the elastic range (-1, 0.5): the lateral strain in [%.2f, %.2f] x peak includes "
                 "cracking (poisson_ratio_elastic = false in summary.json); a narrower test.modulus_window gives the elastic value\n",
                 A.poisson.slope, c.modulus_window[0], c.modulus_window[1]);
-  if (c.test != CalibrationTest::kUniaxial)
+  if (c.test == CalibrationTest::kBrazilian)
     std::printf("Brazilian: peak load %.4g N, 2P/(pi D t) = %.4g MPa; %s (%.0f%% of the broken bonds on the central part of the loaded diameter)\n", A.peak_force,
                 A.tensile_strength * 1e-6, A.split ? "a splitting failure" : "NO splitting failure: crushed at its loading points, not a tensile strength",
                 100 * A.central_break_share);
