@@ -35,6 +35,8 @@ struct ClumpStore {
 
   std::size_t size() const { return mass.size(); }
   bool active(std::size_t c) const { return member_begin[c + 1] > member_begin[c]; }
+  // Are particles i and j members of one rigid clump (no contact or bond force between them)?
+  bool same_body(std::size_t i, std::size_t j) const { return clump_of[i] >= 0 && clump_of[i] == clump_of[j]; }
 
   // Turns the given particles into one rigid clump (their velocities set its momentum);
   // makes the members kinematic in the particle store. Returns the clump index.

@@ -403,7 +403,6 @@ void Simulation::compute_forces() {
   const std::uint32_t* first = neighbors_.first.data();
   const std::uint32_t* second = neighbors_.second.data();
   ContactHistory* history = neighbors_.history.data();
-  const std::int32_t* clump_of = clumps.clump_of.data();
 
   // 1. ball-ball contacts, one pair at a time (no write to particle arrays: race-free)
   for_each_index(nb, parallel_worthwhile(np), [&](std::size_t b) {
@@ -414,7 +413,7 @@ void Simulation::compute_forces() {
       const Vec3 d = p.position[j] - p.position[i];
       const double ri = p.radius[i], rj = p.radius[j], rsum = ri + rj;
       const double dist2 = norm2(d);
-      const bool same_clump = clump_of[i] >= 0 && clump_of[i] == clump_of[j];  // rigid: no contact
+      const bool same_clump = clumps.same_body(i, j);  // rigid: no contact
       if (dist2 >= rsum * rsum || same_clump) {
         if (!(history[k].damping_force == Vec3{})) {  // just separated: second half of its damping work
           const Vec3 n = d / std::sqrt(dist2);
@@ -605,7 +604,6 @@ void Simulation::compute_bond_forces() {
   const double dt = settings.time_step;
   const std::size_t nbond = bonds.size();
   const std::size_t nb = (nbond + kBlock - 1) / kBlock;
-  const std::int32_t* clump_of = clumps.clump_of.data();
   bond_block_loaded_.assign(nb, 0);
   for_each_index(nb, parallel_worthwhile(nbond), [&](std::size_t blk) {
     const std::size_t end = std::min(nbond, (blk + 1) * kBlock);
@@ -617,7 +615,7 @@ void Simulation::compute_bond_forces() {
       }
       const std::uint32_t i = bonds.first[b], j = bonds.second[b];
       // a bond inside one clump is rigid with it: no deformation, no force (its state is kept)
-      if (clump_of[i] >= 0 && clump_of[i] == clump_of[j]) {
+      if (clumps.same_body(i, j)) {
         bond_force_[b] = bond_torque_first_[b] = bond_torque_second_[b] = Vec3{};
         continue;
       }
@@ -771,8 +769,7 @@ double Simulation::bond_strain_energy() const {
     const std::size_t end = std::min(nbond, (blk + 1) * kBlock);
     for (std::size_t b = blk * kBlock; b < end; ++b) {
       if (bonds.failure[b] != BondFailure::kIntact) continue;
-      const std::int32_t ci = clumps.clump_of[bonds.first[b]];
-      if (ci >= 0 && ci == clumps.clump_of[bonds.second[b]]) continue;
+      if (clumps.same_body(bonds.first[b], bonds.second[b])) continue;
       block += bond_energy(bonds.state[b], bond_section(bonds.radius[b]), bonds.kn[b], bonds.ks[b]);
     }
     strain += block;
@@ -789,54 +786,59 @@ EnergyLedger Simulation::energy() const {
   return e;
 }
 
-void Simulation::accumulate_stiffness(std::vector<double>& k_trans, std::vector<double>& k_rot, bool& any) const {
+template <class F>
+void Simulation::for_each_spring(F&& f) const {
   const Particles& p = particles;
-  const std::size_t n = p.size();
-  k_trans.assign(n, 0.0);
-  k_rot.assign(n, 0.0);
-  any = false;
-  // intact parallel bonds: k_n A + k_s A in translation, k_s J + k_n I (+ the shear spring's lever
-  // arm) in rotation (docs/physics.md §3)
   for (std::size_t b = 0; b < bonds.size(); ++b) {
     if (bonds.failure[b] != BondFailure::kIntact) continue;
-    if (clumps.clump_of[bonds.first[b]] >= 0 && clumps.clump_of[bonds.first[b]] == clumps.clump_of[bonds.second[b]])
-      continue;  // inside one rigid clump: carries no force
-    const BondSection sec = bond_section(bonds.radius[b]);
-    const double kt = (bonds.kn[b] + bonds.ks[b]) * sec.area;
-    const double kr = bonds.ks[b] * sec.polar + bonds.kn[b] * sec.inertia;
     const std::uint32_t i = bonds.first[b], j = bonds.second[b];
-    k_trans[i] += kt;
-    k_trans[j] += kt;
-    k_rot[i] += kr + bonds.ks[b] * sec.area * p.radius[i] * p.radius[i];
-    k_rot[j] += kr + bonds.ks[b] * sec.area * p.radius[j] * p.radius[j];
+    if (clumps.same_body(i, j)) continue;  // inside one rigid clump: carries no force
+    const BondSection sec = bond_section(bonds.radius[b]);
+    f(Spring{i, j, bonds.kn[b] * sec.area, bonds.ks[b] * sec.area, p.radius[i], p.radius[j], bonds.kn[b] * sec.inertia,
+             bonds.ks[b] * sec.polar, nullptr});
   }
   for (std::size_t k = 0; k < neighbors_.size(); ++k) {
     if (pair_kn_[k] <= 0.0) continue;
-    any = true;
     const std::uint32_t i = neighbors_.first[k], j = neighbors_.second[k];
-    const double kt = pair_kn_[k] + pair_ks_[k];
-    k_trans[i] += kt;
-    k_trans[j] += kt;
-    k_rot[i] += pair_ks_[k] * pair_arm_first_[k] * pair_arm_first_[k];
-    k_rot[j] += pair_ks_[k] * pair_arm_second_[k] * pair_arm_second_[k];
+    f(Spring{i, j, pair_kn_[k], pair_ks_[k], pair_arm_first_[k], pair_arm_second_[k], 0.0, 0.0,
+             &pair_table_(p.material[i], p.material[j])});
   }
-  // wall contacts: recompute stiffness from the current overlap
+  // wall contacts: stiffness from the current overlap
   const std::size_t nmat = materials.size();
   for (std::size_t wi = 0; wi < walls.size(); ++wi) {
     const Wall& w = walls[wi];
     for (std::uint32_t i : w.candidates) {
       const double s = w.distance(p.position[i]), r = p.radius[i];
       if (s >= r || !w.covers(p.position[i])) continue;
-      any = true;
       const PairProperties& pp = wall_props_[wi * nmat + p.material[i]];
       const double U = r - s;
-      const double kn = normal_response(settings.model, pp, r, U).stiffness;
-      const double ks = shear_stiffness(settings.model, pp, r, U);
-      k_trans[i] += kn + ks;
       const double arm = settings.model.wall_torque_arm == WallTorqueArm::kContactPoint ? s : r;
-      k_rot[i] += ks * arm * arm;
+      f(Spring{i, kWallSpring, normal_response(settings.model, pp, r, U).stiffness, shear_stiffness(settings.model, pp, r, U), arm,
+               0.0, 0.0, 0.0, &pp});
     }
   }
+}
+
+void Simulation::accumulate_stiffness(std::vector<double>& k_trans, std::vector<double>& k_rot, bool& any) const {
+  const std::size_t n = particles.size();
+  k_trans.assign(n, 0.0);
+  k_rot.assign(n, 0.0);
+  any = false;
+  // translation k_n + k_s; rotation k_s a^2 (+ a bond's k_s J + k_n I) (docs/physics.md §3)
+  for_each_spring([&](const Spring& s) {
+    if (s.j == kWallSpring) {
+      any = true;
+      k_trans[s.i] += s.kn + s.ks;
+      k_rot[s.i] += s.ks * s.arm_i * s.arm_i;
+      return;
+    }
+    if (s.props) any = true;  // a contact (bonds carry no properties)
+    const double kt = s.kn + s.ks, kr = s.twist + s.bend;
+    k_trans[s.i] += kt;
+    k_trans[s.j] += kt;
+    k_rot[s.i] += kr + s.ks * s.arm_i * s.arm_i;
+    k_rot[s.j] += kr + s.ks * s.arm_j * s.arm_j;
+  });
 }
 
 TimeStepEstimate Simulation::critical_time_step() const {
@@ -876,40 +878,17 @@ TimeStepEstimate Simulation::critical_time_step() const {
   bool any = false;
   double zeta = 0.0;
   const bool viscous = settings.model.damping == DampingLaw::kViscous;
-  for (std::size_t b = 0; b < bonds.size(); ++b) {
-    if (bonds.failure[b] != BondFailure::kIntact) continue;
-    const std::uint32_t i = bonds.first[b], j = bonds.second[b];
-    if (clumps.clump_of[i] >= 0 && clumps.clump_of[i] == clumps.clump_of[j]) continue;  // rigid: no force
-    const BondSection sec = bond_section(bonds.radius[b]);
-    add_pair(i, j, bonds.kn[b] * sec.area, bonds.ks[b] * sec.area, p.radius[i], p.radius[j],
-             std::max(bonds.kn[b] * sec.inertia, bonds.ks[b] * sec.polar));
-  }
-  for (std::size_t k = 0; k < neighbors_.size(); ++k) {
-    if (pair_kn_[k] <= 0.0) continue;
-    any = true;
-    const std::uint32_t i = neighbors_.first[k], j = neighbors_.second[k];
-    add_pair(i, j, pair_kn_[k], pair_ks_[k], pair_arm_first_[k], pair_arm_second_[k], 0.0);
-    if (viscous) {
-      const PairProperties& pp = pair_table_(p.material[i], p.material[j]);
-      zeta = std::max({zeta, pp.beta_normal, pp.beta_shear});
-    }
-  }
-  const std::size_t nmat = materials.size();
-  for (std::size_t wi = 0; wi < walls.size(); ++wi) {
-    const Wall& w = walls[wi];
-    for (std::uint32_t i : w.candidates) {
-      const double s = w.distance(p.position[i]), r = p.radius[i];
-      if (s >= r || !w.covers(p.position[i]) || !free_ball(i)) continue;
+  for_each_spring([&](const Spring& s) {
+    const bool wall = s.j == kWallSpring;
+    if (wall && !free_ball(s.i)) return;  // a fixed ball on a wall: no degree of freedom, no say in the damping
+    if (s.props) {  // a contact or a wall contact
       any = true;
-      const PairProperties& pp = wall_props_[wi * nmat + p.material[i]];
-      const double U = r - s;
-      const double kn = normal_response(settings.model, pp, r, U).stiffness;
-      const double ks = shear_stiffness(settings.model, pp, r, U);
-      const double arm = settings.model.wall_torque_arm == WallTorqueArm::kContactPoint ? s : r;
-      row[i] += std::max(kn * inv_m(i), ks * (inv_m(i) + arm * arm * inv_i(i)));
-      if (viscous) zeta = std::max({zeta, pp.beta_normal, pp.beta_shear});
+      if (viscous) zeta = std::max({zeta, s.props->beta_normal, s.props->beta_shear});
     }
-  }
+    if (!wall) return add_pair(s.i, s.j, s.kn, s.ks, s.arm_i, s.arm_j, std::max(s.bend, s.twist));
+    const std::uint32_t i = s.i;  // a wall: a body of infinite mass, only the diagonal block
+    row[i] += std::max(s.kn * inv_m(i), s.ks * (inv_m(i) + s.arm_i * s.arm_i * inv_i(i)));
+  });
   const double damping_factor = std::sqrt(1.0 + zeta * zeta) - zeta;
   TimeStepEstimate est;
   est.critical = std::numeric_limits<double>::infinity();

@@ -192,6 +192,20 @@ class Simulation {
   void compute_bond_forces();
   double contact_strain_energy() const;
   void accumulate_stiffness(std::vector<double>& k_trans, std::vector<double>& k_rot, bool& any) const;
+  // One spring acting now, as the stability and stiffness estimates see it: between balls i and j
+  // (j = kWallSpring: a wall contact of ball i), normal and shear stiffness [N/m], the lever arms of
+  // the shear spring, a bond's bending (k_n I) and twisting (k_s J) stiffness [N m], the pair's
+  // properties (contacts and walls; null for bonds).
+  static constexpr std::uint32_t kWallSpring = 0xffffffffu;
+  struct Spring {
+    std::uint32_t i, j;
+    double kn, ks, arm_i, arm_j, bend, twist;
+    const PairProperties* props;
+  };
+  // f(spring) for every intact bond between two bodies, every touching pair, every wall contact
+  // (in that order: the sums stay bit-identical).
+  template <class F>
+  void for_each_spring(F&& f) const;
   double bond_strain_energy() const;
   void half_kick();
   void drift();
