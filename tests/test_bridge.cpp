@@ -23,6 +23,7 @@
 
 #include "bridge_case.hpp"
 #include "bridge_run.hpp"
+#include "io/case_error.hpp"
 #include "io/hdf5_file.hpp"
 #include "io/json_reader.hpp"
 
@@ -132,6 +133,12 @@ TEST(Bridge, SymmetricRecordReproducesTheDiametralFemSolution) {
   EXPECT_EQ(full.workers, 2);
   std::ofstream(d / "full2.toml") << "[dem]\nresults = \"series\"\n[material]\nyoung_modulus = 1e9\npoisson_ratio = 0.2\n";
   read_bridge_case((d / "full2.toml").string());
+  fs::create_directories(d / "tens");
+  std::ofstream(d / "tens" / "summary.json") << "{\"test\": \"tension\", \"tensile_strength_Pa\": 4e7}";
+  std::ofstream(d / "full3.toml") << "[dem]\nresults = \"series\"\n[material]\nyoung_modulus = 1e9\npoisson_ratio = 0.2\ntension = \"tens\"\n";
+  EXPECT_FALSE(read_bridge_case((d / "full3.toml").string()).tension.empty());
+  std::ofstream(d / "bad3.toml") << "[dem]\nresults = \"series\"\n[material]\nyoung_modulus = 1e9\npoisson_ratio = 0.2\ntension = \"tens\"\nbrazilian = \"braz\"\n";
+  EXPECT_THROW(read_bridge_case((d / "bad3.toml").string()), CaseError);
   const std::set<std::string> read = bridge_case_keys().read_keys();
   for (const KeyDoc& k : bridge_case_keys().keys()) EXPECT_TRUE(read.count(k.key)) << k.key << " is documented but never read";
   fs::remove_all(d);
