@@ -581,7 +581,7 @@ void write_report(const BridgeCase& c, const DemSeries& S, const MaterialData& m
 
 std::string run_bridge(const BridgeCase& c, const BridgeOptions& o) {
   const std::string dir = o.output_dir.empty() ? c.output_directory : o.output_dir;
-  const std::string ck = dir + ".checkpoint";
+  const std::string ck = checkpoint_folder_path(dir);
   const bool resume = settle_checkpoint_folder(ck, dir, c.text, c.file, o.overwrite, o.resume, {}, "this bridge");
   check_results_folder(dir, o.overwrite);
   check_output_location(dir, "results folder");

@@ -1,5 +1,5 @@
 // Helpers of the tests that run the crushlab executable (CRUSHLAB_BINARY): a file's text, a number
-// from a JSON text by key (the first occurrence), and a command's exit code with its output in a log.
+// or an array from a JSON text by key (the first occurrence), and a command's exit code with its output in a log.
 #pragma once
 #include <sys/wait.h>
 
@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <vector>
 
 namespace crushlab_test {
 
@@ -21,6 +22,21 @@ inline double json_number(const std::string& json, const std::string& key) {
   const auto at = json.find("\"" + key + "\"");
   if (at == std::string::npos) return NAN;
   return std::stod(json.substr(json.find(':', at) + 1));
+}
+
+// The numbers of a JSON array by key (the first occurrence; empty when absent).
+inline std::vector<double> json_array(const std::string& json, const std::string& key) {
+  std::vector<double> v;
+  const auto at = json.find("\"" + key + "\"");
+  if (at == std::string::npos) return v;
+  std::size_t p = json.find('[', at) + 1;
+  const std::size_t end = json.find(']', p);
+  while (p < end) {
+    std::size_t used = 0;
+    v.push_back(std::stod(json.substr(p, end - p), &used));
+    p = json.find_first_not_of(" \n,", p + used);
+  }
+  return v;
 }
 
 // `crushlab <args>` with stdout and stderr in `log`; the exit code, -1 when killed.

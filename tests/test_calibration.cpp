@@ -16,6 +16,10 @@
 //  - generation with grain.shape = "cylinder": every micrograin inside the cylinder, the file
 //    carries the shape and the height and reads back; crushing cases refuse it; a Brazilian test
 //    on it reports 2P/(pi D t) of the largest platen force in its records (1e-6) and its judgement;
+//  - the Brazilian test of a bonded lattice disc (triangular layers: isotropic in its plane) in
+//    its elastic range: the coarse-grained sigma_x, sigma_z along the loaded diameter against the
+//    sphere-averaged Hondros field of the continuum disc the lattice stands for, within 6 % of
+//    |sigma_z| at the centre (the reasons: at the test);
 //  - bad calibration cases exit 1 naming the key, nothing written; results never replaced.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -248,6 +252,134 @@ TEST(Calibration, TensionLatticeGivesTheModulusAndTheStrengthByHand) {
   EXPECT_LT(std::abs(json_number(js, "poisson_ratio")), 1e-6);
   EXPECT_GT(json_number(js, "peak_strain_platen"), 0.0);
   fs::remove_all(d);
+}
+
+namespace {
+
+// Hondros' field for two opposite point loads P on a disc of diameter D and thickness t (in-plane
+// x, z; loads at z = +-D/2 along -+z; tension positive): the Flamant radial field of each load,
+// sigma = -(2P/(pi t)) (cos(theta)/r) e_r (x) e_r, plus the uniform tension 2P/(pi D t) that
+// frees the rim (Timoshenko & Goodier, Theory of Elasticity, 3rd ed., §41). On the loaded
+// diameter it is the closed form of calibration_run.cpp; here the whole field, so that it can be
+// averaged over the measurement sphere like the DEM stress.
+void hondros_field(double P, double D, double t, double x, double z, double& sxx, double& szz) {
+  sxx = szz = 2 * P / (M_PI * D * t);
+  for (double side : {1.0, -1.0}) {  // the load at z = side D/2, pushing along -side z
+    const double dx = x, dz = z - side * 0.5 * D, r = std::hypot(dx, dz), c = -side * dz / r;
+    const double s = -(2 * P / (M_PI * t)) * c / r;
+    sxx += s * dx * dx / (r * r), szz += s * dz * dz / (r * r);
+  }
+}
+
+// The average of the plane field over a sphere of radius a centred on the loaded diameter at
+// height z0: each (x, z) weighted by the chord 2 sqrt(a^2 - rho^2) of the sphere across the disc.
+void hondros_sphere_average(double P, double D, double t, double z0, double a, double& sxx, double& szz) {
+  const int n = 400;
+  double w = 0;
+  sxx = szz = 0;
+  for (int i = 0; i < n; ++i)
+    for (int k = 0; k < n; ++k) {
+      const double x = a * (-1 + (2 * i + 1.0) / n), dz = a * (-1 + (2 * k + 1.0) / n), rho2 = x * x + dz * dz;
+      if (rho2 >= a * a) continue;
+      const double wk = std::sqrt(a * a - rho2);
+      double fx, fz;
+      hondros_field(P, D, t, x, z0 + dz, fx, fz);
+      sxx += wk * fx, szz += wk * fz, w += wk;
+    }
+  sxx /= w, szz /= w;
+}
+
+}  // namespace
+
+// The Brazilian test in its elastic range against Hondros. The disc is a bonded lattice whose
+// elasticity is isotropic in the plane of the disc: in every layer a triangular lattice (six
+// neighbours at 60°: a plane elastic tensor with a six-fold axis is isotropic), the layers stacked
+// straight along the axis, so that every layer's topmost micrograin lies on one line across the
+// thickness and the flat platens put a line load on the disc. The micrograins are 1e-3 of a
+// diameter apart (bonds only: linear) and too strong to break. The plane stress of a disc under
+// boundary loads does not depend on the elastic constants (Michell), so Hondros' field applies
+// whatever E and nu the lattice has; it is compared, sphere-averaged like the DEM stress (its
+// curvature alone moves the average by up to 8 % near z = D/4 from the value at the centre of the
+// sphere), for the continuum disc the lattice stands for: each site of a layer stands for its cell
+// of area (sqrt(3)/2) s^2, so the disc has D_eff = 2 sqrt(N_layer (sqrt(3)/2) s^2 / pi) (5.6 % less
+// than the outer diameter 2 (rim + R): the sites fill a circle of radius rim, not rim + R) and
+// t = layers x s. With the outer D instead, sigma_x and sigma_z are 6-12 % larger than Hondros.
+// Tolerance, 6 % of |sigma_z| at the centre (= 3 x 2P/(pi D_eff t)) at each of the 7 points
+// (measured: 4.2 % at most; 2.6 % on a disc 29 across: the error goes as s/D; docs/calibration.md),
+// for what a lattice disc 18 micrograins across is not: the measurement sphere (radius D/6 = 3 spacings, ~135 micrograins) counts micrograins by
+// their centre (< 1 % on this lattice); the load enters through the top micrograin and its two
+// neighbours below (a point load only at distances >> s; the sphere at z = D/4 reaches to 1.5
+// spacings from it); the bonds add a bending stiffness
+// (a couple-stress length of order s). The loading is slow enough that the two platen forces
+// agree to 1e-3 at the profile's record (a faster one makes the disc bounce between the platens).
+TEST(Calibration, BrazilianLatticeDiscFollowsHondrosInTheElasticRange) {
+  const fs::path d = temp_dir("hondros");
+  const double R = 0.25e-3, s = 2 * R * (1 + 1e-3), row = 0.5 * std::sqrt(3.0) * s;
+  const int rows = 10, layers = 7;  // rows of the lattice from the centre to the top micrograin
+  const double rim = rows * row;    // the top and bottom micrograins' centres lie on it
+  GrainGeometry g;
+  for (int k = 0; k < layers; ++k)
+    for (int j = -rows; j <= rows; ++j)
+      for (int i = -2 * rows; i <= 2 * rows; ++i) {
+        const double x = (i + 0.5 * j) * s, y = j * row;  // file axes: the disc in x-y, its axis z
+        if (std::hypot(x, y) <= rim * (1 + 1e-12)) g.centres.push_back({x, y, (k - 0.5 * (layers - 1)) * s}), g.radii.push_back(R);
+      }
+  for (std::uint32_t a = 0; a < g.centres.size(); ++a)
+    for (std::uint32_t b = a + 1; b < g.centres.size(); ++b)
+      if (norm(g.centres[a] - g.centres[b]) < 1.01 * s) g.bonds.push_back({a, b});
+  g.cylinder = true;
+  g.diameter = 2 * (rim + R);
+  g.height = layers * s;
+  char num[32];
+  std::snprintf(num, sizeof num, "%.17g", g.diameter), g.metadata["diameter_m"] = num;
+  std::snprintf(num, sizeof num, "%.17g", g.height), g.metadata["height_m"] = num;
+  g.metadata["shape"] = "cylinder";
+  write_grain_file((d / "disc.txt").string(), g);
+  const double D = g.diameter, t = g.height;
+  std::printf("  lattice disc: %zu micrograins (%d layers), %zu bonds, D = %.4g mm, t = %.4g mm\n", g.radii.size(), layers,
+              g.bonds.size(), 1e3 * D, 1e3 * t);
+  std::ofstream(d / "braz.toml") << "name = \"hondros\"\n[specimen]\npath = \"disc.txt\"\n"
+                                    "[material]\nyoung_modulus = 90e9\npoisson_ratio = 0.08\ndensity = 2650.0\nfriction = 0.55\n"
+                                    "[bond]\nnormal_stiffness = 4.75e14\ntensile_strength = 1e12\nshear_strength = 1e12\n"
+                                    "[test]\nkind = \"brazilian\"\nplaten_velocity = 0.002\nmax_strain = 1e-4\nrecord_interval = 20\n";
+  ASSERT_EQ(run("calibrate " + (d / "braz.toml").string() + " --output " + (d / "out").string() + " --threads 1", d / "log"), 0)
+      << slurp(d / "log");
+  const std::string js = slurp(d / "out" / "summary.json");
+  EXPECT_EQ(json_number(js, "largest_fragment_fraction"), 1.0);  // not a bond broke
+  const double P = json_number(js, "force_N");  // the profile's record (nearest half the peak)
+  ASSERT_GT(P, 0.0);
+  {  // quasi-static at that record: the base carries what the top platen pushes
+    std::ifstream in(d / "out" / "records.csv");
+    std::string line, cell;
+    std::getline(in, line);
+    std::vector<std::string> h;
+    for (std::istringstream hs(line); std::getline(hs, cell, ',');) h.push_back(cell);
+    const std::size_t top = std::find(h.begin(), h.end(), "force_top [N]") - h.begin(), base = std::find(h.begin(), h.end(), "force_base [N]") - h.begin();
+    ASSERT_LT(std::max(top, base), h.size());
+    for (long r = 0; r <= long(json_number(js, "record")); ++r) std::getline(in, line);
+    std::vector<double> v;
+    for (std::istringstream vs(line); std::getline(vs, cell, ',');) v.push_back(std::stod(cell));
+    ASSERT_EQ(v.size(), h.size());
+    EXPECT_NEAR(v[top], P, 1e-9 * P);  // JSON: 10 digits
+    EXPECT_NEAR(v[base], P, 1e-3 * P);
+  }
+  const std::vector<double> z = crushlab_test::json_array(js, "z_m"), sx = crushlab_test::json_array(js, "sigma_xx_Pa"),
+                            sz = crushlab_test::json_array(js, "sigma_zz_Pa");
+  ASSERT_EQ(z.size(), 7u);
+  ASSERT_EQ(sx.size(), z.size());
+  ASSERT_EQ(sz.size(), z.size());
+  const double cell = 0.5 * std::sqrt(3.0) * s * s, D_eff = 2 * std::sqrt(double(g.radii.size()) / layers * cell / M_PI);
+  const double a = std::min(0.5 * t, D / 6), scale = 3 * 2 * P / (M_PI * D_eff * t);  // the product's measurement spheres
+  std::printf("  D_eff = %.4g mm (outer D %.4g mm); the profile's record: P = %.4g N\n", 1e3 * D_eff, 1e3 * D, P);
+  for (std::size_t k = 0; k < z.size(); ++k) {
+    double hx, hz;
+    hondros_sphere_average(P, D_eff, t, z[k], a, hx, hz);
+    std::printf("  z/D = %+.3f: sigma_x DEM %8.4g Hondros %8.4g MPa, sigma_z DEM %8.4g Hondros %8.4g MPa (errors %+.1f%%, %+.1f%% of |sigma_z(0)|)\n",
+                z[k] / D, 1e-6 * sx[k], 1e-6 * hx, 1e-6 * sz[k], 1e-6 * hz, 100 * (sx[k] - hx) / scale, 100 * (sz[k] - hz) / scale);
+    EXPECT_NEAR(sx[k], hx, 0.06 * scale) << "z = " << z[k];
+    EXPECT_NEAR(sz[k], hz, 0.06 * scale) << "z = " << z[k];
+  }
+  if (!HasFailure()) fs::remove_all(d);
 }
 
 TEST(Calibration, BadCasesNameTheKeyAndWriteNothing) {

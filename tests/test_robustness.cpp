@@ -4,7 +4,9 @@
 //    one clear error, exit 1, and leaves neither a results folder nor a temporary one;
 //  - a crushing series killed with SIGKILL and resumed gives the tests.csv of a straight run;
 //    leftovers of killed runs are recognised: a stale checkpoint next to complete results, stale
-//    ".partial-<pid>" folders, a grain file's .json without the grain file.
+//    ".partial-<pid>" folders, a grain file's .json without the grain file;
+//  - --overwrite replaces only what crushlab wrote: never /, the current folder or its
+//    ancestors, or a user's folder or file.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/mount.h>
@@ -18,6 +20,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 namespace fs = std::filesystem;
 
@@ -220,7 +223,9 @@ TEST(Robustness, KilledSeriesResumesToTheSameResultsAndLeftoversAreHandled) {
 TEST(Robustness, GrainFilePropertiesWithoutTheGrainFileAreReplaced) {
   const fs::path d = scratch("generate");
   std::ofstream(d / "g.toml") << "[grain]\ndiameter = 1.2e-3\nd_min = 0.4e-3\nd_max = 0.5e-3\n[output]\nfile = \"g.txt\"\n";
-  std::ofstream(d / "g.txt.json") << "{ left by a killed run";
+  // killed between moving the properties and the grain file into place (complete files: each is
+  // written under a temporary name and renamed)
+  std::ofstream(d / "g.txt.json") << "{\n  \"name\": \"left by a killed run\",\n  \"micrograin_volume_m3\": 1e-9\n}\n";
   fs::create_directories(d / "g.txt.partial-999999999");
   CliRun r = run(d, "generate " + (d / "g.toml").string() + " --quiet");
   ASSERT_EQ(r.rc, 0) << r.err;
@@ -230,6 +235,68 @@ TEST(Robustness, GrainFilePropertiesWithoutTheGrainFileAreReplaced) {
   r = run(d, "generate " + (d / "g.toml").string() + " --quiet");  // now it exists: refused
   EXPECT_EQ(r.rc, 1);
   EXPECT_NE(r.err.find("exists already"), std::string::npos) << r.err;
+  // --overwrite replaces only crushlab's files: not a user's file at the grain file's name or its
+  // siblings' (with or without the grain file), nothing of them touched
+  const std::string mine = "my notes\n";
+  for (const char* f : {"h.txt", "k.txt.json", "m.txt.vtp"}) {
+    std::ofstream(d / f) << mine;
+    const std::string out = (d / std::string(f).substr(0, 5)).string();
+    r = run(d, "generate " + (d / "g.toml").string() + " --quiet --output " + out + " --overwrite");
+    EXPECT_EQ(r.rc, 1) << f;
+    EXPECT_NE(r.err.find("was not written by crushlab generate"), std::string::npos) << f << ": " << r.err;
+    EXPECT_NE(r.err.find(f), std::string::npos) << r.err;
+    EXPECT_EQ(slurp(d / f), mine) << f;
+    EXPECT_FALSE(fs::exists(out) && std::string(f) != "h.txt") << f;
+  }
+  fs::remove_all(d);
+}
+
+// --overwrite replaces only what crushlab wrote, and never a folder the command runs in: the
+// filesystem root, the current folder and its ancestors are refused (with or without
+// --overwrite), so is a folder of the user's; a crushlab results folder (its marker file, or a
+// summary.json of an older crushlab) is replaced. Nothing is deleted by a refused command.
+TEST(Robustness, OverwriteReplacesOnlyCrushlabResultsFolders) {
+  const fs::path d = scratch("overwrite");
+  fs::create_directories(d / "work" / "here");
+  const fs::path here = d / "work" / "here";
+  std::ofstream(here / "scene.toml") << "[simulation]\nduration = 2e-8\ntime_step = 1e-8\n[[material]]\nname = \"q\"\n"
+                                        "young_modulus = 90e9\npoisson_ratio = 0.08\ndensity = 2650.0\n[[particle]]\n"
+                                        "material = \"q\"\nposition = [0, 0, 1e-3]\nradius = 1e-3\n";
+  std::ofstream(here / "keep.txt") << "keep";
+  fs::create_directories(d / "mine");
+  std::ofstream(d / "mine" / "data.txt") << "data";
+  const std::string cd = "cd " + here.string() + " && ";
+  struct Refused { std::string output, expect; };
+  const std::vector<Refused> refused = {
+      {".", "is the current folder"}, {"./", "is the current folder"}, {"..", "one of its ancestors"},
+      {"../..", "one of its ancestors"}, {here.string() + "/", "is the current folder"}, {"/", "filesystem root"},
+      {"/tmp/..", "filesystem root"}, {(d / "mine").string(), "not a crushlab results folder"}};
+  for (const Refused& x : refused)
+    for (const char* ow : {" --overwrite", ""}) {
+      if (*ow && x.output[0] == '/' && x.expect == "filesystem root") continue;  // never risk / itself: without --overwrite only
+      const CliRun r = run(d, "run scene.toml --quiet --threads 1 --output " + x.output + ow, cd);
+      EXPECT_EQ(r.rc, 1) << x.output << ow;
+      const std::string expect = *ow || x.expect != "not a crushlab results folder" ? x.expect : "exists already";
+      EXPECT_NE(r.err.find(expect), std::string::npos) << x.output << ow << ": " << r.err;
+      EXPECT_EQ(r.out.find("finished"), std::string::npos) << x.output << ": computed before refusing";
+    }
+  EXPECT_EQ(slurp(here / "keep.txt"), "keep");
+  EXPECT_EQ(slurp(here / "scene.toml").substr(0, 12), "[simulation]");
+  EXPECT_EQ(slurp(d / "mine" / "data.txt"), "data");
+  EXPECT_TRUE(fs::exists("/tmp"));
+  // a results folder written by crushlab (trailing separator: the same folder) is replaced
+  CliRun r = run(d, "run scene.toml --quiet --threads 1 --output res/", cd);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_TRUE(fs::exists(here / "res" / ".crushlab-results"));
+  EXPECT_FALSE(fs::exists(here / "res" / ".checkpoint")) << "the checkpoint belongs beside the folder";
+  std::ofstream(here / "res" / "extra") << "x";
+  r = run(d, "run scene.toml --quiet --threads 1 --output res --overwrite", cd);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_FALSE(fs::exists(here / "res" / "extra"));
+  // ... so is one of an older crushlab (no marker; its summary.json names crushlab)
+  fs::remove(here / "res" / ".crushlab-results");
+  r = run(d, "run scene.toml --quiet --threads 1 --output res --overwrite", cd);
+  EXPECT_EQ(r.rc, 0) << r.err;
   fs::remove_all(d);
 }
 

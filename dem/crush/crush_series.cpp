@@ -339,7 +339,7 @@ CrushSeriesResult run_crush_series(const CrushCase& c, const CrushOptions& o_in)
   if (!root) o.progress = false;
   CrushSeriesResult out;
   const std::string dir = o.output_dir.empty() ? c.output_directory : o.output_dir;
-  const std::string ck = dir + ".checkpoint";
+  const std::string ck = checkpoint_folder_path(dir);
   const long n = o.tests > 0 ? o.tests : c.tests;
   out.tests.resize(n);
   std::vector<long> todo;

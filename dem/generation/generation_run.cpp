@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 
 #include "io/case_error.hpp"
 #include "io/grain_file.hpp"
@@ -43,8 +44,27 @@ std::string properties_json(const GenerationCase& c, const GenerationReport& r, 
 std::string run_generation(GenerationCase c, const GenerationRunOptions& o) {
   const std::string out = o.output.empty() ? c.output : o.output;
   if (out.empty()) throw OutputError("generate: the output file name is empty");
-  if (fs::exists(out) && !o.overwrite) throw CaseError(out + ": exists already; pass --overwrite to replace it");
   if (fs::is_directory(out)) throw OutputError(out + ": is a folder, not a grain file");
+  // The three files written; an existing one is replaced only with --overwrite (or, for the .json
+  // and .vtp without the grain file, as the leftovers of an interrupted run), and only when
+  // crushlab wrote it (a grain file, its properties, its ParaView file): never a user's file.
+  const auto head = [](const std::string& f) {
+    std::ifstream in(f, std::ios::binary);
+    std::string h(4096, '\0');
+    in.read(h.data(), static_cast<std::streamsize>(h.size()));
+    h.resize(static_cast<std::size_t>(in.gcount()));
+    return h;
+  };
+  const std::pair<std::string, std::string> written[3] = {
+      {out, "# crushlab macrograin"}, {out + ".json", "\"micrograin_volume_m3\""}, {out + ".vtp", "<VTKFile"}};
+  for (const auto& [f, mark] : written) {
+    if (!fs::exists(f)) continue;
+    const bool leftover = f != out && !fs::exists(out);  // the grain file is moved into place last
+    if (!o.overwrite && !leftover) throw CaseError(f + ": exists already; pass --overwrite to replace it");
+    if (fs::is_directory(f) || head(f).find(mark) == std::string::npos)
+      throw CaseError(f + ": exists and was not written by crushlab generate (no '" + mark +
+                      "' at its start); --overwrite replaces only crushlab's files: move it away or choose another output file");
+  }
   check_output_location(fs::path(out).parent_path().empty() ? "." : fs::path(out).parent_path().string(), "grain file folder");
   // the size of the box of step 1, refused before it is allocated
   c.spec.progress = o.progress;

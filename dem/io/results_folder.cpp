@@ -10,6 +10,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <algorithm>
 #include <sstream>
 
 #include <toml++/toml.h>
@@ -19,9 +20,53 @@
 namespace crushlab {
 namespace fs = std::filesystem;
 
+std::string results_folder_path(const std::string& dir) {
+  auto own_name = [](fs::path p) {  // "a/b/" -> "a/b"
+    while (!p.has_filename() && p.has_relative_path()) p = p.parent_path();
+    return p;
+  };
+  fs::path p = own_name(fs::path(dir).lexically_normal());
+  const std::string f = p.filename().string();
+  if (p.empty() || f == "." || f == "..") {
+    std::error_code ec;
+    p = own_name(fs::absolute(p.empty() ? fs::path(".") : p, ec).lexically_normal());
+  }
+  return p.string();
+}
+
+std::string checkpoint_folder_path(const std::string& dir) { return results_folder_path(dir) + ".checkpoint"; }
+
+bool is_results_folder(const std::string& dir) {
+  std::error_code ec;
+  if (fs::exists(fs::path(dir) / kResultsMarker, ec)) return true;
+  std::ifstream f(fs::path(dir) / "summary.json");
+  std::string head(4096, '\0');
+  f.read(head.data(), static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<std::size_t>(f.gcount()));
+  return head.find("\"crushlab") != std::string::npos;
+}
+
 void check_results_folder(const std::string& dir, bool overwrite) {
-  if (fs::exists(dir) && !overwrite)
+  const std::string d = results_folder_path(dir);
+  std::error_code ec;
+  const fs::path target = fs::weakly_canonical(fs::absolute(d, ec), ec);
+  if (target.empty() || !target.has_relative_path())
+    throw CaseError(dir + ": the filesystem root cannot be a results folder; choose a new folder for the results");
+  const fs::path here = fs::weakly_canonical(fs::current_path(ec), ec);
+  if (!here.empty()) {
+    const auto [t_end, h_at] = std::mismatch(target.begin(), target.end(), here.begin(), here.end());
+    if (t_end == target.end())
+      throw CaseError(dir + ": is the current folder" + std::string(h_at == here.end() ? "" : " or one of its ancestors") +
+                      ", which cannot be a results folder; choose a new folder for the results");
+  }
+  if (!fs::exists(d, ec)) return;
+  if (!fs::is_directory(d, ec)) throw CaseError(dir + ": exists and is not a folder; choose another output folder");
+  if (!overwrite)
     throw CaseError(dir + ": results folder exists already; pass --overwrite to replace it, or choose another output folder");
+  if (!is_results_folder(d))
+    throw CaseError(dir + ": exists and is not a crushlab results folder (it holds no " + kResultsMarker +
+                    " or crushlab summary.json); --overwrite replaces only a folder crushlab wrote: move it away or "
+                    "choose another output folder");
 }
 
 void check_output_location(const std::string& dir, const std::string& what) {
@@ -75,7 +120,7 @@ int remove_stale_partials(const std::string& path) {
   return removed;
 }
 
-StagedFolder::StagedFolder(std::string dir, bool overwrite) : dir_(std::move(dir)), overwrite_(overwrite) {
+StagedFolder::StagedFolder(std::string dir, bool overwrite) : dir_(results_folder_path(dir)), overwrite_(overwrite) {
   check_results_folder(dir_, overwrite_);
   check_output_location(dir_, "results folder");
   std::error_code ec;
@@ -87,8 +132,14 @@ StagedFolder::StagedFolder(std::string dir, bool overwrite) : dir_(std::move(dir
     tmp_ = dir_ + ".partial-" + std::to_string(::getpid());
     fs::remove_all(tmp_);
     fs::create_directories(tmp_);
-  } catch (const fs::filesystem_error& e) {
-    throw OutputError(dir_ + ": cannot create the results folder: " + e.code().message());
+    write_text_file(tmp_ + "/" + kResultsMarker, "a results folder written by crushlab: --overwrite may replace it\n");
+  } catch (const std::exception& e) {
+    std::error_code ec2;  // the constructor failed: the destructor will not run
+    if (!tmp_.empty()) fs::remove_all(tmp_, ec2);
+    for (auto it = created_parents_.rbegin(); it != created_parents_.rend(); ++it) fs::remove(*it, ec2);
+    if (const auto* f = dynamic_cast<const fs::filesystem_error*>(&e))
+      throw OutputError(dir_ + ": cannot create the results folder: " + f->code().message());
+    throw;
   }
 }
 

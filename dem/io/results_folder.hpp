@@ -13,7 +13,20 @@
 
 namespace crushlab {
 
-// Throws CaseError if `dir` exists and !overwrite (call before any long computation too).
+// The folder `dir` names, written so that its last component is the folder's own name: trailing
+// separators and "." / ".." resolved ("results/x/" -> "results/x", "." -> the absolute current
+// folder), so that "<dir>.partial-<pid>" and "<dir>.checkpoint" lie beside it, never inside it.
+std::string results_folder_path(const std::string& dir);
+// "<dir>.checkpoint" of results_folder_path(dir): where a restartable command keeps its state.
+std::string checkpoint_folder_path(const std::string& dir);
+// A folder crushlab wrote: it holds the marker file kResultsMarker (every StagedFolder writes
+// it), or a summary.json naming crushlab (folders written before the marker).
+inline constexpr const char* kResultsMarker = ".crushlab-results";
+bool is_results_folder(const std::string& dir);
+// Before any long computation (and again before the results are moved into place): throws
+// CaseError if `dir` is the filesystem root, the current folder or one of its ancestors; if it
+// exists and !overwrite; or if it exists and is not a crushlab results folder (--overwrite
+// replaces only what crushlab wrote: never a folder of the user's, its inputs, or /).
 void check_results_folder(const std::string& dir, bool overwrite);
 // Before a computation: `dir` is not empty, not a file, and can be created where it is to go
 // (its nearest existing ancestor is a writable directory; a probe folder is created and

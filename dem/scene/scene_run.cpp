@@ -391,7 +391,7 @@ void print_summary(const Simulation& s, const std::string& stop_reason, double w
 
 std::string run_scene(SceneCase& c, const RunOptions& o) {
   const std::string dir = o.output_dir.empty() ? c.output.directory : o.output_dir;
-  const std::string ck = dir + ".checkpoint";
+  const std::string ck = checkpoint_folder_path(dir);
   const bool resume = settle_checkpoint_folder(ck, dir, c.text, c.file, o.overwrite, o.resume, {"state.bin"}, "this case");
   check_results_folder(dir, o.overwrite);
   check_output_location(dir, "results folder");
