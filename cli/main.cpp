@@ -15,8 +15,11 @@
 #include <omp.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
+#include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -43,6 +46,7 @@
 #include "io/vtk_writer.hpp"
 #include "scene/scene_run.hpp"
 #include "io/case_error.hpp"
+#include "io/checked_table.hpp"
 #include "scene/scene_case.hpp"
 
 using namespace crushlab;
@@ -56,7 +60,8 @@ const char* kUsage =
     "  crushlab run <case.toml> [--overwrite] [--resume] [--threads N] [--output DIR] [--quiet]\n"
     "      run a scene case; results go to [output] directory (default results/<case name>)\n"
     "  crushlab check <case.toml>\n"
-    "      validate a case file and print what it sets up; writes nothing\n"
+    "      validate a case file of any kind (scene, grain, crush, oedometer, calibration, bridge,\n"
+    "      fem: told by its tables) as its command would, and print what it sets up; writes nothing\n"
     "  crushlab generate <grain.toml> [--output FILE] [--overwrite]\n"
     "      generate a bonded macrograin (report §2 steps 1-6); writes FILE (grain file),\n"
     "      FILE.json (its properties) and FILE.vtp (ParaView: balls and bonds)\n"
@@ -97,6 +102,7 @@ const char* kUsage =
 
 struct Args {
   std::vector<std::string> positional;
+  std::vector<std::string> given;  // the options given, as typed ("--threads")
   bool overwrite = false, quiet = false, resume = false;
   int threads = -1;
   long steps = 2000, warmup = 200;
@@ -126,8 +132,10 @@ std::vector<std::string> split_list(const std::string& opt, const std::string& v
 
 long parse_long(const std::string& opt, const std::string& v, long lo, long hi) {
   char* end = nullptr;
+  errno = 0;
   const long x = std::strtol(v.c_str(), &end, 10);
-  if (v.empty() || *end != '\0' || x < lo || x > hi)
+  const bool digits = !v.empty() && (std::isdigit(static_cast<unsigned char>(v[0])) || v[0] == '-' || v[0] == '+');  // no blanks
+  if (!digits || *end != '\0' || errno == ERANGE || x < lo || x > hi)
     throw CaseError("command line: " + opt + " expects an integer in [" + std::to_string(lo) + ", " +
                     std::to_string(hi) + "], got '" + v + "'");
   return x;
@@ -141,6 +149,7 @@ Args parse(int argc, char** argv, int from) {
       if (i + 1 >= argc) throw CaseError("command line: " + s + " needs a value");
       return argv[++i];
     };
+    if (!s.empty() && s[0] == '-') a.given.push_back(s);
     if (s == "--overwrite") a.overwrite = true;
     else if (s == "--quiet") a.quiet = true;
     else if (s == "--resume") a.resume = true;
@@ -181,6 +190,41 @@ Args parse(int argc, char** argv, int from) {
   return a;
 }
 
+// The options each command takes; any other is refused (a typo or an option of another command
+// would otherwise be ignored without a word).
+const std::vector<std::pair<std::string, std::vector<std::string>>> kCommandOptions = {
+    {"run", {"--overwrite", "--resume", "--threads", "--output", "--quiet"}},
+    {"check", {}},
+    {"generate", {"--output", "--overwrite", "--quiet", "--study", "--seeds", "--workers"}},
+    {"crush", {"--tests", "--workers", "--output", "--overwrite", "--resume", "--quiet"}},
+    {"size-effect", {"--output", "--overwrite"}},
+    {"bench", {"--packing", "--steps", "--warmup", "--threads"}},
+    {"oedometer", {"--output", "--overwrite", "--resume", "--threads", "--load-steps", "--quiet"}},
+    {"oedometer-report", {"--points", "--points-stress", "--output", "--overwrite"}},
+    {"calibrate", {"--output", "--overwrite", "--threads", "--quiet"}},
+    {"bridge", {"--output", "--overwrite", "--resume", "--quiet"}},
+    {"keys", {}},
+};
+
+void check_options(const std::string& cmd, const Args& a) {
+  for (const auto& [name, allowed] : kCommandOptions) {
+    if (name != cmd) continue;
+    for (const std::string& g : a.given)
+      if (std::find(allowed.begin(), allowed.end(), g) == allowed.end()) {
+        std::string list;
+        for (const std::string& o : allowed) list += (list.empty() ? "" : ", ") + o;
+        throw CaseError("command line: " + g + " is not an option of crushlab " + cmd + " (" +
+                        (list.empty() ? "it takes none" : "its options: " + list) + ")");
+      }
+    if (cmd == "generate" && a.study.empty())
+      for (const char* o : {"--seeds", "--workers"})
+        if (std::find(a.given.begin(), a.given.end(), o) != a.given.end())
+          throw CaseError(std::string("command line: generate: ") + o + " belongs to a generation study (--study DIR)");
+    if (cmd == "generate" && !a.study.empty() && !a.output.empty())
+      throw CaseError("command line: generate: --output names a grain file; a study writes into --study DIR");
+  }
+}
+
 // The 25,000-sphere fixture committed in bench/ (found from the executable: <repo>/build/bin/).
 std::string default_packing() {
   namespace fs = std::filesystem;
@@ -195,6 +239,7 @@ int cmd_run(const Args& a, bool check_only) {
   if (a.positional.size() != 1) throw CaseError(std::string("command line: ") + (check_only ? "check" : "run") + " expects exactly one case file");
   SceneCase c = read_scene_case(a.positional[0]);
   if (check_only) {
+    check_scene(c);
     std::printf("%s: valid — %zu particles, %zu walls, %zu materials, duration %g s, output %s\n", c.file.c_str(),
                 c.sim.particles.size(), c.sim.walls.size(), c.sim.materials.size(), c.duration,
                 c.output.directory.c_str());
@@ -207,6 +252,57 @@ int cmd_run(const Args& a, bool check_only) {
   o.progress = !a.quiet;
   o.resume = a.resume;
   run_scene(c, o);
+  return 0;
+}
+
+// `crushlab check <case>`: the kind of case from its tables, then that kind's own reader (every
+// key, range and referenced file checked as the command itself would), writing nothing.
+std::string case_kind(const std::string& file) {
+  const toml::table t = parse_case_file(file);
+  auto has = [&](const char* k) { return t.contains(k); };
+  if (has("simulation")) return "scene";
+  if (has("specimen") || has("test")) return "calibration";
+  if (has("box") || t["grain"].is_array()) return "oedometer";
+  if (has("dem")) return "bridge";
+  if (has("mesh") || has("load")) return "fem";
+  if (has("compression") || has("series")) return "crush";
+  if (has("grain")) return "generation";
+  throw CaseError(file + ": cannot tell what kind of case this is: a scene case has [simulation]; a grain [grain] and "
+                  "[output]; a crushing series [grain], [compression] and [series]; an oedometer [box] and [[grain]]; "
+                  "a calibration [specimen] and [test]; a bridge [dem]; a FEM case [mesh] or [load] "
+                  "(crushlab keys <kind> lists the keys of each)");
+}
+
+int cmd_check(const Args& a) {
+  if (a.positional.size() != 1) throw CaseError("command line: check expects exactly one case file");
+  const std::string& file = a.positional[0];
+  const std::string kind = case_kind(file);
+  if (kind == "scene") return cmd_run(a, true);
+  if (kind == "fem") {  // the FEM reader lives in crushlab-fem (deal.II)
+    const std::string fem = (std::filesystem::read_symlink("/proc/self/exe").parent_path() / "crushlab-fem").string();
+    char check_flag[] = "--check";
+    std::vector<char*> args{const_cast<char*>(fem.c_str()), check_flag, const_cast<char*>(file.c_str()), nullptr};
+    execv(fem.c_str(), args.data());
+    throw std::runtime_error("cannot start " + fem + " (build the crushlab-fem target)");
+  }
+  std::string what;
+  if (kind == "generation") {
+    const GenerationCase c = read_generation_case(file);
+    what = "grain " + c.spec.name + ", output " + c.output;
+  } else if (kind == "crush") {
+    const CrushCase c = read_crush_case(file);
+    what = "crushing series " + c.name;
+  } else if (kind == "oedometer") {
+    const OedometerCase c = read_oedometer_case(file);
+    what = "oedometer " + c.name;
+  } else if (kind == "calibration") {
+    const CalibrationCase c = read_calibration_case(file);
+    what = std::string(calibration_test_name(c.test)) + " test " + c.name;
+  } else {
+    const BridgeCase c = read_bridge_case(file);
+    what = "bridge " + c.name;
+  }
+  std::printf("%s: valid %s case — %s\n", file.c_str(), kind.c_str(), what.c_str());
   return 0;
 }
 
@@ -383,8 +479,9 @@ int main(int argc, char** argv) {
       throw std::runtime_error("cannot start " + fem + " (build the crushlab-fem target)");
     }
     const Args a = parse(argc, argv, 2);
+    check_options(cmd, a);
     if (cmd == "run") return cmd_run(a, false);
-    if (cmd == "check") return cmd_run(a, true);
+    if (cmd == "check") return cmd_check(a);
     if (cmd == "bench") return cmd_bench(a);
     if (cmd == "keys") return cmd_keys(a);
     if (cmd == "generate") return cmd_generate(a);

@@ -365,13 +365,15 @@ void check_fem_case(const std::string& file) { read_case(file); }
 int run_fem_command(const std::vector<std::string>& args) {
   const bool root = MpiSession::rank() == 0;
   std::string case_file, output;
-  bool overwrite = false;
+  bool overwrite = false, check_only = false;  // --check: read and validate the case, write nothing (crushlab check)
   for (size_t i = 0; i < args.size(); ++i) {
     if (args[i] == "--keys") {
       if (root) std::cout << fem_case_keys().markdown_all();
       return 0;
     } else if (args[i] == "--overwrite") {
       overwrite = true;
+    } else if (args[i] == "--check") {
+      check_only = true;
     } else if (args[i] == "--output") {
       if (i + 1 >= args.size()) { if (root) usage(std::cerr); return 1; }
       output = args[++i];
@@ -398,6 +400,10 @@ int run_fem_command(const std::vector<std::string>& args) {
   } catch (const CaseError& e) {
     if (root) std::cerr << e.what() << "\n";
     return 1;
+  }
+  if (check_only) {
+    if (root) std::cout << case_file << ": valid fem case\n";
+    return 0;
   }
   if (!output.empty()) c.output_directory = output;
   try {

@@ -173,15 +173,15 @@ TEST(Cli, BadCaseExitsNonZeroAndWritesNothing) {
 
 TEST(Cli, TimeStepAboveTheCriticalEstimateIsRejectedUnlessForced) {
   const fs::path d = scratch("cli_dt");
-  std::string text = kValidCase;
-  text.replace(text.find("time_step = \"auto\""), 18, "time_step = 1e-5");
+  std::string text = kValidCase;  // duration 2e-6 s; the critical step of its particle is 4.5e-7 s
+  text.replace(text.find("time_step = \"auto\""), 18, "time_step = 1e-6");
   std::ofstream(d / "c.toml") << text;
   EXPECT_EQ(run_cli("run " + (d / "c.toml").string() + " --output " + (d / "out").string(), (d / "log").string()), 1);
   const std::string log = slurp((d / "log").string());
   EXPECT_NE(log.find("exceeds the critical time step"), std::string::npos) << log;
   EXPECT_NE(log.find("limited by particle 0"), std::string::npos) << log;
   EXPECT_FALSE(fs::exists(d / "out"));
-  text.replace(text.find("time_step = 1e-5"), 16, "time_step = 1e-5\nforce_time_step = true");
+  text.replace(text.find("time_step = 1e-6"), 16, "time_step = 1e-6\nforce_time_step = true");
   std::ofstream(d / "c.toml") << text;
   EXPECT_EQ(run_cli("run " + (d / "c.toml").string() + " --output " + (d / "out").string() + " --quiet", (d / "log").string()), 0)
       << slurp((d / "log").string());

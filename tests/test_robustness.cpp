@@ -349,3 +349,79 @@ TEST(Robustness, KilledSceneRunResumesToTheSameSummary) {
   EXPECT_EQ(strip(slurp(out / "summary.json")), reference);
   fs::remove_all(d);
 }
+
+// crushlab check tells the kind of a case by its tables and validates it with that kind's own
+// reader, as its command would: every committed case of each kind is valid; an unknown key, a
+// scene's time step over its critical estimate or longer than its duration, a folder or a device
+// as the case file are refused with exit 1 naming the file (and the key); an out-of-range value
+// is printed so that it reads back (1.0000001, not 1); an option of another command is refused.
+TEST(Robustness, CheckValidatesEveryKindOfCaseLikeItsCommand) {
+  const fs::path d = scratch("check");
+  const std::vector<std::pair<std::string, std::string>> valid = {
+      {"cases/settling_pack.toml", "valid"},
+      {"cases/grains/grain_2mm_normal.toml", "valid generation case"},
+      {"cases/crush/crush_2mm_reference.toml", "valid crush case"},
+      {"cases/oedometer/oedometer_loose_reference.toml", "valid oedometer case"},
+      {"cases/calibration/tension_reference.toml", "valid calibration case"},
+      {"cases/fem_sphere_diametral.toml", "valid fem case"}};
+  for (const auto& [file, expect] : valid) {
+    const CliRun r = run(d, "check " + kSrc + "/" + file);
+    EXPECT_EQ(r.rc, 0) << file << ": " << r.err;
+    EXPECT_NE(r.out.find(expect), std::string::npos) << file << ": " << r.out;
+    // the same case with one unknown key in its first table: refused by its own reader
+    std::string text = slurp(kSrc + "/" + file);
+    const auto table = text.find("\n[");
+    ASSERT_NE(table, std::string::npos) << file;
+    const auto eol = text.find('\n', table + 1);
+    text.insert(eol + 1, "no_such_key = 1\n");
+    const fs::path bad = fs::path(kSrc) / fs::path(file).parent_path() / ("check_probe_" + std::to_string(::getpid()) + ".toml");
+    std::ofstream(bad) << text;  // beside the original: its relative paths still resolve
+    const CliRun b = run(d, "check " + bad.string());
+    fs::remove(bad);
+    EXPECT_EQ(b.rc, 1) << file << ": " << b.out;
+    EXPECT_NE(b.err.find("no_such_key"), std::string::npos) << file << ": " << b.err;
+    EXPECT_NE(b.err.find(bad.string()), std::string::npos) << file << ": the message names the file: " << b.err;
+  }
+  const std::string scene = "[simulation]\nduration = 1e-5\ntime_step = TS\n[[material]]\nname = \"q\"\n"
+                            "young_modulus = 90e9\npoisson_ratio = 0.08\ndensity = 2650.0\n[[particle]]\nmaterial = \"q\"\n"
+                            "position = [0, 0, 0]\nradius = 1e-4\n[[particle]]\nmaterial = \"q\"\nposition = [0, 0, 1.99e-4]\n"
+                            "radius = 1e-4\n";
+  auto with = [&](const std::string& ts) {
+    std::string t = scene;
+    t.replace(t.find("TS"), 2, ts);
+    return t;
+  };
+  struct Bad { const char* name; std::string text, expect; };
+  const std::vector<Bad> bad = {
+      {"critical", with("1e-6"), "critical time step"},
+      {"longer", with("1e-4\nforce_time_step = true"), "longer than simulation.duration"},
+      {"exact", with("1e-9\ntime_step_safety = 1.0000001"), "value 1.0000001 is out of range"},
+      {"kind", "[nothing]\nx = 1\n", "cannot tell what kind of case"}};
+  for (const Bad& b : bad) {
+    const fs::path f = d / (std::string(b.name) + ".toml");
+    std::ofstream(f) << b.text;
+    const CliRun r = run(d, "check " + f.string());
+    EXPECT_EQ(r.rc, 1) << b.name << ": " << r.out;
+    EXPECT_NE(r.err.find(b.expect), std::string::npos) << b.name << ": " << r.err;
+    EXPECT_NE(r.err.find(f.string()), std::string::npos) << b.name << ": " << r.err;
+    if (std::string(b.name) != "kind") {
+      const CliRun rr = run(d, "run " + f.string() + " --output " + (d / "out").string());  // run agrees
+      EXPECT_EQ(rr.rc, 1) << b.name;
+      EXPECT_FALSE(fs::exists(d / "out")) << b.name;
+    }
+  }
+  CliRun r = run(d, "check " + (d / "..").string());
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("is a folder, not a case file"), std::string::npos) << r.err;
+  r = run(d, "check /dev/null");
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("not a regular file"), std::string::npos) << r.err;
+  r = run(d, "check " + kSrc + "/cases/settling_pack.toml --tests 5");
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("--tests is not an option of crushlab check"), std::string::npos) << r.err;
+  r = run(d, "run " + kSrc + "/cases/settling_pack.toml --threads \" 2\" --output " + (d / "out").string());
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("--threads expects an integer"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(d / "out"));
+  fs::remove_all(d);
+}

@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -21,9 +23,26 @@ std::string type_name(const toml::node& n) {
 }
 }  // namespace
 
+std::string exact_number(double v) {
+  char b[40];
+  for (int p = 6; p <= 17; ++p) {
+    std::snprintf(b, sizeof b, "%.*g", p, v);
+    if (std::strtod(b, nullptr) == v) break;
+  }
+  return b;
+}
+
+namespace {
+std::string exact(double v) { return exact_number(v); }
+}  // namespace
+
 toml::table parse_case_file(const std::string& path, std::string* text) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw CaseError(path + ": is a folder, not a case file");
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
+    throw CaseError(path + ": is not a regular file (a device or a pipe?), not a case file");
   std::ifstream in(path);
-  if (!in) throw CaseError(path + ": cannot open case file");
+  if (!in) throw CaseError(path + ": cannot open case file" + (std::filesystem::exists(path, ec) ? "" : " (no such file)"));
   std::stringstream ss;
   ss << in.rdbuf();
   const std::string contents = ss.str();
@@ -42,9 +61,7 @@ std::string Range::describe() const {
   auto fmt = [](double v) {
     if (v >= 1e299) return std::string("inf");
     if (v <= -1e299) return std::string("-inf");
-    std::ostringstream s;
-    s << v;
-    return s.str();
+    return exact(v);
   };
   return (lo_open || lo <= -1e299 ? "(" : "[") + fmt(lo) + ", " + fmt(hi) + (hi_open || hi >= 1e299 ? ")" : "]");
 }
@@ -103,7 +120,8 @@ std::string CheckedTable::where(const toml::node* n) const {
 
 void CheckedTable::fail(const std::string& key, const std::string& problem) const {
   const toml::node* n = key.empty() ? nullptr : lookup(key);
-  throw CaseError(where(n) + ": " + (key.empty() ? path_ : key_path(key)) + ": " + problem);
+  const std::string what = key.empty() ? path_ : key_path(key);  // empty: the file itself (a missing top-level table)
+  throw CaseError(where(n) + ": " + (what.empty() ? "" : what + ": ") + problem);
 }
 
 bool CheckedTable::has(const std::string& key) const { return lookup(key) != nullptr; }
@@ -130,9 +148,7 @@ double CheckedTable::number(const std::string& key, Range r, std::optional<doubl
                   " (allowed: " + r.describe() + ")");
   }
   if (!r.contains(v)) {
-    std::ostringstream s;
-    s << "value " << v << " is out of range (allowed: " << r.describe() << ")";
-    fail(key, s.str());
+    fail(key, "value " + exact(v) + " is out of range (allowed: " + r.describe() + ")");
   }
   return v;
 }
@@ -194,9 +210,7 @@ std::vector<double> CheckedTable::elements(const std::string& key, const toml::n
     auto d = e.value<double>();
     if (!d || (integers ? !e.is_integer() : !(e.is_floating_point() || e.is_integer()))) fail(key, "expected " + what + allowed);
     if (!r.contains(*d)) {
-      std::ostringstream s;
-      s << "element " << *d << " is out of range" << allowed;
-      fail(key, s.str());
+      fail(key, "element " + exact(*d) + " is out of range" + allowed);
     }
     out.push_back(*d);
   }

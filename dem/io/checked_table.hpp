@@ -31,8 +31,10 @@ inline Range open(double a, double b) { return {a, b, true, true}; }
 inline Range left_closed(double a, double b) { return {a, b, false, true}; }
 inline Range right_closed(double a, double b) { return {a, b, true, false}; }
 
+// The shortest decimal that reads back as v (1.0000001 stays 1.0000001, not "1"): for messages.
+std::string exact_number(double v);
 // Reads and parses a TOML case file; `text` receives its contents. Throws CaseError naming the
-// file (and line) when it cannot be read or is not valid TOML.
+// file (and line) when it cannot be read (a folder, a device, no such file) or is not valid TOML.
 toml::table parse_case_file(const std::string& path, std::string* text = nullptr);
 
 class CheckedTable {

@@ -46,7 +46,10 @@ bool is_results_folder(const std::string& dir) {
   return head.find("\"crushlab") != std::string::npos;
 }
 
-void check_results_folder(const std::string& dir, bool overwrite) {
+namespace {
+
+// The filesystem root, the current folder and its ancestors are never results folders.
+void check_not_enclosing(const std::string& dir) {
   const std::string d = results_folder_path(dir);
   std::error_code ec;
   const fs::path target = fs::weakly_canonical(fs::absolute(d, ec), ec);
@@ -59,6 +62,14 @@ void check_results_folder(const std::string& dir, bool overwrite) {
       throw CaseError(dir + ": is the current folder" + std::string(h_at == here.end() ? "" : " or one of its ancestors") +
                       ", which cannot be a results folder; choose a new folder for the results");
   }
+}
+
+}  // namespace
+
+void check_results_folder(const std::string& dir, bool overwrite) {
+  check_not_enclosing(dir);
+  const std::string d = results_folder_path(dir);
+  std::error_code ec;
   if (!fs::exists(d, ec)) return;
   if (!fs::is_directory(d, ec)) throw CaseError(dir + ": exists and is not a folder; choose another output folder");
   if (!overwrite)
@@ -224,6 +235,7 @@ bool settle_checkpoint_folder(const std::string& ck, const std::string& dir, con
                               const std::string& case_file, bool overwrite, bool resume,
                               const std::vector<std::string>& required, const std::string& what,
                               const std::vector<std::string>& may_change) {
+  check_not_enclosing(dir);  // before anything is removed
   if (!fs::exists(ck)) return false;
   auto discard = [&](const std::string& why) {
     fs::remove_all(ck);

@@ -210,6 +210,9 @@ void read_simulation(CheckedTable& top, SceneCase& c) {
   c.duration = st->number("duration", positive());
   c.time_step = read_time_step_policy(*st);
   if (!c.time_step.automatic) c.sim.settings.time_step = c.time_step.fixed;
+  if (!c.time_step.automatic && c.time_step.fixed > c.duration)
+    st->fail("time_step", "the time step " + exact_number(c.time_step.fixed) + " s is longer than simulation.duration = " +
+                              exact_number(c.duration) + " s (allowed: (0, duration])");
   c.time_step_check_interval = st->integer("time_step_check_interval", 1, 1'000'000'000, 1000);
   c.sim.settings.gravity = st->vec3("gravity", Vec3{0, 0, -9.81});
   c.sim.settings.local_damping = st->number("local_damping", left_closed(0.0, 1.0), 0.0);

@@ -327,7 +327,7 @@ std::string run_loop(SceneCase& c, const RunOptions& o, RunState& state, const s
   auto last_checkpoint = t0;
   auto last_print = t0;
   std::string stop_reason = "duration reached";
-  while (s.time() < c.duration - 0.5 * s.settings.time_step) {
+  while (s.time() < c.duration * (1 - 1e-12)) {  // the first step at or after the duration (1e-12: the sum of the steps)
     s.step();
     const long n = s.step_count();
     if (n % c.time_step_check_interval == 0) est = check_time_step(c);
@@ -388,6 +388,11 @@ void print_summary(const Simulation& s, const std::string& stop_reason, double w
 }
 
 }  // namespace
+
+void check_scene(SceneCase& c) {
+  omp_set_num_threads(1);
+  set_up(c, 1);
+}
 
 std::string run_scene(SceneCase& c, const RunOptions& o) {
   const std::string dir = o.output_dir.empty() ? c.output.directory : o.output_dir;

@@ -18,5 +18,8 @@ struct RunOptions {
 
 // Returns the results folder. Throws CaseError for problems of the user's making.
 std::string run_scene(SceneCase& c, const RunOptions& o);
+// crushlab check: the set-up of run_scene without a step (clumps, contacts, the time step against
+// its critical estimate); throws CaseError where run would. Writes nothing.
+void check_scene(SceneCase& c);
 
 }  // namespace crushlab
