@@ -2,6 +2,8 @@
 
 #include <hdf5.h>
 
+#include <algorithm>
+#include <cstdint>
 #include <stdexcept>
 
 #include "io/case_error.hpp"
@@ -28,26 +30,46 @@ hid_t link_props() {
   return lcpl;
 }
 
-void write_raw(hid_t file, const std::string& file_path, const std::string& path, hid_t type, const void* data,
-               std::size_t rows, std::size_t cols) {
+// One dataset of `rows` x `cols` values of memory type `mem`, stored as `stored` (HDF5 converts);
+// chunked, shuffled and deflated when `compress` (and the zlib filter is there).
+void write_raw(hid_t file, const std::string& file_path, const std::string& path, hid_t mem, hid_t stored, const void* data,
+               std::size_t rows, std::size_t cols, bool compress) {
   const hsize_t dims[2] = {rows, cols};
   hid_t space = H5Screate_simple(cols == 1 ? 1 : 2, dims, nullptr);
   hid_t lcpl = link_props();
-  hid_t ds = H5Dcreate2(file, path.c_str(), type, space, lcpl, H5P_DEFAULT, H5P_DEFAULT);
+  hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+  if (compress && rows * cols >= 1024 && H5Zfilter_avail(H5Z_FILTER_DEFLATE) > 0) {
+    const hsize_t chunk[2] = {std::min<hsize_t>(rows, 1 << 16), cols};
+    H5Pset_chunk(dcpl, cols == 1 ? 1 : 2, chunk);
+    H5Pset_shuffle(dcpl);
+    H5Pset_deflate(dcpl, 4);
+  }
+  hid_t ds = H5Dcreate2(file, path.c_str(), stored, space, lcpl, dcpl, H5P_DEFAULT);
+  H5Pclose(dcpl);
   H5Pclose(lcpl);
   if (ds < 0) {
     H5Sclose(space);
     throw OutputError(file_path + ": cannot create dataset " + path + " (disk full?)");
   }
-  herr_t st = rows > 0 ? H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) : 0;
+  herr_t st = rows > 0 ? H5Dwrite(ds, mem, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) : 0;
   H5Dclose(ds);
   H5Sclose(space);
   if (st < 0) throw OutputError(file_path + ": cannot write dataset " + path + " (disk full?)");
 }
 
+// The smallest little-endian integer type that holds every value of v.
+hid_t smallest_integer_type(const std::vector<std::int64_t>& v) {
+  std::int64_t lo = 0, hi = 0;
+  for (std::int64_t x : v) lo = std::min(lo, x), hi = std::max(hi, x);
+  if (lo >= INT8_MIN && hi <= INT8_MAX) return H5T_STD_I8LE;
+  if (lo >= INT16_MIN && hi <= INT16_MAX) return H5T_STD_I16LE;
+  if (lo >= INT32_MIN && hi <= INT32_MAX) return H5T_STD_I32LE;
+  return H5T_STD_I64LE;
+}
+
 }  // namespace
 
-Hdf5File::Hdf5File(const std::string& path) : path_(path) {
+Hdf5File::Hdf5File(const std::string& path, Hdf5Layout layout) : path_(path), compact_(layout == Hdf5Layout::kCompact) {
   silence_hdf5();
   file_ = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
   if (file_ < 0) throw OutputError(path + ": cannot create HDF5 file");
@@ -66,18 +88,21 @@ Hdf5File::~Hdf5File() {
 
 void Hdf5File::write(const std::string& path, const std::vector<double>& v, std::size_t cols,
                      const std::string& unit) {
-  write_raw(static_cast<hid_t>(file_), path_, path, H5T_NATIVE_DOUBLE, v.data(), v.size() / cols, cols);
+  write_raw(static_cast<hid_t>(file_), path_, path, H5T_NATIVE_DOUBLE, compact_ ? H5T_IEEE_F32LE : H5T_NATIVE_DOUBLE, v.data(),
+            v.size() / cols, cols, compact_);
   if (!unit.empty()) attribute(path, "unit", unit);
 }
 
 void Hdf5File::write(const std::string& path, const std::vector<Vec3>& v, const std::string& unit) {
   static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 must be three packed doubles");
-  write_raw(static_cast<hid_t>(file_), path_, path, H5T_NATIVE_DOUBLE, v.data(), v.size(), 3);
+  write_raw(static_cast<hid_t>(file_), path_, path, H5T_NATIVE_DOUBLE, compact_ ? H5T_IEEE_F32LE : H5T_NATIVE_DOUBLE, v.data(),
+            v.size(), 3, compact_);
   if (!unit.empty()) attribute(path, "unit", unit);
 }
 
 void Hdf5File::write(const std::string& path, const std::vector<std::int64_t>& v) {
-  write_raw(static_cast<hid_t>(file_), path_, path, H5T_NATIVE_INT64, v.data(), v.size(), 1);
+  write_raw(static_cast<hid_t>(file_), path_, path, H5T_NATIVE_INT64, compact_ ? smallest_integer_type(v) : H5T_NATIVE_INT64,
+            v.data(), v.size(), 1, compact_);
 }
 
 void Hdf5File::attribute(const std::string& object, const std::string& name, const std::string& value) {

@@ -1,5 +1,9 @@
 // Hdf5File: a minimal writer over the HDF5 C API: groups are created on demand from '/'-paths,
 // datasets are double or integer arrays of shape (rows) or (rows, cols), strings are attributes.
+// Layout kExact stores doubles as doubles and integers as int64; kCompact (large snapshots, e.g.
+// the oedometer's every load step) stores doubles as float32 (7 digits), integers in the
+// smallest type that holds them, chunked, shuffled and deflated. Hdf5Reader reads both (HDF5
+// converts to double / int64).
 // Every HDF5 call is checked; failures are one OutputError naming the file (HDF5's own error
 // printing is switched off).
 #pragma once
@@ -11,9 +15,11 @@
 
 namespace crushlab {
 
+enum class Hdf5Layout { kExact, kCompact };
+
 class Hdf5File {
  public:
-  explicit Hdf5File(const std::string& path);  // creates (truncates) the file
+  explicit Hdf5File(const std::string& path, Hdf5Layout layout = Hdf5Layout::kExact);  // creates (truncates) the file
   ~Hdf5File();
   Hdf5File(const Hdf5File&) = delete;
   Hdf5File& operator=(const Hdf5File&) = delete;
@@ -30,6 +36,7 @@ class Hdf5File {
  private:
   long long file_ = -1;
   std::string path_;
+  bool compact_ = false;
 };
 
 // Reads what Hdf5File writes: datasets of doubles, int64 and (rows, 3) doubles, string

@@ -480,7 +480,7 @@ void write_snapshot(const std::string& path, const State& s) {
   const Simulation& sim = s.sim;
   const std::string tmp = path + ".tmp";
   {
-    Hdf5File h5(tmp);
+    Hdf5File h5(tmp, Hdf5Layout::kCompact);  // float32, deflated: ~90 of them per run
     h5.write("/particles/position", sim.particles.position, "m");
     h5.write("/particles/velocity", sim.particles.velocity, "m/s");
     h5.write("/particles/radius", sim.particles.radius, 1, "m");
