@@ -14,6 +14,7 @@
 #include "grain_problem.hpp"
 #include "io/case_error.hpp"
 #include "io/checked_table.hpp"
+#include "io/record_reader.hpp"
 #include "io/json_writer.hpp"
 #include "io/key_docs.hpp"
 #include "io/results_folder.hpp"
@@ -51,8 +52,8 @@ const KeySchema& fem_case_keys() {
   static const KeySchema schema("fem", {
     {"name", "string", "file stem", "", "case name; default output folder results/<name>"},
     {"grain.dimension", "integer", "3", "[2, 3]", "3: ball; 2: disc in plane stress (Brazilian test)"},
-    {"grain.diameter", "number", "4e-3", "(0, inf)", "grain diameter d [m]"},
-    {"grain.thickness", "number", "1e-3", "(0, inf)", "disc thickness t [m] (2D only)"},
+    {"grain.diameter", "number", "4e-3", "[1e-9, 10]", "grain diameter d [m]"},
+    {"grain.thickness", "number", "1e-3", "[1e-9, 10]", "disc thickness t [m] (2D only)"},
     {"grain.young_modulus", "number", "90e9", "(0, inf)", "Young's modulus E [Pa] (the old spelling youngs_modulus is read with a warning)"},
     {"grain.poisson_ratio", "number", "0.08", "(-1, 0.5)", "Poisson's ratio"},
     {"mesh.fe_degree", "integer", "3", "[1, 4]", "polynomial degree of the displacement (Q_p)"},
@@ -145,6 +146,42 @@ LoadSpec read_load(CheckedTable& t, double radius, bool need_direction) {
   return l;
 }
 
+// The unknowns a case asks for, estimated before any mesh is made (an order of magnitude: a guard
+// against cases no machine holds, checked by crushlab check too). Cells: hyper_ball 7 (2D: 5)
+// coarse cells; gmsh about 25 (2D: 4) per h^dim, h growing linearly from gmsh_size_load at a load
+// to gmsh_size_far over gmsh_grading_distance; x 2^dim per global refinement; local cycles add
+// little. Memory per unknown: a matrix row of a Q_p element couples dim (2p + 1)^dim unknowns
+// (12 bytes each), and the preconditioner about as much again.
+void check_size(const Case& c, const std::string& file) {
+  const GrainProblemParameters& p = c.base;
+  const int dim = p.dim;
+  const double d = p.diameter;
+  double cells = dim == 3 ? 7 : 5;
+  if (p.mesh_generator == MeshGenerator::gmsh) {
+    const double k = dim == 3 ? 25 : 4, hf = p.gmsh_size_far, hl = p.gmsh_size_load, g = std::max(p.gmsh_grading_distance, hl);
+    cells = k * (dim == 3 ? M_PI / 6 * d * d * d : M_PI / 4 * d * d) / std::pow(hf, dim);
+    double shell = 0;  // half a ball (3D) or disc (2D) of radius g around each load, graded
+    const int n = 200;
+    for (int i = 0; i < n; ++i) {
+      const double r = hl + (g - hl) * (i + 0.5) / n, h = hl + (hf - hl) * std::min(1.0, r / g);
+      shell += (dim == 3 ? 2 * M_PI * r * r : M_PI * r) / std::pow(h, dim) * (g - hl) / n;
+    }
+    cells += k * c.loads.size() * shell;
+    for (const LoadSpec& l : c.loads) {  // the region within a + size_load of a cap at size_load
+      const double a = l.contact_radius > 0 ? l.contact_radius : 0.5 * d * std::sin(l.half_angle_deg * M_PI / 180);
+      cells += k * (dim == 3 ? 2 * M_PI / 3 * std::pow(a + hl, 3) : M_PI / 2 * std::pow(a + hl, 2)) / std::pow(hl, dim);
+    }
+  }
+  cells *= std::pow(2.0, dim * double(p.global_refinements));
+  cells += double(c.loads.size()) * p.local_refinements * std::pow(2.0, 2 * dim);
+  const unsigned q = p.fe_degree;
+  const double dofs = cells * std::pow(double(q), dim) * dim;
+  if (std::getenv("CRUSHLAB_FEM_SIZE_ESTIMATE")) std::fprintf(stderr, "%s: about %.3g cells, %.3g unknowns\n", file.c_str(), cells, dofs);
+  check_memory_estimate(file + ": mesh (global_refinements " + std::to_string(p.global_refinements) + ", fe_degree " + std::to_string(q) +
+                            (p.mesh_generator == MeshGenerator::gmsh ? ", gmsh sizes" : "") + ")",
+                        dofs, 2 * 12.0 * dim * std::pow(2.0 * q + 1, dim), "unknowns (estimated)");
+}
+
 Case read_case(const std::string& file) {
   toml::table root = parse_case_file(file);
   CheckedTable top(root, file, "", &fem_case_keys());
@@ -159,8 +196,9 @@ Case read_case(const std::string& file) {
   CheckedTable grain = section("grain");
   GrainProblemParameters& p = c.base;
   p.dim = static_cast<int>(grain.integer("dimension", 2, 3, 3));
-  p.diameter = grain.number("diameter", positive(), 4e-3);
-  p.thickness = grain.number("thickness", positive(), 1e-3);
+  p.diameter = grain.number("diameter", closed(1e-9, 10.0), 4e-3);
+  if (p.dim == 3 && grain.has("thickness")) grain.fail("thickness", "is only for grain.dimension = 2 (a disc)");
+  p.thickness = grain.number("thickness", closed(1e-9, 10.0), 1e-3);
   grain.deprecated_alias("young_modulus", "youngs_modulus");
   p.young_modulus = grain.number("young_modulus", positive(), 90e9);
   p.poisson_ratio = grain.number("poisson_ratio", open(-1, 0.5), 0.08);
@@ -260,6 +298,7 @@ Case read_case(const std::string& file) {
     study->finish();
   }
   top.finish();
+  check_size(c, file);
   return c;
 }
 

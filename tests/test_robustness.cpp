@@ -19,6 +19,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <algorithm>
 #include <thread>
 #include <vector>
 
@@ -423,5 +424,87 @@ TEST(Robustness, CheckValidatesEveryKindOfCaseLikeItsCommand) {
   EXPECT_EQ(r.rc, 1);
   EXPECT_NE(r.err.find("--threads expects an integer"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(d / "out"));
+  fs::remove_all(d);
+}
+
+// Hostile inputs behind the case files, each refused by `crushlab check` (so before any run) with
+// exit 1 naming the file and what is wrong: a device as the grain file (it would never end), a
+// control character in a name (it would end up as a record in a file header), a generation box
+// whose size overflows, an oedometer box narrower than its grain's true extent or one with
+// billions of cells per row, a tension lattice whose grips hold every layer, FEM meshes no
+// machine holds.
+TEST(Robustness, HostileInputsBehindCaseFilesAreRefusedByCheck) {
+  const fs::path d = scratch("hostile");
+  auto with = [&](const std::string& file, const std::string& from, const std::string& to) {
+    std::string t = slurp(kSrc + "/" + file);
+    const auto at = t.find(from);
+    EXPECT_NE(at, std::string::npos) << file << ": " << from;
+    if (at != std::string::npos) t.replace(at, from.size(), to);
+    return t;
+  };
+  const std::string grain2 = kSrc + "/cases/grains/grain_2mm_normal.txt";
+  struct Bad { const char* name; std::string dir, text, expect; };
+  const std::vector<Bad> bad = {
+      {"device", "cases/crush", with("cases/crush/crush_2mm_reference.toml", "../grains/grain_2mm_normal.txt", "/dev/zero"),
+       "is not a regular file"},
+      {"newline", "cases/grains", with("cases/grains/grain_2mm_normal.toml", "name = \"grain_2mm_normal\"", "name = \"x\\nbond 0 0\""),
+       "control character"},
+      {"overflow", "cases/grains", with("cases/grains/grain_2mm_normal.toml", "diameter = 2.0e-3", "diameter = 1e300"), "overflow"},
+      {"narrow_box", "cases/oedometer", with("cases/oedometer/oedometer_loose_reference.toml", "side = 16e-3", "side = 4.05e-3"),
+       "its balls' reach"},
+      {"wide_box", "cases/oedometer", with("cases/oedometer/oedometer_loose_reference.toml", "side = 16e-3", "side = 1e3"),
+       "per row (allowed: at most 10,000)"},
+      {"fem_refine", "cases", with("cases/fem_sphere_diametral.toml", "global_refinements = 1", "global_refinements = 6"),
+       "unknowns (estimated) need about"},
+      {"fem_thick", "cases", with("cases/fem_sphere_diametral.toml", "[grain]", "[grain]\nthickness = 1e-3"), "only for grain.dimension = 2"},
+  };
+  for (const Bad& b : bad) {
+    const fs::path f = fs::path(kSrc) / b.dir / ("hostile_probe_" + std::string(b.name) + "_" + std::to_string(::getpid()) + ".toml");
+    std::ofstream(f) << b.text;  // beside the original: its relative paths resolve
+    const CliRun r = run(d, "check " + f.string());
+    fs::remove(f);
+    EXPECT_EQ(r.rc, 1) << b.name << ": " << r.out;
+    EXPECT_NE(r.err.find(b.expect), std::string::npos) << b.name << ": " << r.err;
+    EXPECT_NE(r.err.find(f.string()), std::string::npos) << b.name << ": the message names the case file: " << r.err;
+  }
+  // a tension test whose default grips take both layers of a 2-layer lattice
+  std::ofstream(d / "tension.toml") << "[specimen]\nlattice = [2, 2, 2]\nlattice_radius = 0.25e-3\n[material]\nyoung_modulus = 90e9\n"
+                                       "poisson_ratio = 0.08\ndensity = 2650.0\nfriction = 0.55\n[bond]\nnormal_stiffness = 4.75e14\n"
+                                       "tensile_strength = 465e6\n[test]\nkind = \"tension\"\nplaten_velocity = 0.01\n";
+  CliRun r = run(d, "check " + (d / "tension.toml").string());
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("test.grip_length"), std::string::npos) << r.err;
+  // size-effect: a tests.csv with trailing garbage in a number is refused, not read as 37.8
+  const fs::path series = d / "series";
+  fs::copy(kSrc + "/docs/crush_runs/crush_2mm_reference_n48", series, fs::copy_options::recursive);
+  const std::string csv = slurp(series / "tests.csv");
+  r = run(d, "size-effect " + series.string() + " " + kSrc + "/docs/crush_runs/crush_3mm_reference_n32 --output " + (d / "se").string());
+  EXPECT_EQ(r.rc, 0) << r.err;
+  fs::remove_all(d / "se");
+  {
+    std::istringstream in(csv);
+    std::string head, line, out;
+    std::getline(in, head);
+    std::vector<std::string> h;
+    std::istringstream hs(head);
+    for (std::string c; std::getline(hs, c, ',');) h.push_back(c);
+    const std::size_t col = std::find(h.begin(), h.end(), "peak_force_N") - h.begin();
+    ASSERT_LT(col, h.size());
+    out = head + "\n";
+    std::getline(in, line);
+    std::vector<std::string> v;
+    std::istringstream ls(line);
+    for (std::string c; std::getline(ls, c, ',');) v.push_back(c);
+    v[col] += "abc";
+    for (std::size_t k = 0; k < v.size(); ++k) out += (k ? "," : "") + v[k];
+    out += "\n";
+    while (std::getline(in, line)) out += line + "\n";
+    std::ofstream(series / "tests.csv") << out;
+  }
+  r = run(d, "size-effect " + series.string() + " " + kSrc + "/docs/crush_runs/crush_3mm_reference_n32 --output " + (d / "se").string());
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("abc"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("line 2"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(d / "se"));
   fs::remove_all(d);
 }

@@ -1,5 +1,6 @@
 #include "calibration/calibration_case.hpp"
 
+#include <algorithm>
 #include <filesystem>
 
 #include "io/case_error.hpp"
@@ -15,7 +16,7 @@ const KeySchema& calibration_case_keys() {
     {{"name", "string", "file stem", "", "test name; default output folder results/<name>"},
      {"specimen.path", "string", "path or lattice", "a cylinder specimen file", "a cylinder from `crushlab generate` with grain.shape = \"cylinder\" (relative to the case file): axis z, its diameter_m and height_m"},
      {"specimen.lattice", "integer array", "path or lattice", "3 integers in [2, 100]", "instead: a simple cubic lattice of nx × ny × nz equal spheres, bonded to their 6 neighbours (the verification specimen: E = k_n π (α R)² / s by hand, ν = 0)"},
-     {"specimen.lattice_radius", "number", "required with lattice", "(0, inf)", "radius R of the lattice spheres [m]"},
+     {"specimen.lattice_radius", "number", "required with lattice", "[1e-9, 1]", "radius R of the lattice spheres [m]"},
      {"specimen.lattice_gap", "number", "1e-3", "[0, 0.1]", "spacing s = 2 R (1 + gap): a gap keeps the Hertz contacts open, so only the bonds carry load"}},
     elastic_material_keys("material.", "required", "ball-ball Coulomb μ (report: 0.55)"),
     bond_property_keys("bond."),
@@ -66,13 +67,20 @@ CalibrationCase read_calibration_case(const std::string& path) {
     if (!c.specimen.cylinder)
       st->fail("path", f.string() + " is not a cylinder specimen (metadata shape = cylinder; make one with crushlab generate, grain.shape = \"cylinder\")");
     if (c.specimen.bonds.empty()) st->fail("path", f.string() + " holds no bonds");
+    Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+    for (const Vec3& x : c.specimen.centres)
+      for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], x[a]), hi[a] = std::max(hi[a], x[a]);
+    for (int a = 0; a < 3; ++a)
+      if (!(hi[a] > lo[a]))
+        st->fail("path", f.string() + ": its micrograin centres do not spread along " + std::string(1, "xyz"[a]) +
+                             " (a specimen needs extent along all three axes)");
     c.specimen_file = f.string();
   } else {
     c.lattice = true;
     const std::vector<double> n = st->number_list("lattice", closed(2, 100), true);
     if (n.size() != 3) st->fail("lattice", "needs 3 integers [nx, ny, nz]");
     for (int k = 0; k < 3; ++k) c.lattice_count[k] = static_cast<long>(n[k]);
-    c.lattice_radius = st->number("lattice_radius", positive());
+    c.lattice_radius = st->number("lattice_radius", closed(1e-9, 1.0));
     c.lattice_gap = st->number("lattice_gap", closed(0, 0.1), c.lattice_gap);
   }
   if (!c.lattice && (st->has("lattice_radius") || st->has("lattice_gap")))
@@ -120,6 +128,18 @@ CalibrationCase read_calibration_case(const std::string& path) {
       c.grip_length = tt->number("grip_length", right_closed(0.0, 0.3 * (hi - lo)));
     } else if (c.test == CalibrationTest::kTension) {
       c.grip_length = std::min(2 * rmax, 0.3 * (hi - lo));
+    }
+    if (c.test == CalibrationTest::kTension) {  // both grips hold micrograins and some are free (as place_grips finds them)
+      long base = 0, top = 0, free = 0;
+      auto count = [&](double z) { (z <= lo + c.grip_length ? base : z >= hi - c.grip_length ? top : free) += 1; };
+      if (c.lattice)
+        for (long k = 0; k < c.lattice_count[2]; ++k) count(lo + k * 2 * c.lattice_radius * (1 + c.lattice_gap));
+      else
+        for (const Vec3& x : c.specimen.centres) count(x.z);
+      if (!base || !top || !free)
+        tt->fail("grip_length", "test.grip_length = " + exact_number(c.grip_length) + " m" + (tt->has("grip_length") ? "" : " (the default)") +
+                                    " leaves " + std::to_string(base) + " / " + std::to_string(top) + " / " + std::to_string(free) +
+                                    (c.lattice ? " layers" : " micrograins") + " in the base grip / top grip / free (allowed: some in each; a longer specimen or a shorter grip)");
     }
   }
   c.time_step = read_time_step_policy(*tt);

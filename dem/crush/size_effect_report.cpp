@@ -11,6 +11,7 @@
 
 #include "analysis/weibull.hpp"
 #include "io/case_error.hpp"
+#include "io/record_reader.hpp"
 #include "crush/crush_plots.hpp"
 #include "io/json_writer.hpp"
 #include "io/results_folder.hpp"
@@ -65,13 +66,16 @@ SeriesTable read_series_table(const std::string& directory) {
       throw CaseError(path + ": line " + std::to_string(lineno) + ": " + std::to_string(v.size()) + " fields, header has " +
                       std::to_string(head.size()));
     ++t.tests;
-    try {
-      const double F = std::stod(v[col["peak_force_N"]]), s = std::stod(v[col["strength_Pa"]]);
-      if (F > 0 && s > 0) diameters.push_back(std::sqrt(F / s));  // strength = F / D^2
-      if (v[col["valid"]] == "1") t.valid_forces.push_back(F);
-    } catch (const std::exception&) {
-      throw CaseError(path + ": line " + std::to_string(lineno) + ": not a number in peak_force_N or strength_Pa");
-    }
+    double F = 0, s = 0;  // whole fields, finite, in a physical range (no "37.8abc", inf, nan, 1e308)
+    if (!RecordReader::parse_number(v[col["peak_force_N"]], F) || !RecordReader::parse_number(v[col["strength_Pa"]], s) ||
+        F < 0 || s < 0 || F > 1e9 || s > 1e15)
+      throw CaseError(path + ": line " + std::to_string(lineno) + ": peak_force_N '" + v[col["peak_force_N"]].substr(0, 40) +
+                      "' or strength_Pa '" + v[col["strength_Pa"]].substr(0, 40) +
+                      "' is not a finite decimal number in range (allowed: [0, 1e9] N and [0, 1e15] Pa)");
+    if (v[col["valid"]] != "0" && v[col["valid"]] != "1")
+      throw CaseError(path + ": line " + std::to_string(lineno) + ": valid = '" + v[col["valid"]].substr(0, 40) + "' (allowed: 0, 1)");
+    if (F > 0 && s > 0) diameters.push_back(std::sqrt(F / s));  // strength = F / D^2
+    if (v[col["valid"]] == "1") t.valid_forces.push_back(F);
   }
   if (diameters.empty()) throw CaseError(path + ": no test with a positive peak force");
   std::sort(diameters.begin(), diameters.end());
@@ -90,7 +94,11 @@ void run_size_effect(const std::vector<std::string>& directories, const std::str
     series.push_back(read_series_table(d));
     if (series.back().valid_forces.size() < 2)
       throw CaseError(d + "/tests.csv: fewer than 2 valid tests, no Weibull fit possible");
-    fits.push_back(fit_weibull(series.back().valid_forces, series.back().diameter));
+    try {
+      fits.push_back(fit_weibull(series.back().valid_forces, series.back().diameter));
+    } catch (const std::invalid_argument& e) {  // e.g. every strength equal: no spread to fit
+      throw CaseError(d + "/tests.csv: no Weibull fit possible: " + e.what());
+    }
   }
   std::vector<double> D, s0, forces_m;
   std::vector<std::vector<double>> forces;
@@ -109,7 +117,12 @@ void run_size_effect(const std::vector<std::string>& directories, const std::str
     names.push_back(b);
     m_mean += w.m / series.size();
   }
-  const SizeEffectFit se = fit_size_effect(D, s0);
+  SizeEffectFit se;
+  try {
+    se = fit_size_effect(D, s0);
+  } catch (const std::invalid_argument& e) {  // e.g. every series of one diameter
+    throw CaseError(std::string("size-effect: no size-effect fit possible: ") + e.what());
+  }
   std::printf("size effect: sigma0 = A D^b with b = %.3f (R^2 %.3f); Weibull predicts b = -3/m = %.3f (mean m %.3f)\n", se.b,
               se.r2, weibull_size_exponent(m_mean), m_mean);
 

@@ -4,6 +4,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "generation/macrograin_generation.hpp"
 #include "io/checked_table.hpp"
 
 namespace crushlab {
@@ -86,6 +87,11 @@ GenerationCase read_generation_case(const std::string& path) {
   c.output = f.string();
   ot->finish();
   top.finish();
+  try {
+    check_generation_size(g);  // the box of step 1, refused before anything runs (also by crushlab check)
+  } catch (const CaseError& e) {
+    throw CaseError(path + ": " + e.what());
+  }
   return c;
 }
 

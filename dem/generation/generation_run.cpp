@@ -80,6 +80,10 @@ std::string run_generation(GenerationCase c, const GenerationRunOptions& o) {
   std::printf("  box: %ld balls, void ratio %.3f at %.3g Pa; floaters %ld (max growth %.2f%%); %ld steps, %.1f s\n",
               r.box_balls, r.box_void_ratio, c.spec.isotropic_stress, r.floaters, 100 * r.max_growth, r.steps, secs);
 
+  if (r.bonds == 0)  // not a bonded macrograin: every command that reads grains would refuse it
+    throw CaseError(c.file + ": the generated grain has " + std::to_string(r.micrograins) +
+                    " micrograin(s) and no bonds: grain.diameter is too small for grain.d_min / d_max (a grain needs "
+                    "micrograins that touch); nothing written");
   const fs::path parent = fs::path(out).parent_path();
   if (!parent.empty()) fs::create_directories(parent);
   for (const std::string& f : {out, out + ".json", out + ".vtp"}) remove_stale_partials(f);

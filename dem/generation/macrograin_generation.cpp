@@ -41,11 +41,24 @@ long equilibrate(Simulation& s, double ratio, long max_steps, bool servo) {
   return n;
 }
 
+}  // namespace
+
+double box_side(const GenerationSpec& g) { return g.diameter + 2 * g.d_max + g.box_margin; }
+double box_micrograins(const GenerationSpec& g) {
+  const double L = box_side(g);
+  return L * L * L / (1.0 + g.void_ratio) / mean_sphere_volume(g.d_min, g.d_max);
+}
+void check_generation_size(const GenerationSpec& g) {
+  check_memory_estimate("macrograin generation (" + g.name + ")", box_micrograins(g), kBytesPerParticle, "micrograins in the box");
+}
+
+namespace {
+
 // --- step 1: random placement at half size in a cube of side L, growth to full size in 100
 // stages, frictionless equilibrium (fixed walls). The number of balls is set by the void ratio.
 void fill_and_grow(const GenerationSpec& g, double L, Simulation& s, GenerationReport& rep) {
-  const double n_estimate = L * L * L / (1.0 + g.void_ratio) / mean_sphere_volume(g.d_min, g.d_max);
-  check_memory_estimate("macrograin generation (" + g.name + ")", n_estimate, kBytesPerParticle, "micrograins in the box");
+  const double n_estimate = box_micrograins(g);
+  check_generation_size(g);
   const long n_balls = std::lround(n_estimate);
   rep.box_balls = n_balls;
   Material m = g.material;
@@ -311,7 +324,7 @@ namespace {
 
 // Steps 1-3: the bonded box before trimming.
 void prepare_box(const GenerationSpec& g, Simulation& s, GenerationReport& rep) {
-  const double L = g.diameter + 2 * g.d_max + g.box_margin;
+  const double L = box_side(g);
   fill_and_grow(g, L, s, rep);
   compress_isotropically(g, s, rep);
   eliminate_floaters(g, s, rep);

@@ -67,6 +67,12 @@ struct GenerationReport {
 };
 
 GenerationReport generate_macrograin(const GenerationSpec& spec, GrainGeometry& out);
+// The box of step 1: its side and the micrograins it will hold (before anything is allocated);
+// check_generation_size refuses a box larger than this machine's memory (CaseError; also sizes
+// that overflow).
+double box_side(const GenerationSpec& spec);
+double box_micrograins(const GenerationSpec& spec);
+void check_generation_size(const GenerationSpec& spec);
 
 // Steps 1-4 once, then step 5 by both rules (for the Table 2 study): [0] inside, [1] centre.
 // Each equals generate_macrograin with that trim.

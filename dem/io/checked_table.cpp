@@ -189,6 +189,10 @@ std::string CheckedTable::string(const std::string& key, std::optional<std::stri
     v = *def;
   } else if (n->is_string()) {
     v = *n->value<std::string>();
+    for (unsigned char ch : v)  // names and paths end up in file headers and messages
+      if (ch < 0x20 || ch == 0x7f)
+        fail(key, "the string holds a control character (code " + std::to_string(int(ch)) +
+                      "; allowed: printable text without newlines or tabs)");
   } else {
     fail(key, "expected a string" + (allowed.empty() ? std::string() : " (allowed: " + allowed_text() + ")"));
   }

@@ -1,5 +1,6 @@
 #include "io/grain_file.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -27,7 +28,7 @@ GrainGeometry read_grain_file(const std::string& path) {
   RecordReader in(path, "grain file");
   GrainGeometry g;
   bool header = false;
-  std::vector<long> bond_line;
+  std::vector<long> bond_line, ball_line;
   std::map<std::pair<std::uint32_t, std::uint32_t>, long> seen;
   const double lim = 1e300;
   while (in.next(true)) {
@@ -64,6 +65,7 @@ GrainGeometry read_grain_file(const std::string& path) {
       in.expect_fields(5, "ball x y z r");
       g.centres.push_back({in.number(1, "ball x", -lim, lim), in.number(2, "ball y", -lim, lim), in.number(3, "ball z", -lim, lim)});
       g.radii.push_back(in.number(4, "ball radius r", 0, lim, true));
+      ball_line.push_back(in.line_number());
       if (g.radii.size() % 1000000 == 0) check_memory_estimate(path, g.radii.size(), kBytesPerParticle, "micrograins (so far)");
     } else if (kind == "bond") {
       in.expect_fields(3, "bond i j");
@@ -112,6 +114,27 @@ GrainGeometry read_grain_file(const std::string& path) {
                       g.diameter, i, norm(g.centres[i]));
         throw CaseError(path + b);
       }
+  }
+  check_distinct_centres(path, g.centres, g.radii, ball_line, "ball");
+  if (g.diameter > 0) {
+    // a ball larger than its grain, or a grain far larger than its balls reach (both would make
+    // the platens, the box or the time step of a test nonsense)
+    double reach = 0;
+    for (std::size_t i = 0; i < g.radii.size(); ++i) {
+      if (g.radii[i] > 0.5 * g.diameter) {
+        char b[200];
+        std::snprintf(b, sizeof b, ":%ld: ball radius %g m is larger than the grain (allowed: at most diameter_m / 2 = %g m)",
+                      ball_line[i], g.radii[i], 0.5 * g.diameter);
+        throw CaseError(path + b);
+      }
+      reach = std::max(reach, (g.cylinder ? std::hypot(g.centres[i].x, g.centres[i].y) : norm(g.centres[i])) + g.radii[i]);
+    }
+    if (reach < 0.25 * g.diameter) {
+      char b[240];
+      std::snprintf(b, sizeof b, ": metadata diameter_m = %g m, but the balls reach only %g m from the centre (allowed: a "
+                    "diameter_m at most 4 x the balls' reach, i.e. <= %g m)", g.diameter, reach, 4 * reach);
+      throw CaseError(path + b);
+    }
   }
   return g;
 }

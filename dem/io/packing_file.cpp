@@ -1,6 +1,9 @@
 #include "io/packing_file.hpp"
 
+#include <algorithm>
 #include <cctype>
+#include <cstdio>
+#include <vector>
 #include <sstream>
 
 #include "io/record_reader.hpp"
@@ -10,6 +13,7 @@ namespace crushlab {
 PackingFile read_packing_file(const std::string& path) {
   RecordReader in(path, "packing file");
   PackingFile f;
+  std::vector<long> line;  // of each particle
   while (in.next(true)) {
     if (in.is_comment()) {
       // "# ... box Lx Ly Lz": three positive, finite extents
@@ -42,9 +46,27 @@ PackingFile read_packing_file(const std::string& path) {
     const double lim = 1e300;
     f.centres.push_back({in.number(0, "x", -lim, lim), in.number(1, "y", -lim, lim), in.number(2, "z", -lim, lim)});
     f.radii.push_back(in.number(3, "radius r", 0, lim, true));
+    line.push_back(in.line_number());
     if (f.radii.size() % 1000000 == 0) check_memory_estimate(path, f.radii.size(), kBytesPerParticle, "particles (so far)");
   }
   if (f.radii.empty()) throw CaseError(path + ": no particles in packing file");
+  check_distinct_centres(path, f.centres, f.radii, line, "particle");
+  if (f.has_box)  // the box holds every particle: centres in [0, L], radii below half the smallest extent
+    for (std::size_t i = 0; i < f.radii.size(); ++i) {
+      const Vec3& c = f.centres[i];
+      const double lmin = std::min({f.box[0], f.box[1], f.box[2]});
+      char b[240];
+      if (c.x < 0 || c.y < 0 || c.z < 0 || c.x > f.box[0] || c.y > f.box[1] || c.z > f.box[2]) {
+        std::snprintf(b, sizeof b, ":%ld: particle %zu at (%g, %g, %g) m lies outside the box (allowed: [0, %g] x [0, %g] x [0, %g] m)",
+                      line[i], i, c.x, c.y, c.z, f.box[0], f.box[1], f.box[2]);
+        throw CaseError(path + b);
+      }
+      if (f.radii[i] >= 0.5 * lmin) {
+        std::snprintf(b, sizeof b, ":%ld: particle %zu has radius %g m (allowed: less than half the box's smallest extent, %g m)",
+                      line[i], i, f.radii[i], 0.5 * lmin);
+        throw CaseError(path + b);
+      }
+    }
   return f;
 }
 

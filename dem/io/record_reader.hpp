@@ -1,7 +1,8 @@
 // RecordReader: the one discipline for line-oriented input files (packing files, grain files):
 // every line is either blank, a '#' comment, or a record whose every field is parsed completely
 // and checked; anything else is an error "<file>:<line>: <what> (allowed: ...)" (CaseError,
-// exit 1). Numbers must be finite (no nan, inf, 1e400) and in range; indices are parsed as
+// exit 1). The file must be a regular file (not a folder, device or pipe), its lines at most
+// kMaxLine characters. Numbers must be finite decimals (no nan, inf, 1e400, hex) and in range; indices are parsed as
 // integers and checked against their bound before they are narrowed.
 #pragma once
 #include <cstdint>
@@ -9,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "core/vec3.hpp"
 #include "io/case_error.hpp"
 
 namespace crushlab {
@@ -32,6 +34,7 @@ class RecordReader {
   // Field i as an integer in [0, count): an index.
   std::uint32_t index(std::size_t i, const std::string& what, std::uint64_t count) const;
   [[noreturn]] void fail(const std::string& problem) const;
+  static constexpr std::size_t kMaxLine = 4096;  // longer lines are refused (and quoted cut short)
   const std::string& path() const { return path_; }
 
   // Parses s completely as a finite number (no trailing characters); false otherwise.
@@ -45,6 +48,11 @@ class RecordReader {
   bool comment_ = false;
   std::vector<std::string> fields_;
 };
+
+// Refuses two balls whose centres are closer than 1e-3 of the sum of their radii (one ball given
+// twice: the contact normal is undefined), naming both lines; `lines[i]` is ball i's line.
+void check_distinct_centres(const std::string& path, const std::vector<Vec3>& centres, const std::vector<double>& radii,
+                            const std::vector<long>& lines, const std::string& what);
 
 // Refuses a set-up whose memory estimate exceeds what this machine has (physical memory):
 // "<what>: <count> <items> need about X GB, more than the Y GB of this machine".

@@ -281,6 +281,12 @@ bool settle_checkpoint_folder(const std::string& ck, const std::string& dir, con
   return true;
 }
 
+StatelessCheckpointGuard::~StatelessCheckpointGuard() {
+  if (std::uncaught_exceptions() <= exceptions_) return;
+  std::error_code ec;
+  if (!fs::exists(fs::path(ck_) / state_, ec)) fs::remove_all(ck_, ec);
+}
+
 std::string format_duration(double s) {
   char b[32];
   if (s < 120) std::snprintf(b, sizeof b, "%.0f s", s);

@@ -7,6 +7,7 @@
 // Output errors (a file in the way, no write permission, disk full) are OutputError (exit 1)
 // naming the path. Also the progress-line time format.
 #pragma once
+#include <exception>
 #include <functional>
 #include <string>
 #include <vector>
@@ -78,6 +79,21 @@ bool settle_checkpoint_folder(const std::string& ck, const std::string& dir, con
                               const std::string& case_file, bool overwrite, bool resume,
                               const std::vector<std::string>& required, const std::string& what,
                               const std::vector<std::string>& may_change = {});
+
+// While alive, a checkpoint folder that an exception leaves without `state` (a run that failed
+// before its first checkpoint: nothing to resume) is removed, so that the next run is not told
+// to --resume it.
+class StatelessCheckpointGuard {
+ public:
+  StatelessCheckpointGuard(std::string ck, std::string state) : ck_(std::move(ck)), state_(std::move(state)) {}
+  ~StatelessCheckpointGuard();
+  StatelessCheckpointGuard(const StatelessCheckpointGuard&) = delete;
+  StatelessCheckpointGuard& operator=(const StatelessCheckpointGuard&) = delete;
+
+ private:
+  std::string ck_, state_;
+  int exceptions_ = std::uncaught_exceptions();
+};
 
 // "42 s", "3.5 min", "1.2 h"
 std::string format_duration(double seconds);

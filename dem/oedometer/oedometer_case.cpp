@@ -1,5 +1,7 @@
 #include "oedometer/oedometer_case.hpp"
 
+#include <algorithm>
+#include <cstdio>
 #include <filesystem>
 
 #include "io/case_error.hpp"
@@ -74,6 +76,24 @@ void read_grain_kind(CheckedTable& t, const std::string& case_path, std::string&
   D = g.diameter;
 }
 
+// The grid's cells are cubes of the grain's true size, 2 max(|x_i| + r_i) (its balls reach beyond
+// the nominal D_macro): the base must hold at least one, and at most 10,000 per row.
+void check_fits_the_box(CheckedTable& t, const GrainGeometry& g, double side) {
+  double reach = 0;
+  for (std::size_t i = 0; i < g.radii.size(); ++i) reach = std::max(reach, norm(g.centres[i]) + g.radii[i]);
+  char b[200];
+  if (2 * reach > side) {
+    std::snprintf(b, sizeof b, "the grain is %.6g m across (its balls' reach; D_macro %.6g m), more than box.side = %.6g m", 2 * reach,
+                  g.diameter, side);
+    t.fail("path", b);
+  }
+  if (side / (2 * reach) > 1e4) {
+    std::snprintf(b, sizeof b, "box.side = %.6g m holds %.3g grains of %.6g m per row (allowed: at most 10,000)", side, side / (2 * reach),
+                  2 * reach);
+    t.fail("path", b);
+  }
+}
+
 }  // namespace
 
 OedometerCase read_oedometer_case(const std::string& path) {
@@ -109,7 +129,7 @@ OedometerCase read_oedometer_case(const std::string& path) {
       vt->finish();
     }
     gt.finish();
-    if (k.diameter > c.side) gt.fail("path", "the grain's diameter exceeds box.side");
+    check_fits_the_box(gt, k.grain, c.side);
     largest = std::max(largest, k.diameter);
     micrograins += double(k.count) * k.grain.radii.size();
     c.grains.push_back(std::move(k));
@@ -132,7 +152,7 @@ OedometerCase read_oedometer_case(const std::string& path) {
     c.top_up_count = tu->integer("count", 0, 100000, 0);
     if (c.top_up_count > 0 || tu->has("path")) {
       read_grain_kind(*tu, path, c.top_up_file, c.top_up_grain, c.top_up_diameter);
-      if (c.top_up_diameter > c.side) tu->fail("path", "the grain's diameter exceeds box.side");
+      check_fits_the_box(*tu, c.top_up_grain, c.side);
     }
     if (auto vt = tu->table("bond_variation")) {
       c.top_up_variation = read_bond_variation(*vt);

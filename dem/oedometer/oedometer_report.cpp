@@ -198,6 +198,12 @@ Compression fit_compression_law(const Results& R, const Dilatancy& d, const Late
     C.note = "fewer than 4 records above the weight stress " + fmt("%.3g", R.weight_stress) + " Pa after the dilatancy branch";
     return C;
   }
+  const auto [p_lo, p_hi] = std::minmax_element(p.begin(), p.end());
+  if (*p_hi < 10 * *p_lo) {  // a compression law needs the stress to change by a decade at least
+    C.note = "the records span " + fmt("%.2g", std::log10(*p_hi / *p_lo)) + " decade(s) of 3 p_s (" + fmt("%.3g", *p_lo) + " to " +
+             fmt("%.3g", *p_hi) + " Pa): too little to fit a compression law (at least one decade)";
+    return C;
+  }
   C.overall = fit_bauer(p, e);
   C.core = fit_bauer(p, ec);
   C.available = true;
@@ -205,6 +211,11 @@ Compression fit_compression_law(const Results& R, const Dilatancy& d, const Late
   C.yield_sigma_z = C.overall.yield() / f;
   C.limiting_sigma_z = C.overall.limiting() / f;
   if (!C.overall.converged || !C.core.converged) C.note = "a Bauer fit did not converge";
+  if (!(C.overall.yield() >= 0.1 * *p_lo && C.overall.yield() <= 10 * *p_hi)) {  // an extrapolation, not a result
+    C.note = "the fitted clastic yield " + fmt("%.3g", C.overall.yield()) + " Pa (3 p_s) lies more than a decade outside the data (" +
+             fmt("%.3g", *p_lo) + " to " + fmt("%.3g", *p_hi) + " Pa): not reported";
+    C.yield_sigma_z = C.limiting_sigma_z = NAN;
+  }
   return C;
 }
 
@@ -1000,7 +1011,7 @@ std::string run_oedometer_report(const OedometerReportOptions& o) {
   std::printf("oedometer report of %s: %zu points (load steps", A.R.dir.c_str(), A.at.size());
   for (long k : A.points.steps) std::printf(" %ld", k);
   std::printf("), K0 = %s, clastic yield sigma_z = %s kPa\n", A.lateral.available ? fmt("%.3f", A.lateral.k0).c_str() : "n/a",
-              A.compression.available ? fmt("%.4g", A.compression.yield_sigma_z * 1e-3).c_str() : "n/a");
+              A.compression.available && std::isfinite(A.compression.yield_sigma_z) ? fmt("%.4g", A.compression.yield_sigma_z * 1e-3).c_str() : "n/a");
   std::printf("report: %s/{report.md, summary.json, report.h5, *.svg, displacement.pvd}\n", out.c_str());
   return out;
 }

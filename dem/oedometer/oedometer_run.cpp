@@ -705,6 +705,7 @@ std::string run_oedometer(const OedometerCase& c, const OedometerOptions& o) {
   const int threads = o.threads > 0 ? o.threads : omp_get_num_procs();
   omp_set_num_threads(threads);
   State s;
+  const StatelessCheckpointGuard guard(ck, "state.bin");
   if (resume) {
     read_checkpoint_file(ck + "/state.bin", kMagic, "crushlab oedometer checkpoint", [&](BinaryIn& i) { s.visit(i); });
     s.sim.restored();
