@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -506,5 +507,85 @@ TEST(Robustness, HostileInputsBehindCaseFilesAreRefusedByCheck) {
   EXPECT_NE(r.err.find("abc"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("line 2"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(d / "se"));
+  fs::remove_all(d);
+}
+
+// Scene inputs that no time step resolves, or that would corrupt the results, are refused with exit
+// 1 naming the file (check and run agree); states that outgrow the run end it as failed (exit 4,
+// results marked failed); a linear-law scene without contacts at the start gets the stable step
+// of its springs, by hand 0.8 x 2 / sqrt(2 max(k_n, 3.5 k_s) / m) (it was infinite: t = inf after
+// one step, exit 0); leftovers of a run stopped before its first checkpoint are removed, not
+// offered for --resume; a checkpoint that cannot be read is exit 1 with the way out.
+TEST(Robustness, SceneInputsNoTimeStepResolvesAreRefused) {
+  const fs::path d = scratch("scene_hostile");
+  const std::string base = "[simulation]\nduration = 1e-5\ntime_step = \"auto\"\n[[material]]\nname = \"q\"\n"
+                           "young_modulus = 90e9\npoisson_ratio = 0.08\ndensity = DENSITY\nfriction = 0.5\n"
+                           "[[particle]]\nmaterial = \"q\"\nposition = [0, 0, 1e-3]\nradius = 0.5e-3\nEXTRA\n"
+                           "[[particle]]\nmaterial = \"q\"\nposition = [0, 0, 2.05e-3]\nradius = 0.5e-3\n"
+                           "[[wall]]\nname = \"WALL\"\npoint = [0, 0, 0.45e-3]\nnormal = [0, 0, 1]\n[output]\ninterval = 10\nOUTPUT\n";
+  auto scene = [&](const std::string& density, const std::string& extra, const std::string& wall, const std::string& output) {
+    std::string t = base;
+    for (const auto& [k, v] : {std::pair<std::string, std::string>{"DENSITY", density}, {"EXTRA", extra}, {"WALL", wall}, {"OUTPUT", output}})
+      t.replace(t.find(k), k.size(), v);
+    return t;
+  };
+  struct Bad { const char* name; std::string text, expect; int rc; };
+  const std::vector<Bad> bad = {
+      {"velocity", scene("2650.0", "velocity = [0, 0, -1e299]", "base", ""), "came out as", 1},
+      {"density", scene("1e300", "", "base", ""), "longer than simulation.duration", 1},
+      {"pairs", scene("2650.0", "", "base", "pairs = [[0, 1], [1, 0]]"), "given twice", 1},
+      {"wall_name", scene("2650.0", "", "a/force_x", ""), "wall[0].name", 1},
+      {"spin", scene("2650.0", "angular_velocity = [0, 0, 1e299]", "base", ""), "non-finite energy", 4}};
+  for (const Bad& b : bad) {
+    const fs::path f = d / (std::string(b.name) + ".toml"), out = d / (std::string(b.name) + "_out");
+    std::ofstream(f) << b.text;
+    if (b.rc == 1) {
+      const CliRun c = run(d, "check " + f.string());
+      EXPECT_EQ(c.rc, 1) << b.name << ": " << c.out;
+      EXPECT_NE(c.err.find(b.expect), std::string::npos) << b.name << ": " << c.err;
+    }
+    const CliRun r = run(d, "run " + f.string() + " --threads 1 --quiet --output " + out.string());
+    EXPECT_EQ(r.rc, b.rc) << b.name << ": " << r.out << r.err;
+    EXPECT_NE(r.err.find(b.expect), std::string::npos) << b.name << ": " << r.err;
+    EXPECT_NE(r.err.find(f.string()), std::string::npos) << b.name << ": " << r.err;
+    if (b.rc == 1) {
+      EXPECT_FALSE(fs::exists(out)) << b.name;
+    } else {
+      EXPECT_NE(slurp(out / "summary.json").find("\"failed\""), std::string::npos) << b.name;
+    }
+  }
+  // a typo in a key asked about only for its presence is listed with it
+  std::ofstream(d / "typo.toml") << scene("2650.0", "", "base", "").replace(0, 12, "[simulation]\nstop_at_equilibrum = 1e-4");
+  CliRun r = run(d, "check " + (d / "typo.toml").string());
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("stop_at_equilibrium"), std::string::npos) << r.err;
+  // the linear law: the springs' stable step, by hand
+  std::string linear = scene("2650.0", "", "base", "");
+  linear.replace(linear.find("friction = 0.5"), 14, "friction = 0.5\nnormal_stiffness = 1e6\nshear_stiffness = 1e6");
+  std::ofstream(d / "linear.toml") << "[contact]\nnormal = \"linear\"\n" << linear;
+  r = run(d, "run " + (d / "linear.toml").string() + " --threads 1 --quiet --output " + (d / "linear_out").string());
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const std::string js = slurp(d / "linear_out" / "summary.json");
+  const double m = 2650.0 * 4.0 / 3.0 * M_PI * std::pow(0.5e-3, 3), dt = 0.8 * 2 / std::sqrt(2 * 3.5e6 / m);
+  const auto at = js.find("\"time_step_s\"");
+  ASSERT_NE(at, std::string::npos);
+  EXPECT_NEAR(std::stod(js.substr(js.find(':', at) + 1)), dt, 1e-9 * dt);
+  // stopped before its first checkpoint: the stateless folder goes with a note
+  fs::create_directories(d / "lin2.checkpoint" / "dumps");
+  fs::copy_file(d / "linear.toml", d / "lin2.checkpoint" / "case.toml");
+  r = run(d, "run " + (d / "linear.toml").string() + " --threads 1 --quiet --output " + (d / "lin2").string());
+  EXPECT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.err.find("nothing to resume"), std::string::npos) << r.err;
+  // --resume without a checkpoint says so
+  r = run(d, "run " + (d / "linear.toml").string() + " --threads 1 --quiet --resume --output " + (d / "lin3").string());
+  EXPECT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.err.find("nothing to resume"), std::string::npos) << r.err;
+  // a checkpoint that cannot be read: exit 1 and the way out
+  fs::create_directories(d / "lin4.checkpoint");
+  fs::copy_file(d / "linear.toml", d / "lin4.checkpoint" / "case.toml");
+  std::ofstream(d / "lin4.checkpoint" / "state.bin") << "garbage";
+  r = run(d, "run " + (d / "linear.toml").string() + " --threads 1 --quiet --resume --output " + (d / "lin4").string());
+  EXPECT_EQ(r.rc, 1) << r.err;
+  EXPECT_NE(r.err.find("--overwrite"), std::string::npos) << r.err;
   fs::remove_all(d);
 }

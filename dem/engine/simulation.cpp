@@ -903,7 +903,9 @@ TimeStepEstimate Simulation::critical_time_step() const {
     else if (!any && m.normal_stiffness + m.shear_stiffness > 0.0)  // linear law, no contact yet: its springs
       dt_bound = 2.0 / std::sqrt(2.0 * std::max(m.normal_stiffness, 3.5 * m.shear_stiffness) / p.mass[i]);
     const double dt_i = std::min(dt_contacts, dt_bound);
-    est.stability = std::min(est.stability, dt_contacts);
+    // Hertz: the Rayleigh step is its own bound (the impact guard); linear: before any contact
+    // the bound of the material's springs is the stability bound (else it would be infinite)
+    est.stability = std::min(est.stability, hertz ? dt_contacts : std::min(dt_contacts, dt_bound));
     if (hertz) est.rayleigh = std::min(est.rayleigh, dt_bound);
     if (dt_i < est.critical) {
       est.critical = dt_i;
@@ -921,7 +923,7 @@ double Simulation::impact_duration() const {
   for (std::size_t c = 0; c < clumps.size(); ++c) vmax = std::max(vmax, norm(clumps.velocity[c]));
   for (const Wall& w : walls) vwall = std::max(vwall, norm(w.velocity));
   double tc = std::numeric_limits<double>::infinity();
-  if (!(vmax > 0.0)) return tc;
+  if (!(vmax + vwall > 0.0)) return tc;  // nothing moves: no impact (a moving wall makes one)
   const bool hertz = settings.model.normal == NormalLaw::kHertz;
   auto duration = [&](double m_star, double r_star, const PairProperties& pp, double v) {
     if (!(v > 0.0)) return std::numeric_limits<double>::infinity();

@@ -20,6 +20,13 @@ TimeStepEstimate apply_time_step_policy(Simulation& sim, const TimeStepPolicy& p
     double dt = std::min(policy.safety * est.stability, std::min(policy.safety, kRayleighFraction) * est.rayleigh);
     if (policy.steps_per_impact > 0 && std::isfinite(est.impact_duration))
       dt = std::min(dt, est.impact_duration / policy.steps_per_impact);
+    if (!(dt > 0.0) || !std::isfinite(dt)) {  // velocities, stiffnesses or sizes beyond what a step resolves
+      char b[240];
+      std::snprintf(b, sizeof b, "%s = \"auto\" came out as %g s (stability bound %g s, impact duration %g s): the case's "
+                    "velocities, stiffnesses or sizes are beyond what a time step resolves", key.c_str(), dt, est.stability,
+                    est.impact_duration);
+      throw TimeStepError(b);
+    }
     sim.set_time_step(dt);
   } else if (policy.fixed > est.critical && !policy.force) {
     char b[200];

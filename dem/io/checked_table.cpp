@@ -124,7 +124,10 @@ void CheckedTable::fail(const std::string& key, const std::string& problem) cons
   throw CaseError(where(n) + ": " + (what.empty() ? "" : what + ": ") + problem);
 }
 
-bool CheckedTable::has(const std::string& key) const { return lookup(key) != nullptr; }
+bool CheckedTable::has(const std::string& key) const {
+  known_.insert(key);  // a key asked about is a key of this table (listed when an unknown one is met)
+  return lookup(key) != nullptr;
+}
 
 const toml::node* CheckedTable::get(const std::string& key, bool required, bool is_table) {
   known_.insert(key);

@@ -77,7 +77,7 @@ class CheckedTable {
   const toml::table* table_;
   std::string file_, path_;
   const KeySchema* schema_;
-  std::set<std::string> known_;
+  mutable std::set<std::string> known_;
   std::vector<std::pair<std::string, std::string>> aliases_;  // (key, deprecated spelling)
 };
 

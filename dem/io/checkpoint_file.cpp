@@ -40,15 +40,24 @@ void write_checkpoint_file(const std::string& path, const char (&magic)[8], cons
 
 void read_checkpoint_file(const std::string& path, const char (&magic)[8], const std::string& what,
                           const std::function<void(BinaryIn&)>& body) {
+  // A checkpoint that cannot be read is bad input (exit 1), not an internal error: say so and how
+  // to go on.
+  const std::string hint = " (pass --overwrite to start afresh)";
   std::ifstream f(path, std::ios::binary);
-  if (!f) throw std::runtime_error(path + ": cannot open checkpoint");
-  BinaryIn in(f, path + ": truncated or not a " + what);
-  char m[8];
-  in.need(static_cast<bool>(f.read(m, sizeof m)) && std::memcmp(m, magic, sizeof m) == 0);
-  body(in);
-  in.need(static_cast<bool>(f.read(m, sizeof m)) && std::memcmp(m, magic, sizeof m) == 0);
-  f.peek();
-  in.need(f.eof());  // nothing after the trailer
+  if (!f) throw CaseError(path + ": cannot open checkpoint" + hint);
+  try {
+    BinaryIn in(f, path + ": truncated or not a " + what);
+    char m[8];
+    in.need(static_cast<bool>(f.read(m, sizeof m)) && std::memcmp(m, magic, sizeof m) == 0);
+    body(in);
+    in.need(static_cast<bool>(f.read(m, sizeof m)) && std::memcmp(m, magic, sizeof m) == 0);
+    f.peek();
+    in.need(f.eof());  // nothing after the trailer
+  } catch (const CaseError&) {
+    throw;
+  } catch (const std::exception& e) {  // BinaryIn's runtime_error, or a state the engine refuses
+    throw CaseError(std::string(e.what()) + hint);
+  }
 }
 
 }  // namespace crushlab

@@ -85,7 +85,7 @@ class BinaryIn {
 // Writes magic, body, magic to path + ".tmp", flushes, then renames it to path. Throws
 // std::runtime_error naming the file when a write fails.
 void write_checkpoint_file(const std::string& path, const char (&magic)[8], const std::function<void(BinaryOut&)>& body);
-// Throws std::runtime_error "<path>: truncated or not a <what>" unless the file starts and ends
+// Throws CaseError "<path>: truncated or not a <what> (pass --overwrite ...)" unless the file starts and ends
 // with magic and the body reads completely.
 void read_checkpoint_file(const std::string& path, const char (&magic)[8], const std::string& what,
                           const std::function<void(BinaryIn&)>& body);

@@ -236,7 +236,10 @@ bool settle_checkpoint_folder(const std::string& ck, const std::string& dir, con
                               const std::vector<std::string>& required, const std::string& what,
                               const std::vector<std::string>& may_change) {
   check_not_enclosing(dir);  // before anything is removed
-  if (!fs::exists(ck)) return false;
+  if (!fs::exists(ck)) {
+    if (resume) std::fprintf(stderr, "note: --resume: %s does not exist, nothing to resume; starting %s afresh\n", ck.c_str(), what.c_str());
+    return false;
+  }
   auto discard = [&](const std::string& why) {
     fs::remove_all(ck);
     std::fprintf(stderr, "note: %s: %s; removed it\n", ck.c_str(), why.c_str());
@@ -251,6 +254,9 @@ bool settle_checkpoint_folder(const std::string& ck, const std::string& dir, con
   if (fs::exists(dir + "/summary.json") && (!has_case || started_with == case_text))
     return discard("left by a run that completed its results folder " + dir);
   if (overwrite && !resume) return discard("--overwrite starts " + what + " afresh");
+  if (has_case)  // stopped before its first checkpoint: no state, no work in it to keep
+    for (const std::string& f : required)
+      if (!fs::exists(ck + "/" + f)) return discard("it holds no " + f + " (the run stopped before its first checkpoint): nothing to resume, starting afresh");
   if (!resume)
     throw CaseError(ck + ": an interrupted run of " + what + " left its state here; pass --resume to continue it, "
                          "or --overwrite to start afresh");

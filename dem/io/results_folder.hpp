@@ -69,6 +69,8 @@ int remove_stale_partials(const std::string& path);
 //  * results complete (dir/summary.json) and a checkpoint left: killed between the results'
 //    rename and the checkpoint's removal; the checkpoint is stale and removed;
 //  * overwrite without resume: start afresh, the checkpoint is removed;
+//  * a checkpoint with its case.toml but without a file of `required` (the run was stopped before
+//    its first checkpoint: nothing to resume) is removed with a note, and the run starts afresh;
 //  * neither: refused (an interrupted run is not silently discarded or continued);
 //  * resume: continued if ck holds case.toml equal to `case_text` and every file of `required`;
 //    otherwise refused (with overwrite: removed, start afresh). Keys listed in `may_change`

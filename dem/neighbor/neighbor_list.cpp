@@ -46,8 +46,8 @@ void NeighborList::build(const Particles& p, double skin_, const std::int32_t* g
     }
     double cell = 2.0 * rmax + skin;
     if (!(cell > 0.0)) cell = 1.0;
-    auto dims = [&](double c, int d) {
-      return std::max(1L, static_cast<long>(std::floor((hi[d] - lo[d]) / c)) + 1);
+    auto dims = [&](double c, int d) {  // clamped before the cast: a box of 1e100 m must not overflow a long
+      return std::max(1L, static_cast<long>(std::min(std::floor((hi[d] - lo[d]) / c) + 1, 1e9)));
     };
     long nx = dims(cell, 0), ny = dims(cell, 1), nz = dims(cell, 2);
     // Keep the grid O(N) even when a few particles fly far away.

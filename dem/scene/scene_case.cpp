@@ -310,6 +310,10 @@ void read_walls(CheckedTable& top, SceneCase& c) {
     Wall w;
     w.name = wt.string("name", "wall" + std::to_string(c.sim.walls.size()));
     if (wall_names.count(w.name)) wt.fail("name", "wall \"" + w.name + "\" defined twice");
+    // the name is a group of results.h5 (/series/walls/<name>/...) and a column name
+    const bool plain = !w.name.empty() && w.name != "." && w.name != ".." &&
+                       w.name.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_-.") == std::string::npos;
+    if (!plain) wt.fail("name", "\"" + w.name + "\" (allowed: letters, digits, '_', '-', '.'; not empty, not '.' or '..')");
     wall_names[w.name] = 1;
     w.point = wt.vec3("point");
     w.normal = wt.vec3("normal");
@@ -359,6 +363,9 @@ void read_output(CheckedTable& top, SceneCase& c) {
         if (i < 0 || j < 0 || i >= n_p || j >= n_p || i == j)
           ot->fail("pairs", "pair [" + std::to_string(i) + ", " + std::to_string(j) +
                                 "] must name two different particles in [0, " + std::to_string(n_p - 1) + "]");
+        for (const auto& [a, b] : c.output.pairs)
+          if ((long(a) == i && long(b) == j) || (long(a) == j && long(b) == i))
+            ot->fail("pairs", "pair [" + std::to_string(i) + ", " + std::to_string(j) + "] given twice");
         c.output.pairs.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j)});
       }
     }

@@ -16,6 +16,7 @@
 #include "io/case_error.hpp"
 #include "io/hdf5_file.hpp"
 #include "io/json_writer.hpp"
+#include "io/checked_table.hpp"
 #include "io/results_folder.hpp"
 #include "io/checkpoint_file.hpp"
 #include "io/vtk_writer.hpp"
@@ -288,6 +289,8 @@ TimeStepEstimate check_time_step(SceneCase& c) {
     return apply_time_step_policy(c.sim, c.time_step, "simulation.time_step");
   } catch (const TimeStepError& e) {
     throw CaseError(c.file + ": " + e.what());
+  } catch (const std::invalid_argument& e) {  // the engine refused the step it was given
+    throw CaseError(c.file + ": simulation.time_step: " + e.what());
   }
 }
 
@@ -307,6 +310,10 @@ TimeStepEstimate set_up(SceneCase& c, int threads) {
   const TimeStepEstimate est = check_time_step(c);
   if (!std::isfinite(est.critical) && c.time_step.automatic)
     throw CaseError(c.file + ": simulation.time_step = \"auto\" needs contact stiffnesses; give a time step");
+  if (s.settings.time_step > c.duration)
+    throw CaseError(c.file + ": simulation.time_step: the automatic time step " + exact_number(s.settings.time_step) +
+                    " s is longer than simulation.duration = " + exact_number(c.duration) +
+                    " s: the run would be a single step (allowed: a duration of at least one time step)");
   std::printf("case %s: %zu particles, %zu walls, %zu materials, contact %s/%s/%s, %d thread(s)\n", c.name.c_str(),
               s.particles.size(), s.walls.size(), s.materials.size(), to_string(s.settings.model.normal),
               to_string(s.settings.model.tangential), to_string(s.settings.model.damping), threads);
@@ -330,7 +337,14 @@ std::string run_loop(SceneCase& c, const RunOptions& o, RunState& state, const s
   while (s.time() < c.duration * (1 - 1e-12)) {  // the first step at or after the duration (1e-12: the sum of the steps)
     s.step();
     const long n = s.step_count();
-    if (n % c.time_step_check_interval == 0) est = check_time_step(c);
+    if (n % c.time_step_check_interval == 0) {
+      try {
+        est = check_time_step(c);
+      } catch (const CaseError& e) {  // the state outgrew the time step: the results so far, marked failed
+        stop_reason = std::string("failed: ") + e.what();
+        break;
+      }
+    }
     if (c.output.dump_interval > 0 && n % c.output.dump_interval == 0) write_dump(ck + "/dumps/" + numbered("dump_", n, ".h5"), s);
     if (c.output.vtp_interval > 0 && n % c.output.vtp_interval == 0) {
       write_particles_vtp(ck + "/" + numbered("particles_", n, ".vtp"), s.particles);
@@ -347,6 +361,11 @@ std::string run_loop(SceneCase& c, const RunOptions& o, RunState& state, const s
       sample(c, s, s.settings.time_step, series);
       if (const std::string bad = s.first_non_finite(); !bad.empty()) {
         stop_reason = "failed: non-finite " + bad;
+        break;
+      }
+      if (const EnergyLedger e = s.energy(); !std::isfinite(e.residual())) {
+        stop_reason = "failed: non-finite energy (the ledger residual is " + std::to_string(e.residual()) + " J at step " +
+                      std::to_string(n) + ")";
         break;
       }
       if (c.stop_at_equilibrium > 0) {
