@@ -511,7 +511,9 @@ TEST(Robustness, HostileInputsBehindCaseFilesAreRefusedByCheck) {
 }
 
 // Scene inputs that no time step resolves, or that would corrupt the results, are refused with exit
-// 1 naming the file (check and run agree); states that outgrow the run end it as failed (exit 4,
+// 1 naming the file (check and run agree): an auto step of 0 s or longer than the duration, a mass
+// below double precision, particles overlapping by more than half a radius, a wall's face through
+// a centre, duplicate output pairs, a wall name that is no HDF5 group name; states that outgrow the run end it as failed (exit 4,
 // results marked failed); a linear-law scene without contacts at the start gets the stable step
 // of its springs, by hand 0.8 x 2 / sqrt(2 max(k_n, 3.5 k_s) / m) (it was infinite: t = inf after
 // one step, exit 0); leftovers of a run stopped before its first checkpoint are removed, not
@@ -535,7 +537,12 @@ TEST(Robustness, SceneInputsNoTimeStepResolvesAreRefused) {
       {"density", scene("1e300", "", "base", ""), "longer than simulation.duration", 1},
       {"pairs", scene("2650.0", "", "base", "pairs = [[0, 1], [1, 0]]"), "given twice", 1},
       {"wall_name", scene("2650.0", "", "a/force_x", ""), "wall[0].name", 1},
-      {"spin", scene("2650.0", "angular_velocity = [0, 0, 1e299]", "base", ""), "non-finite energy", 4}};
+      {"spin", scene("2650.0", "angular_velocity = [0, 0, 1e299]", "base", ""), "non-finite energy", 4},
+      {"light", scene("1e-300", "", "base", ""), "not positive normal numbers", 1},
+      {"overlap", [&] { std::string t = scene("2650.0", "", "base", ""); t.replace(t.find("[0, 0, 2.05e-3]"), 15, "[0, 0, 1.1e-3]"); return t; }(),
+       "overlap by", 1},
+      {"cut", [&] { std::string t = scene("2650.0", "", "base", ""); t.replace(t.find("[0, 0, 0.45e-3]"), 15, "[0, 0, 1.0e-3]"); return t; }(),
+       "behind the face of wall", 1}};
   for (const Bad& b : bad) {
     const fs::path f = d / (std::string(b.name) + ".toml"), out = d / (std::string(b.name) + "_out");
     std::ofstream(f) << b.text;

@@ -160,6 +160,14 @@ void Simulation::initialize() {
   time_ = 0.0;
   steps_ = 0;
   energy_ = EnergyLedger{};
+  for (std::size_t i = 0; i < particles.size(); ++i)  // a radius or density at the edge of double precision
+    if (!(std::isnormal(particles.mass[i]) && particles.mass[i] > 0 && std::isnormal(particles.inertia[i]))) {
+      char b[200];
+      std::snprintf(b, sizeof b, "simulation: particle %ld has mass %g kg and moment of inertia %g kg m^2 (radius %g m): "
+                    "not positive normal numbers", static_cast<long>(particles.id[i]), particles.mass[i], particles.inertia[i],
+                    particles.radius[i]);
+      throw std::invalid_argument(b);
+    }
   // Initial forces at x0: springs of contacts present at the start begin unstretched.
   rebuild_contact_lists();
   for (std::size_t k = 0; k < neighbors_.size(); ++k) {  // a contact normal needs distinct centres

@@ -294,6 +294,41 @@ TimeStepEstimate check_time_step(SceneCase& c) {
   }
 }
 
+// Hand-placed particles deep inside each other, or cut by a wall's face through their centre,
+// start with forces no time step resolves (a step of 1e-15 s, or an explosion): refused, naming
+// them. Members of one clump and bonded pairs overlap by design; a ball may press on a wall.
+// (A centre further behind a wall than its radius does not touch it: a ball beyond the wall.)
+void check_initial_overlaps(const SceneCase& c) {
+  const Simulation& s = c.sim;
+  const Particles& p = s.particles;
+  std::set<std::pair<std::uint32_t, std::uint32_t>> bonded;
+  for (std::size_t b = 0; b < s.bonds.size(); ++b)
+    bonded.insert({std::min(s.bonds.first[b], s.bonds.second[b]), std::max(s.bonds.first[b], s.bonds.second[b])});
+  const Simulation::ContactList cl = s.ball_ball_contact_list();
+  char b[260];
+  for (std::size_t k = 0; k < cl.first.size(); ++k) {
+    const std::uint32_t i = cl.first[k], j = cl.second[k];
+    if (s.clumps.same_body(i, j) || bonded.count({std::min(i, j), std::max(i, j)})) continue;
+    if (cl.overlap[k] > 0.5 * std::min(p.radius[i], p.radius[j])) {
+      std::snprintf(b, sizeof b, ": particles %ld and %ld overlap by %g m at the start, more than half the smaller radius "
+                    "(allowed: at most %g m; members of one clump or bonded pairs may overlap)",
+                    static_cast<long>(p.id[i]), static_cast<long>(p.id[j]), cl.overlap[k], 0.5 * std::min(p.radius[i], p.radius[j]));
+      throw CaseError(c.file + b);
+    }
+  }
+  for (const Wall& w : s.walls)
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const Vec3 r = p.position[i] - w.point;
+      if (w.finite && (std::abs(dot(r, w.axis_u)) > w.half_u || std::abs(dot(r, w.axis_v)) > w.half_v)) continue;
+      const double dist = dot(r, w.normal);
+      if (dist <= 0 && dist > -p.radius[i]) {  // the wall's face through or beyond the ball's centre
+        std::snprintf(b, sizeof b, ": particle %ld's centre lies %g m behind the face of wall '%s' at the start (allowed: "
+                      "centres in front of it, on the side its normal points to)", static_cast<long>(p.id[i]), -dist, w.name.c_str());
+        throw CaseError(c.file + b);
+      }
+    }
+}
+
 // The engine ready to run: spatial sort (plain ball scenes), clumps, initial forces, time step.
 TimeStepEstimate set_up(SceneCase& c, int threads) {
   Simulation& s = c.sim;
@@ -307,6 +342,7 @@ TimeStepEstimate set_up(SceneCase& c, int threads) {
   } catch (const std::invalid_argument& e) {
     throw CaseError(c.file + ": " + e.what());
   }
+  check_initial_overlaps(c);
   const TimeStepEstimate est = check_time_step(c);
   if (!std::isfinite(est.critical) && c.time_step.automatic)
     throw CaseError(c.file + ": simulation.time_step = \"auto\" needs contact stiffnesses; give a time step");
