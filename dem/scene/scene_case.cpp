@@ -149,7 +149,7 @@ const KeySchema& scene_case_keys() {
      {"particle_fill[].material", "string", "required", "a defined material", "random non-overlapping spheres in a box (random sequential addition, from `simulation.seed`)"},
      {"particle_fill[].box_min", "[3 numbers]", "required", "finite", "lower corner of the box [m]"},
      {"particle_fill[].box_max", "[3 numbers]", "required", "box larger than 2 `radius_max` in every direction", "upper corner of the box [m]"},
-     {"particle_fill[].count", "integer", "required", "[1, 1e7]", "number of spheres"},
+     {"particle_fill[].count", "integer", "required", "[1, 1e7]; their volume at most 0.34 of the box", "number of spheres (random sequential addition jams near 0.38: a fuller box is refused before placing)"},
      {"particle_fill[].radius_min", "number", "required", "(0, inf)", "[m]"},
      {"particle_fill[].radius_max", "number", "`radius_min`", ">= `radius_min`", "radii uniform in [min, max] [m]"},
      {"particle_fill[].velocity", "[3 numbers]", "[0, 0, 0]", "finite", "initial velocity of all [m/s]"},
