@@ -69,7 +69,8 @@ std::string Simulation::first_non_finite() const {
 std::string TimeStepEstimate::describe(const Particles& p) const {
   std::ostringstream s;
   s << "critical time step " << critical << " s ("
-    << (from_contacts ? "from current contact stiffnesses" : "Rayleigh bound of the Hertz law");
+    << (from_contacts ? "from current contact stiffnesses"
+                      : hertz ? "Rayleigh bound of the Hertz law" : "bound of the material's linear springs, no contact yet");
   if (limiting_particle >= 0)
     s << "; limited by particle " << p.id[limiting_particle] << " of radius " << p.radius[limiting_particle]
       << " m";
@@ -902,6 +903,7 @@ TimeStepEstimate Simulation::critical_time_step() const {
   est.critical = std::numeric_limits<double>::infinity();
   est.from_contacts = false;
   const bool hertz = settings.model.normal == NormalLaw::kHertz;
+  est.hertz = hertz;
   for (std::size_t i = 0; i < n; ++i) {
     const Material& m = materials[p.material[i]];
     const double dt_contacts = row[i] > 0.0 ? 2.0 / std::sqrt(row[i]) * damping_factor

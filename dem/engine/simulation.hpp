@@ -47,7 +47,8 @@ struct TimeStepEstimate {
   // Hertz materials: the smallest Rayleigh step pi R sqrt(rho/G)/(0.1631 nu + 0.8766) [s]
   double rayleigh = std::numeric_limits<double>::infinity();
   long limiting_particle = -1; // internal index of the ball that sets it
-  bool from_contacts = false;  // true: set by contact stiffnesses, false: by the Rayleigh bound
+  bool from_contacts = false;  // true: set by contact stiffnesses, false: by the Rayleigh bound (linear law: the springs' bound)
+  bool hertz = true;           // the normal law is Hertz (names the bound in describe())
   // Shortest estimated collision duration at the current speeds (Simulation::impact_duration),
   // infinite when nothing moves [s].
   double impact_duration = 0.0;
