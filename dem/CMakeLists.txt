@@ -45,7 +45,7 @@ crushlab_layer(crushlab_models
   SOURCES contact/contact_model.cpp contact/pair_properties.cpp contact/viscous_damping.cpp
           bonds/bond_store.cpp bonds/bond_modifiers.cpp clumps/clump_store.cpp
           neighbor/neighbor_list.cpp
-  LINKS crushlab_core)
+  LINKS crushlab_core OpenMP::OpenMP_CXX)  # the neighbour list's displacement check is an OpenMP max-reduction
 
 crushlab_layer(crushlab_analysis
   SOURCES analysis/fragments.cpp analysis/measurement_sphere.cpp analysis/weibull.cpp analysis/fits.cpp
