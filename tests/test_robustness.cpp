@@ -299,6 +299,18 @@ TEST(Robustness, OverwriteReplacesOnlyCrushlabResultsFolders) {
   fs::remove(here / "res" / ".crushlab-results");
   r = run(d, "run scene.toml --quiet --threads 1 --output res --overwrite", cd);
   EXPECT_EQ(r.rc, 0) << r.err;
+  // ... but never when it holds an input of the run (here the case file itself)
+  fs::copy_file(here / "scene.toml", here / "res" / "input.toml");
+  r = run(d, "run res/input.toml --quiet --threads 1 --output res --overwrite", cd);
+  EXPECT_EQ(r.rc, 1) << r.out;
+  EXPECT_NE(r.err.find("an input of this run"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::exists(here / "res" / "input.toml"));
+  // a symbolic link to nothing is refused before the run
+  fs::create_symlink(d / "nowhere", here / "dangling");
+  r = run(d, "run scene.toml --quiet --threads 1 --output dangling", cd);
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("symbolic link to nothing"), std::string::npos) << r.err;
+  EXPECT_EQ(r.out.find("finished"), std::string::npos) << r.out;
   fs::remove_all(d);
 }
 

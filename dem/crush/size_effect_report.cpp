@@ -47,6 +47,7 @@ SeriesTable read_series_table(const std::string& directory) {
   SeriesTable t;
   t.directory = directory;
   const std::string path = directory + "/tests.csv";
+  note_input_file(path);
   std::ifstream f(path);
   if (!f) throw CaseError(path + ": cannot open (not a crushing series folder from `crushlab crush`?)");
   std::string line;

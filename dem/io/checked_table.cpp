@@ -1,5 +1,7 @@
 #include "io/checked_table.hpp"
 
+#include "io/results_folder.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -43,6 +45,7 @@ toml::table parse_case_file(const std::string& path, std::string* text) {
     throw CaseError(path + ": is not a regular file (a device or a pipe?), not a case file");
   std::ifstream in(path);
   if (!in) throw CaseError(path + ": cannot open case file" + (std::filesystem::exists(path, ec) ? "" : " (no such file)"));
+  note_input_file(path);
   std::stringstream ss;
   ss << in.rdbuf();
   const std::string contents = ss.str();

@@ -1,5 +1,7 @@
 #include "io/hdf5_file.hpp"
 
+#include "io/results_folder.hpp"
+
 #include <hdf5.h>
 
 #include <algorithm>
@@ -142,6 +144,7 @@ Hdf5Reader::Hdf5Reader(const std::string& path) : path_(path) {
   silence_hdf5();
   file_ = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   if (file_ < 0) throw CaseError(path + ": cannot open as an HDF5 file");
+  note_input_file(path);
 }
 
 Hdf5Reader::~Hdf5Reader() {

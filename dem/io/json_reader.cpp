@@ -1,5 +1,7 @@
 #include "io/json_reader.hpp"
 
+#include "io/results_folder.hpp"
+
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -160,6 +162,7 @@ JsonValue parse_json(const std::string& text, const std::string& source) {
 }
 
 JsonValue read_json_file(const std::string& path) {
+  note_input_file(path);
   std::ifstream in(path);
   if (!in) throw CaseError(path + ": cannot be read");
   std::ostringstream o;

@@ -1,5 +1,7 @@
 #include "io/record_reader.hpp"
 
+#include "io/results_folder.hpp"
+
 #include <unistd.h>
 
 #include <cerrno>
@@ -20,6 +22,7 @@ RecordReader::RecordReader(std::string path, std::string kind) : path_(std::move
     throw CaseError(path_ + ": is not a regular file (a device or a pipe?), not a " + kind_);  // /dev/zero would never end
   in_.open(path_);
   if (!in_) throw CaseError(path_ + ": cannot open " + kind_ + (std::filesystem::exists(path_, ec) ? "" : " (no such file)"));
+  note_input_file(path_);
 }
 
 namespace {

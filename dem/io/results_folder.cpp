@@ -48,11 +48,22 @@ bool is_results_folder(const std::string& dir) {
 
 namespace {
 
+std::vector<fs::path>& noted_inputs() {
+  static std::vector<fs::path> v;
+  return v;
+}
+
+// `inner` lies in (or is) `outer`: both canonical.
+bool lies_in(const fs::path& inner, const fs::path& outer) {
+  return std::mismatch(outer.begin(), outer.end(), inner.begin(), inner.end()).first == outer.end();
+}
+
 // The filesystem root, the current folder and its ancestors are never results folders.
 void check_not_enclosing(const std::string& dir) {
   const std::string d = results_folder_path(dir);
   std::error_code ec;
   const fs::path target = fs::weakly_canonical(fs::absolute(d, ec), ec);
+  if (ec) throw CaseError(dir + ": cannot be a results folder: " + ec.message());
   if (target.empty() || !target.has_relative_path())
     throw CaseError(dir + ": the filesystem root cannot be a results folder; choose a new folder for the results");
   const fs::path here = fs::weakly_canonical(fs::current_path(ec), ec);
@@ -66,10 +77,22 @@ void check_not_enclosing(const std::string& dir) {
 
 }  // namespace
 
+void note_input_file(const std::string& path) {
+  std::error_code ec;
+  const fs::path p = fs::weakly_canonical(fs::absolute(path, ec), ec);
+  if (!ec && !p.empty()) noted_inputs().push_back(p);
+}
+
 void check_results_folder(const std::string& dir, bool overwrite) {
   check_not_enclosing(dir);
   const std::string d = results_folder_path(dir);
   std::error_code ec;
+  if (fs::is_symlink(d, ec) && !fs::exists(d, ec))
+    throw CaseError(dir + ": is a symbolic link to nothing (" + fs::read_symlink(d, ec).string() + "); choose another output folder");
+  const fs::path target = fs::weakly_canonical(fs::absolute(d, ec), ec);
+  for (const fs::path& in : noted_inputs())
+    if (!target.empty() && lies_in(in, target))
+      throw CaseError(dir + ": holds " + in.string() + ", an input of this run: the results would replace it; choose another output folder");
   if (!fs::exists(d, ec)) return;
   if (!fs::is_directory(d, ec)) throw CaseError(dir + ": exists and is not a folder; choose another output folder");
   if (!overwrite)
@@ -254,9 +277,13 @@ bool settle_checkpoint_folder(const std::string& ck, const std::string& dir, con
   if (fs::exists(dir + "/summary.json") && (!has_case || started_with == case_text))
     return discard("left by a run that completed its results folder " + dir);
   if (overwrite && !resume) return discard("--overwrite starts " + what + " afresh");
-  if (has_case)  // stopped before its first checkpoint: no state, no work in it to keep
+  if (has_case) {  // stopped before its first checkpoint: no state, no work in it to keep
     for (const std::string& f : required)
       if (!fs::exists(ck + "/" + f)) return discard("it holds no " + f + " (the run stopped before its first checkpoint): nothing to resume, starting afresh");
+    bool only_case = true;
+    for (const auto& e : fs::directory_iterator(ck)) only_case = only_case && e.path().filename() == "case.toml";
+    if (only_case) return discard("it holds only the case file (the run stopped before any work was saved): nothing to resume, starting afresh");
+  }
   if (!resume)
     throw CaseError(ck + ": an interrupted run of " + what + " left its state here; pass --resume to continue it, "
                          "or --overwrite to start afresh");

@@ -24,10 +24,16 @@ std::string checkpoint_folder_path(const std::string& dir);
 // it), or a summary.json naming crushlab (folders written before the marker).
 inline constexpr const char* kResultsMarker = ".crushlab-results";
 bool is_results_folder(const std::string& dir);
+// Every input file a command reads is noted here (the readers of io do it: case files, grain and
+// packing files, HDF5 and JSON results, tests.csv), so that a results folder never replaces one:
+// check_results_folder refuses a folder that holds a noted input (before the run and again just
+// before the results are moved into place, when every input has been read).
+void note_input_file(const std::string& path);
 // Before any long computation (and again before the results are moved into place): throws
 // CaseError if `dir` is the filesystem root, the current folder or one of its ancestors; if it
 // exists and !overwrite; or if it exists and is not a crushlab results folder (--overwrite
-// replaces only what crushlab wrote: never a folder of the user's, its inputs, or /).
+// replaces only what crushlab wrote: never a folder of the user's, its inputs, or /); or if it
+// holds an input of this run (note_input_file), or is a symbolic link to nothing.
 void check_results_folder(const std::string& dir, bool overwrite);
 // Before a computation: `dir` is not empty, not a file, and can be created where it is to go
 // (its nearest existing ancestor is a writable directory; a probe folder is created and
@@ -69,8 +75,9 @@ int remove_stale_partials(const std::string& path);
 //  * results complete (dir/summary.json) and a checkpoint left: killed between the results'
 //    rename and the checkpoint's removal; the checkpoint is stale and removed;
 //  * overwrite without resume: start afresh, the checkpoint is removed;
-//  * a checkpoint with its case.toml but without a file of `required` (the run was stopped before
-//    its first checkpoint: nothing to resume) is removed with a note, and the run starts afresh;
+//  * a checkpoint with its case.toml but without a file of `required`, or with nothing but its
+//    case.toml (the run was stopped before its first checkpoint: nothing to resume) is removed
+//    with a note, and the run starts afresh;
 //  * neither: refused (an interrupted run is not silently discarded or continued);
 //  * resume: continued if ck holds case.toml equal to `case_text` and every file of `required`;
 //    otherwise refused (with overwrite: removed, start afresh). Keys listed in `may_change`
