@@ -385,12 +385,19 @@ struct Histograms {
   double ks_max = 0, ks_max_inter = 0;
 };
 
-Histograms compare_histograms(std::vector<PointResult>& pts, int per_decade) {
+// The bins span every force of the points and of the initial state (shown on the same bins: a
+// force outside them would be counted in an end bin and move its mode).
+Histograms compare_histograms(std::vector<PointResult>& pts, int per_decade, const PointResult& initial) {
   Histograms H;
   double lo = 1e300, hi = 0;
+  for (const PointResult* p : {&initial})
+    for (const auto* v : {&p->f_inter, &p->f_intra})
+      for (double F : *v)
+        if (F > 0) lo = std::min(lo, F), hi = std::max(hi, F);
   for (const auto& p : pts)
     for (const auto* v : {&p.f_inter, &p.f_intra})
-      for (double F : *v) lo = std::min(lo, F), hi = std::max(hi, F);
+      for (double F : *v)
+        if (F > 0) lo = std::min(lo, F), hi = std::max(hi, F);
   if (!(hi > 0)) return H;
   H.lo = std::pow(10.0, std::floor(std::log10(lo)));
   H.hi = std::pow(10.0, std::ceil(std::log10(hi)));
@@ -998,7 +1005,7 @@ std::string run_oedometer_report(const OedometerReportOptions& o) {
   A.initial = analyse_point(A.R, 0);
   for (long k : A.points.steps) A.at.push_back(analyse_point(A.R, k));
   A.limiting = limiting_gsd(A.R, &A.limiting_entropy);
-  A.histograms = compare_histograms(A.at, o.histogram_bins_per_decade);
+  A.histograms = compare_histograms(A.at, o.histogram_bins_per_decade, A.initial);
   if (A.histograms.bins > 0) {  // the initial state on the same bins
     std::vector<double> all = A.initial.f_inter;
     all.insert(all.end(), A.initial.f_intra.begin(), A.initial.f_intra.end());
