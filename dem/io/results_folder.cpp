@@ -67,12 +67,9 @@ void check_not_enclosing(const std::string& dir) {
   if (target.empty() || !target.has_relative_path())
     throw CaseError(dir + ": the filesystem root cannot be a results folder; choose a new folder for the results");
   const fs::path here = fs::weakly_canonical(fs::current_path(ec), ec);
-  if (!here.empty()) {
-    const auto [t_end, h_at] = std::mismatch(target.begin(), target.end(), here.begin(), here.end());
-    if (t_end == target.end())
-      throw CaseError(dir + ": is the current folder" + std::string(h_at == here.end() ? "" : " or one of its ancestors") +
-                      ", which cannot be a results folder; choose a new folder for the results");
-  }
+  if (!here.empty() && lies_in(here, target))
+    throw CaseError(dir + ": is the current folder" + std::string(here == target ? "" : " or one of its ancestors") +
+                    ", which cannot be a results folder; choose a new folder for the results");
 }
 
 }  // namespace
