@@ -173,9 +173,12 @@ Args parse(int argc, char** argv, int from) {
     else if (s == "--seeds") a.seeds = parse_long(s, next(), 1, 1000);
     else if (s == "--load-steps") a.load_steps = parse_long(s, next(), 1, 100000);
     else if (s == "--points") {
+      if (!a.points.empty()) throw CaseError("command line: --points given twice (give all points in one list: --points 2,6,15)");
       for (const auto& v : split_list(s, next())) a.points.push_back(parse_long(s, v, 0, 100000));
     }
     else if (s == "--points-stress") {
+      if (!a.points_stress.empty())
+        throw CaseError("command line: --points-stress given twice (give all stresses in one list: --points-stress 27e3,112e3)");
       for (const auto& v : split_list(s, next())) {
         char* end = nullptr;
         const double x = std::strtod(v.c_str(), &end);

@@ -634,6 +634,17 @@ void ElasticGrainProblem<dim>::assemble_system() {
     for (unsigned int i = 0; i < prm.loads.size(); ++i)
       if (prm.loads[i].profile != PressureProfile::point) {
         scale[i] = prm.loads[i].force / measured[i];
+        // A cap far smaller than the boundary cells is missed by their quadrature (a contact
+        // radius of 1e-9 m measured 0 N of 100 N): rescaling would multiply by inf or by a noisy
+        // factor. Refused with the load and the cure instead of a NaN solution.
+        if (!(std::isfinite(scale[i]) && scale[i] > 0.5 && scale[i] < 2.0)) {
+          std::ostringstream m;
+          m << "load " << i + 1 << ": the mesh's boundary quadrature sees " << measured[i] << " N of its " << prm.loads[i].force
+            << " N (a cap of contact radius " << prm.loads[i].contact_radius
+            << " m): the cap is too small for the boundary cells; refine the mesh at the loads (mesh.local_refinements), "
+               "use a larger contact_radius / cap_half_angle_deg, or profile = \"point\"";
+          throw std::runtime_error(m.str());
+        }
         worst = std::max(worst, std::abs(scale[i] - 1));
       }
     pcout << "  load quadrature: largest resultant correction " << worst << std::endl;

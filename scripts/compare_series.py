@@ -26,14 +26,19 @@ def weib(s):  # regression on the Weibull plot, median ranks (Bernard)
 def boot(s, B=2000):
     random.seed(1); ms = []; s0 = []
     for _ in range(B):
-        t = [random.choice(s) for _ in s]; m, q = weib(t); ms.append(m); s0.append(q)
-    ms.sort(); s0.sort()
-    return (ms[int(.025 * B)], ms[int(.975 * B)]), (s0[int(.025 * B)], s0[int(.975 * B)])
+        t = [random.choice(s) for _ in s]
+        if len(set(t)) < 2: continue  # a resample of one value has no Weibull slope: skipped
+        m, q = weib(t); ms.append(m); s0.append(q)
+    ms.sort(); s0.sort(); b = len(ms)
+    return (ms[int(.025 * b)], ms[int(.975 * b)]), (s0[int(.025 * b)], s0[int(.975 * b)])
 out = {}
 for name, d in [('A', sys.argv[1]), ('B', sys.argv[2])]:
     r, sm = load(d)
     v = [x for x in r if x['valid'] == '1']
     s = [float(x['strength_Pa']) / 1e6 for x in v]
+    if len(set(s)) < 2:
+        sys.exit(f"compare_series.py: {d}: {len(v)} valid test(s) with {len(set(s))} distinct strength(s): "
+                 "a Weibull fit needs at least two different strengths")
     m, s0 = weib(s); (ml, mh), (sl, sh) = boot(s)
     mean = sum(s) / len(s); sd = math.sqrt(sum((x - mean) ** 2 for x in s) / (len(s) - 1))
     eps = sorted(float(x['strain_at_peak']) for x in v)

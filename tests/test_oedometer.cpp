@@ -14,6 +14,8 @@
 //    options, a damaged records.h5, an existing report) exit non-zero naming what is wrong and
 //    leave nothing half-written.
 #include <gtest/gtest.h>
+
+#include <cstdio>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -119,6 +121,21 @@ void check_report(const fs::path& d, const fs::path& results, const std::string&
   ASSERT_EQ(run("oedometer-report " + results.string() + " --points 1,3 --output " + (d / "r13").string(), d / "rlog7"), 0)
       << slurp(d / "rlog7");
   EXPECT_NE(slurp(d / "r13" / "summary.json").find("\"load_step\": 3"), std::string::npos);
+  // points are never merged or moved silently: a load step twice, the option twice, a stress
+  // beyond the curve, two stresses on one load step
+  const std::string j13 = slurp(d / "r13" / "summary.json");
+  const double s3 = json_number(j13.substr(j13.find("\"load_step\": 3")), "sigma_z_Pa");
+  ASSERT_GT(s3, 0);
+  char two[100];
+  std::snprintf(two, sizeof two, "%.9g,%.9g", s3, s3 * 1.0001);
+  const std::vector<std::pair<std::string, std::string>> refused = {
+      {"--points 1,1", "given twice"}, {"--points 1 --points 3", "given twice"},
+      {"--points-stress 1e15", "outside the load steps"}, {std::string("--points-stress ") + two, "the same load step 3"}};
+  for (const auto& [args, expect] : refused) {
+    EXPECT_EQ(run("oedometer-report " + results.string() + " " + args + " --output " + (d / "rbad").string(), d / "rlog9"), 1) << args;
+    EXPECT_NE(slurp(d / "rlog9").find(expect), std::string::npos) << args << ": " << slurp(d / "rlog9");
+    EXPECT_FALSE(fs::exists(d / "rbad")) << args;
+  }
   EXPECT_EQ(run("oedometer-report " + results.string() + " --overwrite", d / "rlog8"), 0) << slurp(d / "rlog8");
 }
 

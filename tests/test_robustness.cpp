@@ -24,6 +24,9 @@
 #include <thread>
 #include <vector>
 
+#include "io/case_error.hpp"
+#include "io/checkpoint_file.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -606,5 +609,119 @@ TEST(Robustness, SceneInputsNoTimeStepResolvesAreRefused) {
   r = run(d, "run " + (d / "linear.toml").string() + " --threads 1 --quiet --resume --output " + (d / "lin4").string());
   EXPECT_EQ(r.rc, 1) << r.err;
   EXPECT_NE(r.err.find("--overwrite"), std::string::npos) << r.err;
+  fs::remove_all(d);
+}
+
+// A crushing case whose test cannot end is refused by check (and so by crush) before anything
+// runs, naming the key and the bound: a platen creeping at 1e-300 m/s (it ran for ever), a drop
+// allowed 1e300 s, a record sampled every 1e-300 of strain (a sample every step).
+TEST(Robustness, CrushTestsThatCannotEndAreRefused) {
+  const fs::path d = scratch("cannot_end");
+  const std::string base = slurp(kSrc + "/cases/crush/crush_2mm_reference.toml");
+  auto with = [&](const std::string& from, const std::string& to) {
+    std::string t = base;
+    const auto at = t.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) t.replace(at, from.size(), to);
+    return t;
+  };
+  struct Bad { const char* name; std::string text, expect; };
+  const std::vector<Bad> bad = {
+      {"creep", with("platen_velocity = 0.005", "platen_velocity = 1e-300"), "[compression] platen_velocity"},
+      {"drop", with("[series]", "[drop]\nmax_time = 1e300\n[series]"), "[drop] max_time"},
+      {"samples", with("max_strain = 0.05", "max_strain = 0.05\nsample_strain = 1e-300"), "sample_strain"},
+      {"fixed_step", with("max_strain = 0.05", "max_strain = 0.05\ntime_step = 1e-5"), "exceeds the"},
+  };
+  for (const Bad& b : bad) {
+    const fs::path f = fs::path(kSrc) / "cases/crush" / ("cannot_end_" + std::string(b.name) + "_" + std::to_string(::getpid()) + ".toml");
+    std::ofstream(f) << b.text;
+    const CliRun c = run(d, "check " + f.string());
+    const CliRun s = run(d, "crush " + f.string() + " --tests 1 --output " + (d / b.name).string());
+    fs::remove(f);
+    EXPECT_EQ(c.rc, 1) << b.name << ": " << c.out << c.err;
+    EXPECT_NE(c.err.find(b.expect), std::string::npos) << b.name << ": " << c.err;
+    EXPECT_NE(c.err.find(f.string()), std::string::npos) << b.name << ": the message names the case file: " << c.err;
+    EXPECT_EQ(s.rc, 1) << b.name << ": crush refuses it too: " << s.err;
+    EXPECT_FALSE(fs::exists(d / b.name)) << b.name << ": nothing written";
+  }
+  // the reference case itself passes (the bound is far from real cases)
+  const CliRun ok = run(d, "check " + kSrc + "/cases/crush/crush_2mm_reference.toml");
+  EXPECT_EQ(ok.rc, 0) << ok.err;
+  fs::remove_all(d);
+}
+
+// Checkpoint files carry the FNV-1a hash of their fields: one changed byte is "damaged", a cut
+// file "truncated", both CaseErrors naming the file; a file of the format before the hash
+// (magic, fields, magic) is still read with the same values.
+TEST(Robustness, CheckpointFilesRefuseDamageAndReadTheOldFormat) {
+  const fs::path d = scratch("checkpoint_hash");
+  const char magic[8] = {'C', 'K', 'T', 'E', 'S', 'T', '0', '1'};
+  std::vector<double> x(1000);
+  for (std::size_t i = 0; i < x.size(); ++i) x[i] = std::sin(0.1 * i);
+  const std::string name = "a test record";
+  const std::string f = (d / "state.bin").string();
+  crushlab::write_checkpoint_file(f, magic, [&](crushlab::BinaryOut& o) { o(name), o(x); });
+  auto read = [&](std::vector<double>& y, std::string& s) {
+    crushlab::read_checkpoint_file(f, magic, "test checkpoint", [&](crushlab::BinaryIn& i) { i(s), i(y); });
+  };
+  std::vector<double> y;
+  std::string s;
+  read(y, s);
+  EXPECT_EQ(y, x);
+  EXPECT_EQ(s, name);
+  std::string bytes = slurp(f);
+  auto expect_error = [&](const std::string& content, const std::string& what) {
+    std::ofstream(f, std::ios::binary | std::ios::trunc) << content;
+    try {
+      read(y, s);
+      ADD_FAILURE() << what << ": read without an error";
+    } catch (const crushlab::CaseError& e) {
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(f), std::string::npos) << e.what();
+    }
+  };
+  std::string flipped = bytes;
+  flipped[8 + 8 + name.size() + 8 + 500 * 8 + 3] ^= 0x10;  // inside x[500]
+  expect_error(flipped, "damaged");
+  expect_error(bytes.substr(0, bytes.size() / 2), "truncated");
+  expect_error(bytes.substr(0, bytes.size() - 8), "truncated");  // the trailer cut off
+  // the old format: the same fields without the hash tag and hash
+  std::string old = bytes.substr(0, bytes.size() - 24) + std::string(magic, 8);
+  std::ofstream(f, std::ios::binary | std::ios::trunc) << old;
+  y.clear();
+  s.clear();
+  read(y, s);
+  EXPECT_EQ(y, x);
+  EXPECT_EQ(s, name);
+  fs::remove_all(d);
+}
+
+// A wall normal is a direction: [0, 0, 1e200] and [0, 0, 1e-200] are +z (their norm overflowed to
+// inf / underflowed to 0: "zero normal"); [0, 0, 0] is refused naming the key. A ball 1 mm above
+// the wall falls onto it and bounces in all three cases alike (energies and wall work identical).
+TEST(Robustness, WallNormalsOfAnyScaleAreDirections) {
+  const fs::path d = scratch("normals");
+  auto scene = [&](const std::string& normal) {
+    const fs::path f = d / "wall.toml";
+    std::ofstream(f) << "[simulation]\nduration = 2e-2\ntime_step = \"auto\"\ngravity = [0, 0, -9.81]\n[[material]]\nname = \"q\"\n"
+                        "young_modulus = 90e9\npoisson_ratio = 0.08\ndensity = 2650.0\n[[particle]]\nmaterial = \"q\"\n"
+                        "position = [0, 0, 1.5e-3]\nradius = 5e-4\n[[wall]]\nname = \"floor\"\npoint = [0, 0, 0]\nnormal = "
+                     << normal << "\n";
+    fs::remove_all(d / "out");
+    return run(d, "run " + f.string() + " --output " + (d / "out").string());
+  };
+  std::vector<std::string> summaries;
+  for (const char* n : {"[0, 0, 1]", "[0, 0, 1e200]", "[0, 0, 1e-200]"}) {
+    const CliRun r = scene(n);
+    EXPECT_EQ(r.rc, 0) << n << ": " << r.err;
+    const std::string js = slurp(d / "out" / "summary.json");
+    const auto from = js.find("\"energy_J\""), to = js.find("\"performance\"");  // energies, walls, equilibrium
+    summaries.push_back(from < to && to != std::string::npos ? js.substr(from, to - from) : "(missing) " + js);
+  }
+  EXPECT_EQ(summaries[1], summaries[0]);
+  EXPECT_EQ(summaries[2], summaries[0]);
+  const CliRun z = scene("[0, 0, 0]");
+  EXPECT_EQ(z.rc, 1);
+  EXPECT_NE(z.err.find("normal"), std::string::npos) << z.err;
   fs::remove_all(d);
 }

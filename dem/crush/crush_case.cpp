@@ -2,6 +2,7 @@
 
 #include <filesystem>
 
+#include "crush/single_grain_crush.hpp"
 #include "io/checked_table.hpp"
 #include "setup/bond_variation.hpp"
 #include "setup/shared_keys.hpp"
@@ -28,7 +29,7 @@ const KeySchema& crush_case_keys() {
      {"compression.platen_contact", "string", "\"rigid_hertz\"", "\"rigid_hertz\", \"pfc3d_3_1\"", "ball-platen contact law: the rigid plane F = 4/3 E/(1−ν²) √R U^(3/2) (textbook Hertz), or PFC3D 3.1's ball-ball law with the ball's properties and R̃ = R, F = 2G√(2R)/(3(1−ν)) U^(3/2) (report Eq. 8; 2.83x softer)"},
      {"compression.lateral_walls", "bool", "false", "", "§3.4.5: four fixed walls touching the grain"}},
     time_step_keys("compression.", "time_step_safety × critical estimate, re-checked every 1000 steps"),
-    {{"compression.sample_strain", "number", "1e-4", "(0, max_strain/10]", "strain between samples of the curves"},
+    {{"compression.sample_strain", "number", "1e-4", "[max_strain/1e6, max_strain/10]", "strain between samples of the curves"},
      {"compression.stop_below_peak", "number", "0", "[0, 1 − min_drop]",
       "> 0: stop when the force, after the post-peak drop, is below this fraction of the peak and the validity judge sees a fracture on the record so far (at least `validity.min_broken` of the bonds broken by the loading at the end of the drop: not after an asperity loss, not after release breaks of depleted bonds), checked at the samples; the peak must lie at least 2 `sample_strain` after the start (not the first touch)"},
      {"validity.min_drop", "number", "0.5", "(0, 1)", "the force must fall to (1 − min_drop) × peak after it"},
@@ -103,6 +104,8 @@ CrushCase read_crush_case(const std::string& path) {
   t.sample_strain = ct->number("sample_strain", open(0.0, 0.1), t.sample_strain);
   if (t.sample_strain > t.max_strain / 10)
     ct->fail("sample_strain", "must be at most max_strain / 10 (a curve needs points)");
+  if (t.sample_strain < t.max_strain / 1e6)
+    ct->fail("sample_strain", "must be at least max_strain / 1e6 (a record of more than a million samples per test)");
   t.stop_below_peak = ct->number("stop_below_peak", left_closed(0.0, 1.0), 0.0);
   ct->finish();
 
@@ -126,6 +129,7 @@ CrushCase read_crush_case(const std::string& path) {
 
   read_output_table(top, c.name, c.output_directory, c.plots);  // [output] (optional)
   top.finish();
+  check_crushing_test_length(t, path);  // a test that cannot end is refused before it starts
   return c;
 }
 

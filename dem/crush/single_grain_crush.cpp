@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "analysis/fragments.hpp"
+#include "io/case_error.hpp"
 #include "setup/bond_variation.hpp"
 #include "engine/simulation.hpp"
 #include "engine/time_step_policy.hpp"
@@ -354,6 +355,47 @@ CrushTestResult run_crushing_test(const CrushTestSpec& spec, long index, std::ui
   r.particle_steps = n * r.drop_steps + n * r.steps;
   r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   return r;
+}
+
+// Before a series starts (crushlab check and crush): the test of the case on test 0's set-up must
+// be able to end. The drop lasts at most drop.max_time at the clump's step, the compression
+// max_strain x D / platen_velocity at the compression step of the released grain (the automatic
+// step is re-estimated during the run; this is its value at release). Either above kMaxSteps
+// (1e9: ~3 h of a 365-micrograin grain at 1e8 particle-steps/s) is refused naming the key; a
+// fixed step above the critical estimate is refused as the test itself would refuse it.
+void check_crushing_test_length(const CrushTestSpec& spec, const std::string& file) {
+  constexpr double kMaxSteps = 1e9;
+  CrushTestResult r;
+  std::mt19937_64 rng(0);
+  Simulation sim;
+  set_up_grain_and_platens(spec, rotate_grain(spec, rng, r), 0, sim, r);
+  const double drop_dt = clump_time_step(spec, sim.clumps.mass[0]);
+  const double drop_steps = spec.drop_max_time / drop_dt;
+  char b[400];
+  if (!(drop_steps <= kMaxSteps)) {
+    std::snprintf(b, sizeof b, "%s: [drop] max_time = %.17g s would take %.3g steps of the clump's %.3g s: at most "
+                  "%.0e steps are allowed (max_time <= %.3g s)", file.c_str(), spec.drop_max_time, drop_steps, drop_dt,
+                  kMaxSteps, kMaxSteps * drop_dt);
+    throw CaseError(b);
+  }
+  sim.settings.time_step = drop_dt;
+  sim.initialize();
+  sim.settings.local_damping = spec.local_damping;
+  sim.release_clump(0, true);
+  try {
+    apply_time_step_policy(sim, spec.time_step, "compression.time_step");
+  } catch (const TimeStepError& e) {
+    throw CaseError(file + ": [compression] " + e.what());
+  }
+  const double dt = sim.settings.time_step;
+  const double steps = spec.max_strain * spec.grain_diameter / (spec.platen_velocity * dt);
+  if (!(steps <= kMaxSteps)) {
+    std::snprintf(b, sizeof b, "%s: [compression] platen_velocity = %.17g m/s would take %.3g steps of %.3g s to "
+                  "max_strain x D = %.3g m: at most %.0e steps are allowed (platen_velocity >= %.3g m/s)", file.c_str(),
+                  spec.platen_velocity, steps, dt, spec.max_strain * spec.grain_diameter, kMaxSteps,
+                  spec.max_strain * spec.grain_diameter / (kMaxSteps * dt));
+    throw CaseError(b);
+  }
 }
 
 }  // namespace crushlab

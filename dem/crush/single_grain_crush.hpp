@@ -90,4 +90,8 @@ using CrushSampleObserver = std::function<bool(const Simulation& sim, double str
 CrushTestResult run_crushing_test(const CrushTestSpec& spec, long index, std::uint64_t seed,
                                   const CrushSampleObserver& observe = nullptr);
 
+// Refuses (CaseError naming the file and key) a case whose drop or compression would take more
+// than 1e9 steps, or whose fixed compression step exceeds the critical estimate.
+void check_crushing_test_length(const CrushTestSpec& spec, const std::string& file);
+
 }  // namespace crushlab

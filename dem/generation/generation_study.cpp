@@ -2,6 +2,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -25,7 +26,8 @@ Stat stat(const std::vector<double>& v) {
   Stat s;
   for (double x : v) s.mean += x / v.size();
   for (double x : v) s.sd += (x - s.mean) * (x - s.mean);
-  s.sd = v.size() > 1 ? std::sqrt(s.sd / (v.size() - 1)) : 0.0;
+  // one seed has no spread: NaN, written as null in summary.json (0 would claim an exact value)
+  s.sd = v.size() > 1 ? std::sqrt(s.sd / (v.size() - 1)) : std::numeric_limits<double>::quiet_NaN();
   return s;
 }
 

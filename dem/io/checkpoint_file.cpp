@@ -6,10 +6,13 @@
 #include "io/case_error.hpp"
 
 namespace crushlab {
+namespace {
+constexpr char kHashTag[8] = {'F', 'N', 'V', '1', 'A', '6', '4', '\0'};
+}
 
 std::size_t BinaryIn::size(std::size_t element_bytes) {
   std::uint64_t u = 0;
-  need(static_cast<bool>(f_.read(reinterpret_cast<char*>(&u), sizeof u)));
+  read(reinterpret_cast<char*>(&u), sizeof u);
   const auto here = f_.tellg();
   f_.seekg(0, std::ios::end);
   const auto end = f_.tellg();
@@ -26,6 +29,9 @@ void write_checkpoint_file(const std::string& path, const char (&magic)[8], cons
     f.write(magic, sizeof magic);
     BinaryOut out(f);
     body(out);
+    const std::uint64_t h = out.hash();
+    f.write(kHashTag, sizeof kHashTag);
+    f.write(reinterpret_cast<const char*>(&h), sizeof h);
     f.write(magic, sizeof magic);  // trailer: the file is complete
     f.flush();
     if (!f) {
@@ -50,7 +56,16 @@ void read_checkpoint_file(const std::string& path, const char (&magic)[8], const
     char m[8];
     in.need(static_cast<bool>(f.read(m, sizeof m)) && std::memcmp(m, magic, sizeof m) == 0);
     body(in);
-    in.need(static_cast<bool>(f.read(m, sizeof m)) && std::memcmp(m, magic, sizeof m) == 0);
+    const std::uint64_t computed = in.hash();
+    in.need(static_cast<bool>(f.read(m, sizeof m)));
+    if (std::memcmp(m, kHashTag, sizeof m) == 0) {  // the format with the fields' hash
+      std::uint64_t stored = 0;
+      in.need(static_cast<bool>(f.read(reinterpret_cast<char*>(&stored), sizeof stored)));
+      if (stored != computed)
+        throw CaseError(path + ": damaged " + what + " (the hash of its fields differs from the stored one: a changed byte)" + hint);
+      in.need(static_cast<bool>(f.read(m, sizeof m)));
+    }
+    in.need(std::memcmp(m, magic, sizeof m) == 0);
     f.peek();
     in.need(f.eof());  // nothing after the trailer
   } catch (const CaseError&) {

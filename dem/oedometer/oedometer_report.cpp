@@ -245,6 +245,8 @@ Points choose_points(const Results& R, const OedometerReportOptions& o, const Co
         throw CaseError("command line: --points: load step " + std::to_string(k) + " outside 0.." + std::to_string(last) +
                         " (the load steps of " + R.dir + ")");
       if (!fs::exists(R.snapshot(k))) throw CaseError(R.snapshot(k) + ": missing (the snapshot of --points " + std::to_string(k) + ")");
+      if (std::find(P.steps.begin(), P.steps.end(), k) != P.steps.end())
+        throw CaseError("command line: --points: load step " + std::to_string(k) + " given twice (each point once)");
       P.steps.push_back(k);
     }
     P.method = "load steps given on the command line";
@@ -267,10 +269,33 @@ Points choose_points(const Results& R, const OedometerReportOptions& o, const Co
         for (int i = 0; i < 5; ++i) targets.push_back(lo * std::pow(hi / lo, i / 5.0));
       P.method = "evenly in lg sigma_z (no converged Bauer fit), and the last load step";
     }
+    // stresses of the command line: within the curve (10 % beyond its ends at most: a point is
+    // never moved silently to an end), and each on its own load step
+    double lo = 0, hi = 0;
+    for (long k : R.snapshots)
+      if (k > 0 && R.step_sigma_z[k - 1] > 0)
+        hi = std::max(hi, R.step_sigma_z[k - 1]), lo = lo > 0 ? std::min(lo, R.step_sigma_z[k - 1]) : R.step_sigma_z[k - 1];
+    std::vector<double> given;
     for (double s : targets) {
       if (!(s > 0)) throw CaseError("command line: --points-stress: stresses must be positive (Pa)");
+      if (!o.stresses.empty() && (!(hi > 0) || s < lo / 1.1 || s > hi * 1.1)) {
+        char b[300];
+        std::snprintf(b, sizeof b, "command line: --points-stress %g Pa is outside the load steps' sigma_z of %s (%g to %g Pa, "
+                      "10 %% beyond them allowed)", s, R.dir.c_str(), lo, hi);
+        throw CaseError(b);
+      }
       const long k = nearest_step_in_lg(R, s);
-      if (k > 0) P.steps.push_back(k);
+      if (k <= 0) continue;
+      const auto same = std::find(P.steps.begin(), P.steps.end(), k);
+      if (same != P.steps.end()) {
+        if (o.stresses.empty()) continue;  // automatic targets may meet on one step of a coarse curve
+        char b[300];
+        std::snprintf(b, sizeof b, "command line: --points-stress %g and %g Pa fall on the same load step %ld (sigma_z %g Pa): "
+                      "give one of them", given[same - P.steps.begin()], s, k, R.step_sigma_z[k - 1]);
+        throw CaseError(b);
+      }
+      P.steps.push_back(k);
+      given.push_back(s);
     }
     if (o.stresses.empty() && last > 0 && fs::exists(R.snapshot(last))) P.steps.push_back(last);
   }

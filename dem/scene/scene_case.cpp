@@ -1,5 +1,6 @@
 #include "scene/scene_case.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -317,8 +318,11 @@ void read_walls(CheckedTable& top, SceneCase& c) {
     wall_names[w.name] = 1;
     w.point = wt.vec3("point");
     w.normal = wt.vec3("normal");
-    if (!(norm(w.normal) > 0.0)) wt.fail("normal", "must be a non-zero vector");
-    w.normal = normalized(w.normal);
+    {  // a direction: scaled by its largest component first, so that 1e200 or 1e-200 do not overflow
+      const double big = std::max({std::abs(w.normal.x), std::abs(w.normal.y), std::abs(w.normal.z)});
+      if (!(big > 0.0)) wt.fail("normal", "must be a non-zero vector");
+      w.normal = normalized(w.normal / big);
+    }
     w.velocity = wt.vec3("velocity", Vec3{});
     w.friction = wt.number("friction", non_negative(), 0.0);
     if (wt.has("size")) {
