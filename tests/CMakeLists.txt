@@ -47,7 +47,7 @@ add_test(NAME architecture.layers
 # --- robustness through the command line: output paths, full disk, kills, leftovers ---
 crushlab_test(test_robustness)
 target_compile_definitions(test_robustness PRIVATE CRUSHLAB_BINARY="$<TARGET_FILE:crushlab>")
-add_dependencies(test_robustness crushlab)
+add_dependencies(test_robustness crushlab crushlab-fem)
 # --- oedometer (report §4): tiny specimen end to end, resume ---
 crushlab_test(test_oedometer)
 crushlab_test(test_oedometer_analysis)

@@ -617,7 +617,11 @@ TEST(Robustness, SceneInputsNoTimeStepResolvesAreRefused) {
 // allowed 1e300 s, a record sampled every 1e-300 of strain (a sample every step).
 TEST(Robustness, CrushTestsThatCannotEndAreRefused) {
   const fs::path d = scratch("cannot_end");
-  const std::string base = slurp(kSrc + "/cases/crush/crush_2mm_reference.toml");
+  // the probes live in the scratch folder (other tests scan cases/crush), the grain by its full path
+  std::string base = slurp(kSrc + "/cases/crush/crush_2mm_reference.toml");
+  const std::string rel = "\"../grains/grain_2mm_normal.txt\"";
+  ASSERT_NE(base.find(rel), std::string::npos);
+  base.replace(base.find(rel), rel.size(), "\"" + kSrc + "/cases/grains/grain_2mm_normal.txt\"");
   auto with = [&](const std::string& from, const std::string& to) {
     std::string t = base;
     const auto at = t.find(from);
@@ -633,7 +637,7 @@ TEST(Robustness, CrushTestsThatCannotEndAreRefused) {
       {"fixed_step", with("max_strain = 0.05", "max_strain = 0.05\ntime_step = 1e-5"), "exceeds the"},
   };
   for (const Bad& b : bad) {
-    const fs::path f = fs::path(kSrc) / "cases/crush" / ("cannot_end_" + std::string(b.name) + "_" + std::to_string(::getpid()) + ".toml");
+    const fs::path f = d / ("cannot_end_" + std::string(b.name) + ".toml");
     std::ofstream(f) << b.text;
     const CliRun c = run(d, "check " + f.string());
     const CliRun s = run(d, "crush " + f.string() + " --tests 1 --output " + (d / b.name).string());
@@ -723,5 +727,52 @@ TEST(Robustness, WallNormalsOfAnyScaleAreDirections) {
   const CliRun z = scene("[0, 0, 0]");
   EXPECT_EQ(z.rc, 1);
   EXPECT_NE(z.err.find("normal"), std::string::npos) << z.err;
+  fs::remove_all(d);
+}
+
+// A run whose energy ledger misses by more than 5 % of the input completes (its state is finite)
+// but says so: a warning on stderr and energy_J.ledger_closes = false. A ball bouncing on a wall
+// at a forced step of 2e-6 s (the Hertz impact lasts ~3.4e-6 s: one or two steps) gains energy;
+// at the automatic step the ledger closes.
+TEST(Robustness, AnEnergyLedgerThatDoesNotCloseIsReported) {
+  const fs::path d = scratch("ledger");
+  auto scene = [&](const std::string& step) {
+    const fs::path f = d / "bounce.toml";
+    std::ofstream(f) << "[simulation]\nduration = 2e-2\n" << step << "\n[[material]]\nname = \"q\"\nyoung_modulus = 90e9\n"
+                        "poisson_ratio = 0.08\ndensity = 2650.0\n[[particle]]\nmaterial = \"q\"\nposition = [0, 0, 1.5e-3]\n"
+                        "radius = 5e-4\n[[wall]]\nname = \"floor\"\npoint = [0, 0, 0]\nnormal = [0, 0, 1]\n";
+    fs::remove_all(d / "out");
+    return run(d, "run " + f.string() + " --output " + (d / "out").string());
+  };
+  CliRun r = scene("time_step = 2e-6\nforce_time_step = true");
+  EXPECT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.err.find("energy ledger does not close"), std::string::npos) << r.err;
+  EXPECT_NE(slurp(d / "out" / "summary.json").find("\"ledger_closes\": false"), std::string::npos);
+  r = scene("time_step = \"auto\"");
+  EXPECT_EQ(r.rc, 0) << r.err;
+  EXPECT_EQ(r.err.find("energy ledger"), std::string::npos) << r.err;
+  EXPECT_NE(slurp(d / "out" / "summary.json").find("\"ledger_closes\": true"), std::string::npos);
+  fs::remove_all(d);
+}
+
+// A FEM cap that the boundary quadrature cannot see (contact radius 1e-9 m on a 4 mm ball: 0 N of
+// 100 N measured; rescaling gave inf -> NaN stresses -> an internal error in the bridge's plots)
+// is refused naming the load and the cure, with nothing written; the same coarse mesh with a
+// 10 degree cap runs.
+TEST(Robustness, FemCapsTheMeshCannotSeeAreRefused) {
+  const fs::path d = scratch("fem_cap");
+  const std::string base = "[grain]\ndimension = 3\ndiameter = 4e-3\nyoung_modulus = 90e9\npoisson_ratio = 0.08\n[mesh]\n"
+                           "fe_degree = 1\nglobal_refinements = 0\nlocal_refinements = 0\n[load]\ntype = \"diametral\"\n"
+                           "force = 100.0\naxis = [0, 0, 1]\nprofile = \"uniform\"\n";
+  std::ofstream(d / "tiny.toml") << base << "contact_radius = 1e-9\n[output]\nvtu = false\n";
+  std::ofstream(d / "cap.toml") << base << "cap_half_angle_deg = 10\n[output]\nvtu = false\n";
+  CliRun r = run(d, "fem " + (d / "tiny.toml").string() + " --output " + (d / "tiny").string());
+  EXPECT_EQ(r.rc, 1) << r.out << r.err;
+  EXPECT_NE(r.err.find("boundary quadrature sees 0 N of its 100 N"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("mesh.local_refinements"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(d / "tiny"));
+  r = run(d, "fem " + (d / "cap.toml").string() + " --output " + (d / "cap").string());
+  EXPECT_EQ(r.rc, 0) << r.out << r.err;
+  EXPECT_TRUE(fs::exists(d / "cap" / "summary.json"));
   fs::remove_all(d);
 }

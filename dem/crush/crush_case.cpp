@@ -129,7 +129,7 @@ CrushCase read_crush_case(const std::string& path) {
 
   read_output_table(top, c.name, c.output_directory, c.plots);  // [output] (optional)
   top.finish();
-  check_crushing_test_length(t, path);  // a test that cannot end is refused before it starts
+  check_crushing_test_length(t, c.seed, path);  // a test that cannot end is refused before it starts
   return c;
 }
 

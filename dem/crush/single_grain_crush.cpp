@@ -359,27 +359,32 @@ CrushTestResult run_crushing_test(const CrushTestSpec& spec, long index, std::ui
 
 // Before a series starts (crushlab check and crush): the test of the case on test 0's set-up must
 // be able to end. The drop lasts at most drop.max_time at the clump's step, the compression
-// max_strain x D / platen_velocity at the compression step of the released grain (the automatic
-// step is re-estimated during the run; this is its value at release). Either above kMaxSteps
-// (1e9: ~3 h of a 365-micrograin grain at 1e8 particle-steps/s) is refused naming the key; a
-// fixed step above the critical estimate is refused as the test itself would refuse it.
-void check_crushing_test_length(const CrushTestSpec& spec, const std::string& file) {
+// max_strain x D / platen_velocity at the compression step of the released grain between its
+// platens (the automatic step is re-estimated during the run; this is its value at release, the
+// platens moving). Either above kMaxSteps (1e9: ~3 h of a 365-micrograin grain at 1e8
+// particle-steps/s) is refused naming the keys; a fixed step above the critical estimate is
+// refused as the test itself would refuse it.
+void check_crushing_test_length(const CrushTestSpec& spec, std::uint64_t series_seed, const std::string& file) {
   constexpr double kMaxSteps = 1e9;
+  const std::uint64_t seed = crush_test_seed(series_seed, 0);
   CrushTestResult r;
-  std::mt19937_64 rng(0);
+  std::mt19937_64 rng(seed);
   Simulation sim;
-  set_up_grain_and_platens(spec, rotate_grain(spec, rng, r), 0, sim, r);
+  set_up_grain_and_platens(spec, rotate_grain(spec, rng, r), seed, sim, r);
   const double drop_dt = clump_time_step(spec, sim.clumps.mass[0]);
   const double drop_steps = spec.drop_max_time / drop_dt;
-  char b[400];
-  if (!(drop_steps <= kMaxSteps)) {
-    std::snprintf(b, sizeof b, "%s: [drop] max_time = %.17g s would take %.3g steps of the clump's %.3g s: at most "
-                  "%.0e steps are allowed (max_time <= %.3g s)", file.c_str(), spec.drop_max_time, drop_steps, drop_dt,
-                  kMaxSteps, kMaxSteps * drop_dt);
-    throw CaseError(b);
-  }
+  auto g = [](double x) {
+    char b[40];
+    std::snprintf(b, sizeof b, "%.3g", x);
+    return std::string(b);
+  };
+  if (!(drop_steps <= kMaxSteps))
+    throw CaseError(file + ": [drop] max_time = " + g(spec.drop_max_time) + " s would take " + g(drop_steps) +
+                    " steps of the clump's " + g(drop_dt) + " s: at most " + g(kMaxSteps) + " steps are allowed (max_time <= " +
+                    g(kMaxSteps * drop_dt) + " s)");
   sim.settings.time_step = drop_dt;
   sim.initialize();
+  place_platens(spec, sim);
   sim.settings.local_damping = spec.local_damping;
   sim.release_clump(0, true);
   try {
@@ -388,14 +393,13 @@ void check_crushing_test_length(const CrushTestSpec& spec, const std::string& fi
     throw CaseError(file + ": [compression] " + e.what());
   }
   const double dt = sim.settings.time_step;
-  const double steps = spec.max_strain * spec.grain_diameter / (spec.platen_velocity * dt);
-  if (!(steps <= kMaxSteps)) {
-    std::snprintf(b, sizeof b, "%s: [compression] platen_velocity = %.17g m/s would take %.3g steps of %.3g s to "
-                  "max_strain x D = %.3g m: at most %.0e steps are allowed (platen_velocity >= %.3g m/s)", file.c_str(),
-                  spec.platen_velocity, steps, dt, spec.max_strain * spec.grain_diameter, kMaxSteps,
-                  spec.max_strain * spec.grain_diameter / (kMaxSteps * dt));
-    throw CaseError(b);
-  }
+  const double travel = spec.max_strain * spec.grain_diameter;
+  const double steps = travel / (spec.platen_velocity * dt);
+  if (!(steps <= kMaxSteps))
+    throw CaseError(file + ": [compression] platen_velocity = " + g(spec.platen_velocity) + " m/s would take " + g(steps) +
+                    " steps of " + g(dt) + " s (compression.time_step) to max_strain x D = " + g(travel) + " m: at most " +
+                    g(kMaxSteps) + " steps are allowed (platen_velocity >= " + g(travel / (kMaxSteps * dt)) +
+                    " m/s at this time step, or a larger time_step / smaller max_strain)");
 }
 
 }  // namespace crushlab

@@ -91,7 +91,8 @@ CrushTestResult run_crushing_test(const CrushTestSpec& spec, long index, std::ui
                                   const CrushSampleObserver& observe = nullptr);
 
 // Refuses (CaseError naming the file and key) a case whose drop or compression would take more
-// than 1e9 steps, or whose fixed compression step exceeds the critical estimate.
-void check_crushing_test_length(const CrushTestSpec& spec, const std::string& file);
+// than 1e9 steps, or whose fixed compression step exceeds the critical estimate, on the set-up of
+// test 0 of a series with seed series_seed.
+void check_crushing_test_length(const CrushTestSpec& spec, std::uint64_t series_seed, const std::string& file);
 
 }  // namespace crushlab

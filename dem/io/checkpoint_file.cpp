@@ -71,7 +71,9 @@ void read_checkpoint_file(const std::string& path, const char (&magic)[8], const
   } catch (const CaseError&) {
     throw;
   } catch (const std::exception& e) {  // BinaryIn's runtime_error, or a state the engine refuses
-    throw CaseError(std::string(e.what()) + hint);
+    const std::string what_happened = e.what();
+    // BinaryIn's messages name the file; others (a bad_alloc from a damaged count) get its name
+    throw CaseError((what_happened.rfind(path, 0) == 0 ? what_happened : path + ": cannot be read as a " + what + ": " + what_happened) + hint);
   }
 }
 
