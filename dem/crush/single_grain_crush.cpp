@@ -385,10 +385,8 @@ void check_crushing_test_length(const CrushTestSpec& spec, std::uint64_t series_
   sim.settings.time_step = drop_dt;
   sim.initialize();
   place_platens(spec, sim);
-  sim.settings.local_damping = spec.local_damping;
-  sim.release_clump(0, true);
   try {
-    apply_time_step_policy(sim, spec.time_step, "compression.time_step");
+    release_grain(spec, sim, r);
   } catch (const TimeStepError& e) {
     throw CaseError(file + ": [compression] " + e.what());
   }

@@ -70,10 +70,10 @@ void read_checkpoint_file(const std::string& path, const char (&magic)[8], const
     in.need(f.eof());  // nothing after the trailer
   } catch (const CaseError&) {
     throw;
-  } catch (const std::exception& e) {  // BinaryIn's runtime_error, or a state the engine refuses
-    const std::string what_happened = e.what();
-    // BinaryIn's messages name the file; others (a bad_alloc from a damaged count) get its name
-    throw CaseError((what_happened.rfind(path, 0) == 0 ? what_happened : path + ": cannot be read as a " + what + ": " + what_happened) + hint);
+  } catch (const CheckpointFormatError& e) {  // names the file
+    throw CaseError(e.what() + hint);
+  } catch (const std::exception& e) {  // a state the engine refuses, a bad_alloc from a damaged count
+    throw CaseError(path + ": cannot be read as a " + what + ": " + e.what() + hint);
   }
 }
 

@@ -68,11 +68,17 @@ class BinaryOut {
   Fnv1a64 hash_;
 };
 
+// A checkpoint whose bytes do not read as its fields (cut, or not such a file); the message names
+// the file.
+struct CheckpointFormatError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 class BinaryIn {
  public:
   BinaryIn(std::ifstream& f, std::string error) : f_(f), error_(std::move(error)) {}
   void need(bool ok) const {
-    if (!ok) throw std::runtime_error(error_);
+    if (!ok) throw CheckpointFormatError(error_);
   }
   std::uint64_t hash() const { return hash_.h; }
   template <class T>

@@ -236,6 +236,17 @@ long nearest_step_in_lg(const Results& R, double sigma_z) {
   return best;
 }
 
+// The smallest and largest positive sigma_z at the end of the load steps k with use(k) ({0, 0}: none).
+template <class Use>
+std::pair<double, double> step_sigma_z_range(const Results& R, Use use) {
+  double lo = 0, hi = 0;
+  for (long k = 1; k <= R.load_steps(); ++k) {
+    const double s = R.step_sigma_z[k - 1];
+    if (use(k) && s > 0) hi = std::max(hi, s), lo = lo > 0 ? std::min(lo, s) : s;
+  }
+  return {lo, hi};
+}
+
 Points choose_points(const Results& R, const OedometerReportOptions& o, const Compression& C, const Lateral& L) {
   Points P;
   const long last = R.load_steps();
@@ -253,6 +264,15 @@ Points choose_points(const Results& R, const OedometerReportOptions& o, const Co
   } else {
     std::vector<double> targets;
     if (!o.stresses.empty()) {
+      // within the curve of the snapshots (10 % beyond its ends at most: a point is never moved
+      // silently to an end); each on its own load step (below)
+      const auto [lo, hi] = step_sigma_z_range(R, [&](long k) {
+        return std::find(R.snapshots.begin(), R.snapshots.end(), k) != R.snapshots.end();
+      });
+      for (double s : o.stresses)
+        if (s > 0 && (!(hi > 0) || s < lo / 1.1 || s > hi * 1.1))
+          throw CaseError("command line: --points-stress " + fmt("%g", s) + " Pa is outside the load steps' sigma_z of " + R.dir +
+                          " (" + fmt("%g", lo) + " to " + fmt("%g", hi) + " Pa, 10 % beyond them allowed)");
       targets = o.stresses;
       P.method = "load steps nearest in lg sigma_z to the stresses given on the command line";
     } else if (C.available && L.available && C.overall.converged) {
@@ -262,37 +282,22 @@ Points choose_points(const Results& R, const OedometerReportOptions& o, const Co
         targets.push_back(C.overall.hs * std::pow(u, 1 / C.overall.n) / (1 + 2 * L.k0));
       P.method = "from the Bauer fit: (3p_s/h_s)^n = 0.02, 0.1, 0.382, 1, 2.618, and the last load step";
     } else {
-      double lo = 0, hi = 0;
-      for (long k = 1; k <= last; ++k)
-        if (R.step_sigma_z[k - 1] > 0) hi = std::max(hi, R.step_sigma_z[k - 1]), lo = lo > 0 ? std::min(lo, R.step_sigma_z[k - 1]) : R.step_sigma_z[k - 1];
+      const auto [lo, hi] = step_sigma_z_range(R, [](long) { return true; });
       if (hi > 0)
         for (int i = 0; i < 5; ++i) targets.push_back(lo * std::pow(hi / lo, i / 5.0));
       P.method = "evenly in lg sigma_z (no converged Bauer fit), and the last load step";
     }
-    // stresses of the command line: within the curve (10 % beyond its ends at most: a point is
-    // never moved silently to an end), and each on its own load step
-    double lo = 0, hi = 0;
-    for (long k : R.snapshots)
-      if (k > 0 && R.step_sigma_z[k - 1] > 0)
-        hi = std::max(hi, R.step_sigma_z[k - 1]), lo = lo > 0 ? std::min(lo, R.step_sigma_z[k - 1]) : R.step_sigma_z[k - 1];
-    std::vector<double> given;
+    std::vector<double> given;  // the target of each point so far
     for (double s : targets) {
       if (!(s > 0)) throw CaseError("command line: --points-stress: stresses must be positive (Pa)");
-      if (!o.stresses.empty() && (!(hi > 0) || s < lo / 1.1 || s > hi * 1.1)) {
-        char b[300];
-        std::snprintf(b, sizeof b, "command line: --points-stress %g Pa is outside the load steps' sigma_z of %s (%g to %g Pa, "
-                      "10 %% beyond them allowed)", s, R.dir.c_str(), lo, hi);
-        throw CaseError(b);
-      }
       const long k = nearest_step_in_lg(R, s);
       if (k <= 0) continue;
       const auto same = std::find(P.steps.begin(), P.steps.end(), k);
       if (same != P.steps.end()) {
         if (o.stresses.empty()) continue;  // automatic targets may meet on one step of a coarse curve
-        char b[300];
-        std::snprintf(b, sizeof b, "command line: --points-stress %g and %g Pa fall on the same load step %ld (sigma_z %g Pa): "
-                      "give one of them", given[same - P.steps.begin()], s, k, R.step_sigma_z[k - 1]);
-        throw CaseError(b);
+        throw CaseError("command line: --points-stress " + fmt("%g", given[same - P.steps.begin()]) + " and " + fmt("%g", s) +
+                        " Pa fall on the same load step " + std::to_string(k) + " (sigma_z " + fmt("%g", R.step_sigma_z[k - 1]) +
+                        " Pa): give one of them");
       }
       P.steps.push_back(k);
       given.push_back(s);

@@ -26,6 +26,7 @@ namespace {
 // A run whose energy ledger residual exceeds this fraction of the input is reported (a warning and
 // energy_J.ledger_closes = false), not failed: the state is finite, its accuracy is in question.
 constexpr double kLedgerTolerance = 0.05;
+bool ledger_closes(const EnergyLedger& e) { return std::abs(e.relative_error()) <= kLedgerTolerance; }
 }  // namespace
 
 namespace fs = std::filesystem;
@@ -242,7 +243,7 @@ void write_results(const std::string& dir, const SceneCase& c, const Simulation&
   j.value("work_shear_stiffness", e.work_shear_stiffness);
   j.value("strain_bonds", e.strain_bonds).value("released_bonds", e.released_bonds).value("work_applied", e.work_applied);
   j.value("residual", e.residual()).value("relative_error", e.relative_error());
-  j.value("ledger_closes", std::abs(e.relative_error()) <= kLedgerTolerance);
+  j.value("ledger_closes", ledger_closes(e));
   j.end_object();
   j.begin_array("walls");
   for (const Wall& w : s.walls) {
@@ -513,11 +514,11 @@ std::string run_scene(SceneCase& c, const RunOptions& o) {
   }
   fs::remove_all(ck);
   std::printf("results: %s/{results.h5, summary.json, particles_final.vtp, particles.pvd, dumps/}\n", dir.c_str());
-  if (const double rel = c.sim.energy().relative_error(); !(std::abs(rel) <= kLedgerTolerance))
+  if (const EnergyLedger e = c.sim.energy(); !ledger_closes(e))
     std::fprintf(stderr, "warning: %s: the energy ledger does not close: residual %.3g %% of the input (more than %.0f %%; "
                  "summary.json energy_J.ledger_closes = false): the time step does not resolve the run's velocities or "
                  "stiffnesses; lower time_step (or time_step_safety), or raise steps_per_impact\n",
-                 c.file.c_str(), 100 * rel, 100 * kLedgerTolerance);
+                 c.file.c_str(), 100 * e.relative_error(), 100 * kLedgerTolerance);
   if (stop_reason.rfind("failed", 0) == 0)
     throw RunFailed(c.file + ": the run " + stop_reason + "; the results up to that sample are in " + dir +
                     " (summary.json status \"failed\")");
