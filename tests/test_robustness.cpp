@@ -689,6 +689,14 @@ TEST(Robustness, CheckpointFilesRefuseDamageAndReadTheOldFormat) {
   expect_error(flipped, "damaged");
   expect_error(bytes.substr(0, bytes.size() / 2), "truncated");
   expect_error(bytes.substr(0, bytes.size() - 8), "truncated");  // the trailer cut off
+  expect_error(flipped, "pass --overwrite");                       // the default way on ...
+  std::ofstream(f, std::ios::binary | std::ios::trunc) << flipped;  // ... and none where the caller re-runs
+  try {
+    crushlab::read_checkpoint_file(f, magic, "test checkpoint", [&](crushlab::BinaryIn& i) { i(s), i(y); }, "");
+    ADD_FAILURE() << "damaged file read without an error";
+  } catch (const crushlab::CaseError& e) {
+    EXPECT_EQ(std::string(e.what()).find("--overwrite"), std::string::npos) << e.what();
+  }
   // the old format: the same fields without the hash tag and hash
   std::string old = bytes.substr(0, bytes.size() - 24) + std::string(magic, 8);
   std::ofstream(f, std::ios::binary | std::ios::trunc) << old;
@@ -727,6 +735,22 @@ TEST(Robustness, WallNormalsOfAnyScaleAreDirections) {
   const CliRun z = scene("[0, 0, 0]");
   EXPECT_EQ(z.rc, 1);
   EXPECT_NE(z.err.find("normal"), std::string::npos) << z.err;
+  // a finite wall's in-plane axis at any scale too ([1e200, 0, 0] overflowed its norm)
+  std::vector<std::string> finite;
+  for (const char* u : {"[1, 0, 0]", "[1e200, 0, 0]", "[1e-200, 0, 0]"}) {
+    const CliRun r = scene(std::string("[0, 0, 1]\nsize = [0.01, 0.01]\naxis_u = ") + u);
+    EXPECT_EQ(r.rc, 0) << u << ": " << r.err;
+    const std::string js = slurp(d / "out" / "summary.json");
+    const auto from = js.find("\"energy_J\""), to = js.find("\"performance\"");
+    finite.push_back(from < to && to != std::string::npos ? js.substr(from, to - from) : "(missing) " + js);
+  }
+  EXPECT_EQ(finite[1], finite[0]);
+  EXPECT_EQ(finite[2], finite[0]);
+  for (const char* u : {"[0, 0, 0]", "[0, 0, 1e200]"}) {
+    const CliRun r = scene(std::string("[0, 0, 1]\nsize = [0.01, 0.01]\naxis_u = ") + u);
+    EXPECT_EQ(r.rc, 1) << u;
+    EXPECT_NE(r.err.find("axis_u"), std::string::npos) << r.err;
+  }
   fs::remove_all(d);
 }
 

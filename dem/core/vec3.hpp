@@ -35,5 +35,13 @@ constexpr Vec3 cross(const Vec3& a, const Vec3& b) {
 constexpr double norm2(const Vec3& a) { return dot(a, a); }
 inline double norm(const Vec3& a) { return std::sqrt(dot(a, a)); }
 inline Vec3 normalized(const Vec3& a) { return a / norm(a); }
+// The unit vector of a direction given at any scale (input normals, axes): divided by its largest
+// component first, so that components of 1e200 or 1e-200 neither overflow nor underflow the norm.
+// The zero vector (or one with a non-finite component) gives the zero vector: callers refuse it.
+inline Vec3 direction(const Vec3& a) {
+  const double big = std::fmax(std::fabs(a.x), std::fmax(std::fabs(a.y), std::fabs(a.z)));
+  if (!(big > 0.0) || !std::isfinite(big)) return {};
+  return normalized(a / big);
+}
 
 }  // namespace crushlab

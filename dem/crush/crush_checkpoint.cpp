@@ -38,9 +38,9 @@ void write_test_checkpoint(const std::string& path, const CrushTestResult& r) {
   write_checkpoint_file(path, kMagic, [&](BinaryOut& o) { fields(o, const_cast<CrushTestResult&>(r)); });
 }
 
-CrushTestResult read_test_checkpoint(const std::string& path) {
+CrushTestResult read_test_checkpoint(const std::string& path, const std::string& hint) {
   CrushTestResult r;
-  read_checkpoint_file(path, kMagic, "crushlab crushing-test checkpoint", [&](BinaryIn& i) { fields(i, r); });
+  read_checkpoint_file(path, kMagic, "crushlab crushing-test checkpoint", [&](BinaryIn& i) { fields(i, r); }, hint);
   return r;
 }
 

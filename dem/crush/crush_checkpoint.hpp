@@ -13,7 +13,8 @@
 namespace crushlab {
 
 void write_test_checkpoint(const std::string& path, const CrushTestResult& r);
-// Throws std::runtime_error naming the file if it is not a complete checkpoint.
-CrushTestResult read_test_checkpoint(const std::string& path);
+// Throws std::runtime_error naming the file if it is not a complete checkpoint; `hint` ends the
+// message (read_checkpoint_file's default: pass --overwrite).
+CrushTestResult read_test_checkpoint(const std::string& path, const std::string& hint = " (pass --overwrite to start afresh)");
 
 }  // namespace crushlab

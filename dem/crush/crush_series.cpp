@@ -147,7 +147,7 @@ std::vector<long> load_checkpoints(const CrushCase& c, const std::string& ck, lo
     const std::string f = ck + "/" + test_name(i) + ".bin";
     if (fs::exists(f)) {
       try {
-        tests[i] = read_test_checkpoint(f);
+        tests[i] = read_test_checkpoint(f, "");  // no hint: the series re-runs that test by itself
         ++loaded;
         continue;
       } catch (const std::runtime_error& e) {

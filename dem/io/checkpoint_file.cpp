@@ -45,10 +45,9 @@ void write_checkpoint_file(const std::string& path, const char (&magic)[8], cons
 }
 
 void read_checkpoint_file(const std::string& path, const char (&magic)[8], const std::string& what,
-                          const std::function<void(BinaryIn&)>& body) {
+                          const std::function<void(BinaryIn&)>& body, const std::string& hint) {
   // A checkpoint that cannot be read is bad input (exit 1), not an internal error: say so and how
   // to go on.
-  const std::string hint = " (pass --overwrite to start afresh)";
   std::ifstream f(path, std::ios::binary);
   if (!f) throw CaseError(path + ": cannot open checkpoint" + hint);
   try {

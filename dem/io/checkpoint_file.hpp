@@ -114,7 +114,10 @@ void write_checkpoint_file(const std::string& path, const char (&magic)[8], cons
 // Throws CaseError "<path>: truncated or not a <what> (pass --overwrite ...)" unless the file starts and ends
 // with magic and the body reads completely, "<path>: damaged ..." when the hash of the fields
 // read differs from the stored one.
+// `hint` ends every message: how the user goes on (a crushing series re-runs a damaged test by
+// itself and passes "").
 void read_checkpoint_file(const std::string& path, const char (&magic)[8], const std::string& what,
-                          const std::function<void(BinaryIn&)>& body);
+                          const std::function<void(BinaryIn&)>& body,
+                          const std::string& hint = " (pass --overwrite to start afresh)");
 
 }  // namespace crushlab

@@ -318,11 +318,8 @@ void read_walls(CheckedTable& top, SceneCase& c) {
     wall_names[w.name] = 1;
     w.point = wt.vec3("point");
     w.normal = wt.vec3("normal");
-    {  // a direction: scaled by its largest component first, so that 1e200 or 1e-200 do not overflow
-      const double big = std::max({std::abs(w.normal.x), std::abs(w.normal.y), std::abs(w.normal.z)});
-      if (!(big > 0.0)) wt.fail("normal", "must be a non-zero vector");
-      w.normal = normalized(w.normal / big);
-    }
+    w.normal = direction(w.normal);  // any scale: [0, 0, 1e200] is +z
+    if (w.normal == Vec3{}) wt.fail("normal", "must be a non-zero vector");
     w.velocity = wt.vec3("velocity", Vec3{});
     w.friction = wt.number("friction", non_negative(), 0.0);
     if (wt.has("size")) {
@@ -330,9 +327,10 @@ void read_walls(CheckedTable& top, SceneCase& c) {
       w.finite = true;
       w.half_u = 0.5 * size[0];
       w.half_v = 0.5 * size[1];
-      w.axis_u = wt.vec3("axis_u");
+      w.axis_u = direction(wt.vec3("axis_u"));
+      if (w.axis_u == Vec3{}) wt.fail("axis_u", "must be a non-zero vector");
       const Vec3 in_plane = w.axis_u - dot(w.axis_u, w.normal) * w.normal;
-      if (!(norm(in_plane) > 1e-12 * norm(w.axis_u))) wt.fail("axis_u", "must not be parallel to the normal");
+      if (!(norm(in_plane) > 1e-12)) wt.fail("axis_u", "must not be parallel to the normal");
     } else if (wt.has("axis_u")) {
       wt.fail("axis_u", "only for finite walls (give size = [length_u, length_v] too)");
     }
