@@ -263,13 +263,12 @@ TEST(ParallelBondLaw, SingleBondBreaksInTensionAtStrengthTimesArea) {
     // tension pulls ball 1 towards ball 2 (+x); no moment for a pure pull
     ASSERT_NEAR(r.force.x, per_step * step, kExact * per_step * step);
     ASSERT_NEAR(r.strain_energy, r.force.x * r.force.x / (2 * kn * sec.area), 1e-9 * r.strain_energy);
-    ASSERT_LT(r.failure_ratio, 1.0);
+    ASSERT_LT(bond_failure_ratio(st, sec, p.sigma_c, p.tau_c), 1.0);
   }
   EXPECT_EQ(r.mode, BondFailure::kTension);
   EXPECT_NEAR(static_cast<double>(step), static_cast<double>(expected), 1.0);
   const double f_break = per_step * step;
   EXPECT_NEAR(r.released_energy, f_break * f_break / (2 * kn * sec.area), 1e-8 * r.released_energy);
-  EXPECT_GE(r.failure_ratio, 1.0);
   EXPECT_EQ(r.force, Vec3{});
   EXPECT_EQ(st.normal_force, 0.0);  // broken: the state is cleared
   EXPECT_LT(last_force, p.sigma_c * sec.area);
@@ -386,6 +385,44 @@ TEST(TimeStepBound, AutomaticStepConservesEnergyOfABondedCluster) {
   // second-order integrator: halving the step divides the error by ~4 (2.5 - 6 accepted)
   EXPECT_GT(e_auto / e_half, 2.5);
   EXPECT_LT(e_auto / e_half, 6.0);
+}
+
+}  // namespace
+}  // namespace crushlab
+
+namespace crushlab {
+namespace {
+
+// The kernel's root-free failure test decides as the peripheral stresses of the beam do
+// (sigma_max = -F_n/A + |M_s| R/I against sigma_c first, then tau_max = |F_s|/A + |M_n| R/J
+// against tau_c): random states from far inside to far outside the rectangle, decisions equal
+// wherever the stress ratios are not within 1e-12 of 1 (rounding may split those).
+TEST(ParallelBondLaw, RootFreeFailureTestDecidesAsThePeripheralStresses) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const BondSection sec = bond_section(0.125e-3);
+  const double sc = 465e6, tc = 300e6;
+  const double f0 = sc * sec.area, m0 = sc * sec.inertia / sec.radius;  // force, moment scales at failure
+  int decided = 0, tension = 0, shear = 0;
+  for (int t = 0; t < 200000; ++t) {
+    BondState b;
+    const double s = 2.0 * std::abs(u(rng));  // 0 .. 2 times the failure scales
+    b.normal_force = s * f0 * u(rng);
+    b.shear_force = s * f0 * Vec3{u(rng), u(rng), u(rng)};
+    b.twist = s * m0 * u(rng);
+    b.bending = s * m0 * Vec3{u(rng), u(rng), u(rng)};
+    const double rs = bond_max_tension(b, sec) / sc, rt = bond_max_shear(b, sec) / tc;
+    if (std::abs(rs - 1.0) < 1e-12 || std::abs(rt - 1.0) < 1e-12) continue;
+    const BondFailure expected = rs >= 1.0 ? BondFailure::kTension : (rt >= 1.0 ? BondFailure::kShear : BondFailure::kIntact);
+    ASSERT_EQ(bond_failure_mode(b, sec, sc, tc), expected) << "sigma/sigma_c " << rs << ", tau/tau_c " << rt;
+    ++decided;
+    tension += expected == BondFailure::kTension;
+    shear += expected == BondFailure::kShear;
+  }
+  EXPECT_GT(decided, 199000);
+  EXPECT_GT(tension, 10000);  // all three outcomes are exercised
+  EXPECT_GT(shear, 10000);
+  EXPECT_GT(decided - tension - shear, 10000);
 }
 
 }  // namespace

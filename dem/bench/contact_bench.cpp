@@ -96,10 +96,10 @@ double time_and_report(const char* name, Simulation& sim, const ContactBenchOpti
     std::printf("  bonds/particle       %.3f  (%zu bonds, %ld intact at the end)\n", 2.0 * sim.bonds.size() / n,
                 sim.bonds.size(), sim.bonds.intact());
   std::printf("  neighbour rebuilds   %ld\n", sim.neighbors().builds - builds0);
-  std::printf("  time per phase       neighbour %.3f s, contact forces %.3f s, bond forces %.3f s, integration %.3f s\n",
+  std::printf("  time per phase       neighbour %.3f s, contact forces and gather %.3f s, bond forces %.3f s, integration %.3f s\n",
               ph.neighbor - t_ph0.neighbor, ph.forces - t_ph0.forces - (ph.bonds - t_ph0.bonds), ph.bonds - t_ph0.bonds,
               ph.integration - t_ph0.integration);
-  std::printf("  ns per particle-step neighbour %.1f, contact forces %.1f, bond forces %.1f, integration %.1f\n",
+  std::printf("  ns per particle-step neighbour %.1f, contact forces and gather %.1f, bond forces %.1f, integration %.1f\n",
               1e9 * (ph.neighbor - t_ph0.neighbor) / (n * o.steps),
               1e9 * (ph.forces - t_ph0.forces - (ph.bonds - t_ph0.bonds)) / (n * o.steps),
               1e9 * (ph.bonds - t_ph0.bonds) / (n * o.steps), 1e9 * (ph.integration - t_ph0.integration) / (n * o.steps));

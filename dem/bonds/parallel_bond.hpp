@@ -60,10 +60,30 @@ inline double bond_max_shear(const BondState& b, const BondSection& s) {
   return norm(b.shear_force) / s.area + std::abs(b.twist) * s.radius / s.polar;
 }
 
+// The failure test of the kernel, without roots or divisions (their latency was the hottest part
+// of the bond loop). With A = pi R^2, R/I = 4/(pi R^3), R/J = 2/(pi R^3), multiplying by A R > 0:
+//   sigma_max >= sigma_c  <=>  4 |M_s| >= R (sigma_c A + F_n)
+//   tau_max   >= tau_c    <=>  R |F_s| >= R tau_c A - 2 |M_n|
+// each side squared where the right-hand side is positive. Tension is checked first (PFC).
+// Same decisions as comparing bond_max_tension / bond_max_shear with the strengths, up to rounding.
+inline BondFailure bond_failure_mode(const BondState& b, const BondSection& s, double sigma_c, double tau_c) {
+  const double rt = s.radius * (sigma_c * s.area + b.normal_force);
+  if (rt <= 0.0 || 16.0 * dot(b.bending, b.bending) >= rt * rt) return BondFailure::kTension;
+  const double rs = s.radius * tau_c * s.area - 2.0 * std::abs(b.twist);
+  if (rs <= 0.0 || s.radius * s.radius * dot(b.shear_force, b.shear_force) >= rs * rs) return BondFailure::kShear;
+  return BondFailure::kIntact;
+}
+
 // Strain energy stored in the bond [J].
 inline double bond_energy(const BondState& b, const BondSection& s, double kn, double ks) {
   return b.normal_force * b.normal_force / (2 * kn * s.area) + dot(b.shear_force, b.shear_force) / (2 * ks * s.area) +
          b.twist * b.twist / (2 * ks * s.polar) + dot(b.bending, b.bending) / (2 * kn * s.inertia);
+}
+
+// How close an intact bond is to failing: max(sigma_max / sigma_c, tau_max / tau_c) [-] (>= 1:
+// it fails). For output and tests; the kernel decides with bond_failure_mode().
+inline double bond_failure_ratio(const BondState& b, const BondSection& s, double sigma_c, double tau_c) {
+  return std::max(bond_max_tension(b, s) / sigma_c, bond_max_shear(b, s) / tau_c);
 }
 
 // Removes the normal component of a stored vector and keeps its magnitude.
@@ -116,7 +136,6 @@ struct BondResult {
   Vec3 torque_first, torque_second;  // [N m], lever arms included
   double strain_energy = 0;      // stored after this step (0 once broken) [J]
   double released_energy = 0;    // stored energy released by a failure in this step [J]
-  double failure_ratio = 0;      // max(sigma_max / sigma_c, tau_max / tau_c) after the increment [-]
   BondFailure mode = BondFailure::kIntact;  // != kIntact: the bond failed in this step
 };
 
@@ -127,10 +146,7 @@ struct BondResult {
   BondResult r;
   const BondSection sec = bond_section(p.radius);
   bond_increment(st, sec, p.kn, p.ks, k.normal, k.normal_mid, k.v_rel, k.w_rel, k.dt);
-  const double sigma = bond_max_tension(st, sec), tau = bond_max_shear(st, sec);
-  r.failure_ratio = std::max(sigma / p.sigma_c, tau / p.tau_c);
-  if (sigma >= p.sigma_c) r.mode = BondFailure::kTension;
-  else if (tau >= p.tau_c) r.mode = BondFailure::kShear;
+  r.mode = bond_failure_mode(st, sec, p.sigma_c, p.tau_c);
   if (r.mode != BondFailure::kIntact) {
     r.released_energy = bond_energy(st, sec, p.kn, p.ks);
     st = BondState{};

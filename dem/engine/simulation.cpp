@@ -38,6 +38,16 @@ inline void for_each_index(std::size_t n, bool parallel, F&& f) {
 
 inline double sign(double v) { return (v > 0.0) - (v < 0.0); }
 
+// dst = v written component by component. In the pair and bond loops a plain Vec3 assignment was
+// compiled to scalar stores into a stack temporary and a 16-byte reload (a store-forwarding stall,
+// ~10% of each loop).
+[[gnu::always_inline]] inline void store(Vec3& dst, const Vec3& v) {
+  const double x = v.x, y = v.y, z = v.z;
+  dst.x = x;
+  dst.y = y;
+  dst.z = z;
+}
+
 // Rayleigh time step for Hertz contacts (docs/physics.md §3; e.g. Li, Xu & Thornton 2005):
 // dt_R = pi R sqrt(rho/G) / (0.1631 nu + 0.8766).
 double rayleigh_time_step(double r, const Material& m) {
@@ -134,10 +144,12 @@ void Simulation::initialize() {
     settings.skin = 0.1 * rmax;
   }
   for (Wall& w : walls) {
-    if (!(norm(w.normal) > 0.0)) throw std::invalid_argument("simulation: wall '" + w.name + "' has a zero normal");
-    w.normal = normalized(w.normal);
+    w.normal = direction(w.normal);
+    if (w.normal == Vec3{}) throw std::invalid_argument("simulation: wall '" + w.name + "' has a zero normal");
     if (w.finite) {
-      w.axis_u = normalized(w.axis_u - dot(w.axis_u, w.normal) * w.normal);
+      w.axis_u = direction(w.axis_u);
+      w.axis_u = direction(w.axis_u - dot(w.axis_u, w.normal) * w.normal);
+      if (w.axis_u == Vec3{}) throw std::invalid_argument("simulation: wall '" + w.name + "' has axis_u along its normal");
       w.axis_v = cross(w.normal, w.axis_u);
     }
   }
@@ -192,6 +204,7 @@ void Simulation::restored() {
     for (const Material& m : materials) wall_props_.push_back(settings.model.wall_law == WallLaw::kRigidHertz
                                                                   ? ball_wall_properties(m, w.friction)
                                                                   : ball_wall_properties_pfc31(m, w.friction));
+  pair_live_.assign(neighbors_.size(), 1);
   initialized_ = true;
 }
 
@@ -378,6 +391,7 @@ void Simulation::rebuild_contact_lists() {
   pair_fn_.resize(np);
   pair_kn_.resize(np);
   pair_ks_.resize(np);
+  pair_live_.assign(np, 1);  // the next force evaluation writes every pair once
   for (Wall& w : walls) build_wall_candidates(w);
 }
 
@@ -424,6 +438,8 @@ void Simulation::compute_forces() {
       const double dist2 = norm2(d);
       const bool same_clump = clumps.same_body(i, j);  // rigid: no contact
       if (dist2 >= rsum * rsum || same_clump) {
+        if (!pair_live_[k]) continue;  // apart and cleared already: nothing to write
+        pair_live_[k] = 0;
         if (!(history[k].damping_force == Vec3{})) {  // just separated: second half of its damping work
           const Vec3 n = d / std::sqrt(dist2);
           const Vec3 v_rel = p.velocity[j] - p.velocity[i] - cross(rj * p.angular_velocity[j] + ri * p.angular_velocity[i], n);
@@ -436,6 +452,7 @@ void Simulation::compute_forces() {
         continue;
       }
       const double dist = std::sqrt(dist2);
+      pair_live_[k] = 1;
       ContactGeometry g;
       g.normal = d / dist;
       g.overlap = rsum - dist;
@@ -449,8 +466,10 @@ void Simulation::compute_forces() {
       ContactHistory h = history[k];
       const ContactResult r = evaluate_contact(model, pair_table_(p.material[i], p.material[j]), g, h);
       history[k] = h;
-      pair_force_[k] = r.force;
-      pair_torque_dir_[k] = cross(g.normal, r.force);
+      // component by component: a Vec3 copy compiled to two 8-byte stores and a 16-byte reload
+      // (a store-forwarding stall that cost ~10% of this loop)
+      store(pair_force_[k], r.force);
+      store(pair_torque_dir_[k], cross(g.normal, r.force));
       pair_arm_first_[k] = arm_i;
       pair_arm_second_[k] = arm_j;
       pair_fn_[k] = r.fn_total;
@@ -470,7 +489,16 @@ void Simulation::compute_forces() {
     energy_.work_shear_stiffness += sums[3 * b + 2];
   }
 
-  // 2. gather per particle, in canonical pair order
+  // 2. parallel bonds, one bond at a time (race-free like the pairs)
+  bool bond_loads = false;
+  if (bonds.size() > 0) {
+    const auto t0 = Clock::now();
+    bond_loads = compute_bond_forces();
+    phase_times_.bonds += seconds_since(t0);
+  }
+
+  // 3. gather per particle, in canonical pair and bond order: contacts and bonds in one pass over
+  // the particles (the contact sum first, the bond sum added to it: the same sums as two passes)
   const std::size_t n = p.size();
   const Vec3 g = settings.gravity;
   const std::uint32_t* row = neighbors_.row_begin.data();
@@ -487,16 +515,24 @@ void Simulation::compute_forces() {
       f -= pair_force_[k];
       t += pair_arm_second_[k] * pair_torque_dir_[k];
     }
+    if (bond_loads) {
+      Vec3 fb, tb;
+      for (std::uint32_t k = bonds.begin[i]; k < bonds.begin[i + 1]; ++k) {
+        const std::uint32_t b = bonds.pair_of[k];
+        if (bonds.first[b] == i) {
+          fb += bond_force_[b];
+          tb += bond_torque_first_[b];
+        } else {
+          fb -= bond_force_[b];
+          tb += bond_torque_second_[b];
+        }
+      }
+      f += fb;
+      t += tb;
+    }
     p.force[i] = f;
     p.torque[i] = t;
   });
-
-  // 3. parallel bonds
-  if (bonds.size() > 0) {
-    const auto t0 = Clock::now();
-    compute_bond_forces();
-    phase_times_.bonds += seconds_since(t0);
-  }
 
   // 4. ball-wall contacts (each ball at most once per wall: walls in order, serial)
   const std::size_t nmat = materials.size();
@@ -608,7 +644,7 @@ void Simulation::drift_clumps() {
   clumps.update_members(particles);
 }
 
-void Simulation::compute_bond_forces() {
+bool Simulation::compute_bond_forces() {
   Particles& p = particles;
   const double dt = settings.time_step;
   const std::size_t nbond = bonds.size();
@@ -630,6 +666,8 @@ void Simulation::compute_bond_forces() {
       }
       const Vec3 d = p.position[j] - p.position[i];
       const double dist = norm(d);
+      // (d / dist, not d * (1 / dist): the results stay bit-identical with earlier versions; under
+      // local damping a rounding change grows to O(1) within ~10^4 steps in a settling grain)
       const Vec3 n = d / dist;
       const double U = p.radius[i] + p.radius[j] - dist;  // < 0 for a gap
       const double arm_i = p.radius[i] - 0.5 * U, arm_j = p.radius[j] - 0.5 * U;
@@ -645,9 +683,10 @@ void Simulation::compute_bond_forces() {
         bond_break_energy_[b] = res.released_energy;
         bonds.failure[b] = res.mode;
       }
-      bond_force_[b] = res.force;
-      bond_torque_first_[b] = res.torque_first;
-      bond_torque_second_[b] = res.torque_second;
+      // component by component: Vec3 copies compiled to a store-forwarding stall (~9% of the loop)
+      store(bond_force_[b], res.force);
+      store(bond_torque_first_[b], res.torque_first);
+      store(bond_torque_second_[b], res.torque_second);
     }
   });
   // breakage record, in bond order (deterministic)
@@ -658,24 +697,8 @@ void Simulation::compute_bond_forces() {
     bonds.breaks.push_back({static_cast<std::uint32_t>(b), bonds.failure[b], time_ + dt, centre, bond_break_energy_[b]});
     energy_.released_bonds += bond_break_energy_[b];
   }
-  // gather per particle (nothing to gather when every intact bond lies inside a clump)
-  if (std::find(bond_block_loaded_.begin(), bond_block_loaded_.end(), 1) == bond_block_loaded_.end()) return;
-  const std::size_t n = p.size();
-  for_each_index(n, parallel_worthwhile(n), [&](std::size_t i) {
-    Vec3 f, t;
-    for (std::uint32_t k = bonds.begin[i]; k < bonds.begin[i + 1]; ++k) {
-      const std::uint32_t b = bonds.pair_of[k];
-      if (bonds.first[b] == i) {
-        f += bond_force_[b];
-        t += bond_torque_first_[b];
-      } else {
-        f -= bond_force_[b];
-        t += bond_torque_second_[b];
-      }
-    }
-    p.force[i] += f;
-    p.torque[i] += t;
-  });
+  // nothing to gather when every intact bond lies inside a clump
+  return std::find(bond_block_loaded_.begin(), bond_block_loaded_.end(), 1) != bond_block_loaded_.end();
 }
 
 std::vector<double> Simulation::inertia_factors_for(double dt, double safety) const {

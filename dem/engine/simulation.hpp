@@ -190,7 +190,7 @@ class Simulation {
   void build_wall_candidates(Wall& w);
   void compute_forces();
   void update_servo_walls();
-  void compute_bond_forces();
+  bool compute_bond_forces();  // the bond loop; true when some bond carries a load to gather
   double contact_strain_energy() const;
   void accumulate_stiffness(std::vector<double>& k_trans, std::vector<double>& k_rot, bool& any) const;
   // One spring acting now, as the stability and stiffness estimates see it: between balls i and j
@@ -225,6 +225,9 @@ class Simulation {
   std::vector<Vec3> pair_force_, pair_torque_dir_;  // force on first; n x force
   std::vector<double> pair_arm_first_, pair_arm_second_;
   std::vector<double> pair_fn_, pair_kn_, pair_ks_;  // normal force, tangent stiffnesses
+  // 0: the pair's results and history are known to be zero (apart, and cleared since), so a pair
+  // that stays apart costs no writes; 1 after a rebuild or a restart (not checkpointed).
+  std::vector<std::uint8_t> pair_live_;
   std::vector<double> block_scratch_;               // per-block partial sums (deterministic)
   // per-bond results: force on first, torques on first and second
   std::vector<Vec3> bond_force_, bond_torque_first_, bond_torque_second_;
