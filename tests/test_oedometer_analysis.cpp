@@ -46,6 +46,32 @@ TEST(Fits, BilinearFindsTheKink) {
   EXPECT_NEAR(f.r2, 1.0, 1e-12);
 }
 
+// K0 of a run stopped at sigma_z,max: the records before sigma_z first exceeds it. Bilinear
+// records (0.58 below a kink at 60 MPa, 0.44 above): every cut below the kink gives 0.58 exactly;
+// above it the slope falls towards 0.44 as the cut rises, and the full range equals fit_line.
+// A record sequence that overshoots and comes back is cut at its first overshoot.
+TEST(Fits, LineUpToAnEndStressUsesTheRecordsBeforeIt) {
+  std::vector<double> x, y;
+  for (int k = 1; k <= 1000; ++k) {
+    x.push_back(1e6 * k);  // 1 .. 1000 MPa
+    y.push_back(x.back() < 60e6 ? 0.58 * x.back() : 0.58 * 60e6 + 0.44 * (x.back() - 60e6));
+  }
+  for (double cut : {10e6, 30e6, 59.5e6}) EXPECT_NEAR(fit_line_up_to(x, y, cut).slope, 0.58, 1e-12) << cut;
+  double last = 0.58;
+  for (double cut : {100e6, 200e6, 500e6, 1000e6}) {
+    const double s = fit_line_up_to(x, y, cut).slope;
+    EXPECT_LT(s, last) << cut;
+    EXPECT_GT(s, 0.44) << cut;
+    last = s;
+  }
+  EXPECT_LT(last, 0.45);  // up to 1000 MPa the line is nearly that of the upper branch
+  EXPECT_EQ(fit_line_up_to(x, y, 1e12).slope, fit_line(x, y).slope);
+  const LinearFit f = fit_line_up_to({1, 2, 5, 3, 4}, {1, 2, 9, 9, 9}, 4.0);  // stops at the 5
+  EXPECT_EQ(f.n, 2u);
+  EXPECT_NEAR(f.slope, 1.0, 1e-15);
+  EXPECT_THROW(fit_line_up_to({5, 1, 2}, {1, 2, 3}, 4.0), std::invalid_argument);
+}
+
 TEST(Fits, BauerRecoversHsAndN) {
   const double e0 = 2.1, hs = 8e6, n = 0.45;
   std::vector<double> p, e;

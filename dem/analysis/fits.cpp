@@ -29,6 +29,12 @@ LinearFit fit_line(const std::vector<double>& x, const std::vector<double>& y) {
   return f;
 }
 
+LinearFit fit_line_up_to(const std::vector<double>& x, const std::vector<double>& y, double x_max) {
+  std::size_t end = 0;
+  while (end < x.size() && end < y.size() && !(x[end] > x_max)) ++end;
+  return fit_line(std::vector<double>(x.begin(), x.begin() + end), std::vector<double>(y.begin(), y.begin() + end));
+}
+
 BilinearFit fit_bilinear(const std::vector<double>& x, const std::vector<double>& y, std::size_t min_points) {
   if (x.size() != y.size() || x.size() < 2 * min_points + 1)
     throw std::invalid_argument("fit_bilinear: needs at least " + std::to_string(2 * min_points + 1) + " points");

@@ -19,6 +19,12 @@ struct LinearFit {
 };
 LinearFit fit_line(const std::vector<double>& x, const std::vector<double>& y);
 
+// The line through the points before x first exceeds `x_max` (points in recording order): what a
+// run stopped at x_max would have fitted. K0 against the end stress of a run (the regression is
+// weighted towards its highest stresses, so runs ending at different stresses differ). Needs two
+// or more such points (throws std::invalid_argument otherwise).
+LinearFit fit_line_up_to(const std::vector<double>& x, const std::vector<double>& y, double x_max);
+
 struct BilinearFit {
   double x_kink = 0;                 // where the two lines meet
   double slope_below = 0, slope_above = 0, y_kink = 0;

@@ -39,8 +39,8 @@ inline void for_each_index(std::size_t n, bool parallel, F&& f) {
 inline double sign(double v) { return (v > 0.0) - (v < 0.0); }
 
 // dst = v written component by component. In the pair and bond loops a plain Vec3 assignment was
-// compiled to scalar stores into a stack temporary and a 16-byte reload (a store-forwarding stall,
-// ~10% of each loop).
+// compiled to scalar stores into a stack temporary and a 16-byte reload (a store-forwarding stall:
+// perf's hottest instruction of both loops).
 [[gnu::always_inline]] inline void store(Vec3& dst, const Vec3& v) {
   const double x = v.x, y = v.y, z = v.z;
   dst.x = x;

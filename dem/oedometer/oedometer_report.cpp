@@ -133,6 +133,15 @@ struct Lateral {
   bool bilinear = false;
   BilinearFit kink;
   double k0 = NAN, mean_relative_difference = NAN, ps_ratio_median = NAN;
+  double sigma_z_max = NAN;  // the largest sigma_z of the records fitted [Pa]
+  // K0 of the records up to the first time sigma_z exceeds sigma_z_max (1, 2, 5 x 10^k Pa up to the
+  // largest): the least-squares slope leans on the highest stresses, so it depends on where a run
+  // ends (the report's runs end at other stresses than ours).
+  struct RangeFit {
+    double sigma_z_max = 0;
+    LinearFit fit;
+  };
+  std::vector<RangeFit> by_end_stress;
 };
 
 Lateral fit_lateral_stresses(const Results& R, const Dilatancy& d) {
@@ -154,6 +163,15 @@ Lateral fit_lateral_stresses(const Results& R, const Dilatancy& d) {
   L.x = fit_line(z, x), L.y = fit_line(z, y), L.mean = fit_line(z, m);
   L.y_on_x = fit_line(x, y);
   L.k0 = L.mean.slope;
+  L.sigma_z_max = smax;
+  for (double decade = 1e5; decade < smax; decade *= 10)
+    for (double f : {1.0, 2.0, 5.0}) {
+      const double cut = f * decade;
+      if (cut >= smax) break;
+      std::size_t before = 0;
+      while (before < z.size() && !(z[before] > cut)) ++before;
+      if (before >= 10) L.by_end_stress.push_back({cut, fit_line_up_to(z, m, cut)});
+    }
   if (z.size() >= 7) {
     L.kink = fit_bilinear(z, m);
     L.bilinear = true;
@@ -846,6 +864,18 @@ std::string markdown(const Analysis& A) {
       m += "Bilinear fit of (σ_x + σ_y)/2: kink at σ_z = " + fmt("%.4g", L.kink.x_kink * 1e-6) + " MPa, slopes " +
            fmt("%.4f", L.kink.slope_below) + " below and " + fmt("%.4f", L.kink.slope_above) + " above (R² " + fmt("%.5f", L.kink.r2) +
            "). Report: K0 = 0.42 dense / 0.46 loose, kink near 70 MPa.\n\n";
+    if (!L.by_end_stress.empty()) {
+      m += "K0 of the records up to the first time σ_z reaches σ_z,max (a run stopped there; the slope leans on the highest "
+           "stresses, so K0 of runs ending at different stresses differ — docs/oedometer.md):\n\n| σ_z,max [MPa] |";
+      for (const auto& r : L.by_end_stress) m += " " + fmt("%.4g", r.sigma_z_max * 1e-6) + " |";
+      m += " " + fmt("%.4g", L.sigma_z_max * 1e-6) + " (all) |\n|---|";
+      for (std::size_t k = 0; k <= L.by_end_stress.size(); ++k) m += "---|";
+      m += "\n| K0 |";
+      for (const auto& r : L.by_end_stress) m += " " + fmt("%.3f", r.fit.slope) + " |";
+      m += " " + fmt("%.3f", L.k0) + " |\n| R² |";
+      for (const auto& r : L.by_end_stress) m += " " + fmt("%.4f", r.fit.r2) + " |";
+      m += " " + fmt("%.4f", L.mean.r2) + " |\n\n";
+    }
     m += "Mean |σ_x − σ_y| / ((σ_x + σ_y)/2) over the records above 1 % of the largest σ_z: " + fmt("%.4f", L.mean_relative_difference) +
          ". Median 3p_s / σ_z = " + fmt("%.4f", L.ps_ratio_median) + " against 1 + 2 K0 = " + fmt("%.4f", 1 + 2 * L.k0) + " (Eq. 11).\n";
   } else {
@@ -896,6 +926,11 @@ std::string summary_json(const Analysis& A) {
     j.value("K0", L.k0).value("K0_r2", L.mean.r2).value("slope_x", L.x.slope).value("slope_y", L.y.slope).value("r2_x", L.x.r2);
     j.value("r2_y", L.y.r2).value("intercept_Pa", L.mean.intercept).value("slope_y_on_x", L.y_on_x.slope);
     j.value("mean_relative_difference_x_y", L.mean_relative_difference).value("median_3ps_over_sigma_z", L.ps_ratio_median);
+    j.begin_array("K0_by_end_stress");
+    for (const auto& r : L.by_end_stress)
+      j.begin_object().value("sigma_z_max_Pa", r.sigma_z_max).value("K0", r.fit.slope).value("r2", r.fit.r2)
+          .value("records", static_cast<long>(r.fit.n)).end_object();
+    j.end_array();
     if (L.bilinear)
       j.begin_object("bilinear").value("kink_sigma_z_Pa", L.kink.x_kink).value("slope_below", L.kink.slope_below)
           .value("slope_above", L.kink.slope_above).value("r2", L.kink.r2).end_object();
