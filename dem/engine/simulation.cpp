@@ -467,7 +467,7 @@ void Simulation::compute_forces() {
       const ContactResult r = evaluate_contact(model, pair_table_(p.material[i], p.material[j]), g, h);
       history[k] = h;
       // component by component: a Vec3 copy compiled to two 8-byte stores and a 16-byte reload
-      // (a store-forwarding stall that cost ~10% of this loop)
+      // (a store-forwarding stall, perf's hottest instruction of this loop)
       store(pair_force_[k], r.force);
       store(pair_torque_dir_[k], cross(g.normal, r.force));
       pair_arm_first_[k] = arm_i;
@@ -683,7 +683,7 @@ bool Simulation::compute_bond_forces() {
         bond_break_energy_[b] = res.released_energy;
         bonds.failure[b] = res.mode;
       }
-      // component by component: Vec3 copies compiled to a store-forwarding stall (~9% of the loop)
+      // component by component: Vec3 copies compiled to a store-forwarding stall (see store())
       store(bond_force_[b], res.force);
       store(bond_torque_first_[b], res.torque_first);
       store(bond_torque_second_[b], res.torque_second);
