@@ -29,9 +29,14 @@ LinearFit fit_line(const std::vector<double>& x, const std::vector<double>& y) {
   return f;
 }
 
-LinearFit fit_line_up_to(const std::vector<double>& x, const std::vector<double>& y, double x_max) {
+std::size_t points_up_to(const std::vector<double>& x, double x_max) {
   std::size_t end = 0;
-  while (end < x.size() && end < y.size() && !(x[end] > x_max)) ++end;
+  while (end < x.size() && !(x[end] > x_max)) ++end;
+  return end;
+}
+
+LinearFit fit_line_up_to(const std::vector<double>& x, const std::vector<double>& y, double x_max) {
+  const std::size_t end = std::min(points_up_to(x, x_max), y.size());
   return fit_line(std::vector<double>(x.begin(), x.begin() + end), std::vector<double>(y.begin(), y.begin() + end));
 }
 

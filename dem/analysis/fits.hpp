@@ -24,6 +24,8 @@ LinearFit fit_line(const std::vector<double>& x, const std::vector<double>& y);
 // weighted towards its highest stresses, so runs ending at different stresses differ). Needs two
 // or more such points (throws std::invalid_argument otherwise).
 LinearFit fit_line_up_to(const std::vector<double>& x, const std::vector<double>& y, double x_max);
+// How many points come before x first exceeds x_max (the points fit_line_up_to uses).
+std::size_t points_up_to(const std::vector<double>& x, double x_max);
 
 struct BilinearFit {
   double x_kink = 0;                 // where the two lines meet

@@ -9,12 +9,13 @@
 #include <string>
 
 #include "crush/single_grain_crush.hpp"
+#include "io/checkpoint_file.hpp"
 
 namespace crushlab {
 
 void write_test_checkpoint(const std::string& path, const CrushTestResult& r);
 // Throws std::runtime_error naming the file if it is not a complete checkpoint; `hint` ends the
-// message (read_checkpoint_file's default: pass --overwrite).
-CrushTestResult read_test_checkpoint(const std::string& path, const std::string& hint = " (pass --overwrite to start afresh)");
+// message (as read_checkpoint_file's).
+CrushTestResult read_test_checkpoint(const std::string& path, const std::string& hint = kStartAfreshHint);
 
 }  // namespace crushlab

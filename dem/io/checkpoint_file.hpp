@@ -116,8 +116,8 @@ void write_checkpoint_file(const std::string& path, const char (&magic)[8], cons
 // read differs from the stored one.
 // `hint` ends every message: how the user goes on (a crushing series re-runs a damaged test by
 // itself and passes "").
+inline constexpr const char* kStartAfreshHint = " (pass --overwrite to start afresh)";
 void read_checkpoint_file(const std::string& path, const char (&magic)[8], const std::string& what,
-                          const std::function<void(BinaryIn&)>& body,
-                          const std::string& hint = " (pass --overwrite to start afresh)");
+                          const std::function<void(BinaryIn&)>& body, const std::string& hint = kStartAfreshHint);
 
 }  // namespace crushlab

@@ -168,9 +168,7 @@ Lateral fit_lateral_stresses(const Results& R, const Dilatancy& d) {
     for (double f : {1.0, 2.0, 5.0}) {
       const double cut = f * decade;
       if (cut >= smax) break;
-      std::size_t before = 0;
-      while (before < z.size() && !(z[before] > cut)) ++before;
-      if (before >= 10) L.by_end_stress.push_back({cut, fit_line_up_to(z, m, cut)});
+      if (points_up_to(z, cut) >= 10) L.by_end_stress.push_back({cut, fit_line_up_to(z, m, cut)});
     }
   if (z.size() >= 7) {
     L.kink = fit_bilinear(z, m);
