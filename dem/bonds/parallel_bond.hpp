@@ -153,10 +153,10 @@ struct BondResult {
     return r;
   }
   const Vec3& n = k.normal;
-  const Vec3 f = -st.normal_force * n + st.shear_force;  // on ball 1
+  r.force = -st.normal_force * n + st.shear_force;  // on ball 1
+  const Vec3& f = r.force;
   const Vec3 moment = st.twist * n + st.bending;
   const Vec3 nxf = cross(n, f);
-  r.force = f;
   r.torque_first = moment + k.arm_first * nxf;
   r.torque_second = -moment + k.arm_second * nxf;
   r.strain_energy = bond_energy(st, sec, p.kn, p.ks);

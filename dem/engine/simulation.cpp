@@ -384,10 +384,7 @@ void Simulation::rebuild_contact_lists() {
   const bool grouped = clumps.size() > 0 && clumps.clump_of.size() == particles.size();
   neighbors_.build(particles, settings.skin, grouped ? clumps.clump_of.data() : nullptr);
   const std::size_t np = neighbors_.size();
-  pair_force_.resize(np);
-  pair_torque_dir_.resize(np);
-  pair_arm_first_.resize(np);
-  pair_arm_second_.resize(np);
+  pair_load_.resize(np);
   pair_fn_.resize(np);
   pair_kn_.resize(np);
   pair_ks_.resize(np);
@@ -446,8 +443,8 @@ void Simulation::compute_forces() {
           visc += 0.5 * dt * dot(history[k].damping_force, v_rel);
         }
         history[k] = ContactHistory{};
-        pair_force_[k] = Vec3{};
-        pair_torque_dir_[k] = Vec3{};
+        store(pair_load_[k].force, Vec3{});
+        store(pair_load_[k].torque_dir, Vec3{});
         pair_fn_[k] = pair_kn_[k] = pair_ks_[k] = 0.0;
         continue;
       }
@@ -468,10 +465,11 @@ void Simulation::compute_forces() {
       history[k] = h;
       // component by component: a Vec3 copy compiled to two 8-byte stores and a 16-byte reload
       // (a store-forwarding stall, perf's hottest instruction of this loop)
-      store(pair_force_[k], r.force);
-      store(pair_torque_dir_[k], cross(g.normal, r.force));
-      pair_arm_first_[k] = arm_i;
-      pair_arm_second_[k] = arm_j;
+      PairLoad& load = pair_load_[k];
+      store(load.force, r.force);
+      store(load.torque_dir, cross(g.normal, r.force));
+      load.arm_first = arm_i;
+      load.arm_second = arm_j;
       pair_fn_[k] = r.fn_total;
       pair_kn_[k] = r.kn;
       pair_ks_[k] = r.ks;
@@ -507,13 +505,15 @@ void Simulation::compute_forces() {
   for_each_index(n, parallel_worthwhile(n), [&](std::size_t i) {
     Vec3 f = p.mass[i] * g + p.applied_force[i], t;
     for (std::uint32_t k = row[i]; k < row[i + 1]; ++k) {
-      f += pair_force_[k];
-      t += pair_arm_first_[k] * pair_torque_dir_[k];
+      const PairLoad& load = pair_load_[k];
+      f += load.force;
+      t += load.arm_first * load.torque_dir;
     }
     for (std::uint32_t c = col[i]; c < col[i + 1]; ++c) {
       const std::uint32_t k = colp[c];
-      f -= pair_force_[k];
-      t += pair_arm_second_[k] * pair_torque_dir_[k];
+      const PairLoad& load = pair_load_[k];
+      f -= load.force;
+      t += load.arm_second * load.torque_dir;
     }
     if (bond_loads) {
       Vec3 fb, tb;
@@ -832,7 +832,7 @@ void Simulation::for_each_spring(F&& f) const {
   for (std::size_t k = 0; k < neighbors_.size(); ++k) {
     if (pair_kn_[k] <= 0.0) continue;
     const std::uint32_t i = neighbors_.first[k], j = neighbors_.second[k];
-    f(Spring{i, j, pair_kn_[k], pair_ks_[k], pair_arm_first_[k], pair_arm_second_[k], 0.0, 0.0,
+    f(Spring{i, j, pair_kn_[k], pair_ks_[k], pair_load_[k].arm_first, pair_load_[k].arm_second, 0.0, 0.0,
              &pair_table_(p.material[i], p.material[j])});
   }
   // wall contacts: stiffness from the current overlap
@@ -1015,7 +1015,7 @@ Simulation::PairState Simulation::pair_state(std::uint32_t i, std::uint32_t j) c
   if (k < 0 || pair_kn_[k] <= 0.0) return s;
   s.normal_force = pair_fn_[k];
   s.overlap = particles.radius[i] + particles.radius[j] - norm(particles.position[j] - particles.position[i]);
-  s.force_on_first = (i < j) ? pair_force_[k] : -pair_force_[k];
+  s.force_on_first = (i < j) ? pair_load_[k].force : -pair_load_[k].force;
   return s;
 }
 
@@ -1049,7 +1049,7 @@ Simulation::ContactList Simulation::ball_ball_contact_list() const {
     double U = 0;
     c.first.push_back(i);
     c.second.push_back(j);
-    c.force_on_first.push_back(pair_force_[k]);
+    c.force_on_first.push_back(pair_load_[k].force);
     c.point.push_back(contact_point(p, i, j, U));
     c.overlap.push_back(U);
   }

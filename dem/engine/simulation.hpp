@@ -169,7 +169,18 @@ class Simulation {
     clumps.visit_state(io);
     io(settings.model), io(settings.gravity), io(settings.local_damping), io(settings.time_step), io(settings.skin);
     neighbors_.visit_state(io);
-    io(pair_force_), io(pair_torque_dir_), io(pair_arm_first_), io(pair_arm_second_), io(pair_fn_), io(pair_kn_);
+    {  // the pair loads in the file as four arrays (the format of earlier versions)
+      std::vector<Vec3> force(pair_load_.size()), torque_dir(pair_load_.size());
+      std::vector<double> arm_first(pair_load_.size()), arm_second(pair_load_.size());
+      for (std::size_t k = 0; k < pair_load_.size(); ++k)
+        force[k] = pair_load_[k].force, torque_dir[k] = pair_load_[k].torque_dir,
+        arm_first[k] = pair_load_[k].arm_first, arm_second[k] = pair_load_[k].arm_second;
+      io(force), io(torque_dir), io(arm_first), io(arm_second);
+      pair_load_.resize(force.size());
+      for (std::size_t k = 0; k < pair_load_.size(); ++k)
+        pair_load_[k] = PairLoad{force[k], torque_dir[k], arm_first[k], arm_second[k]};
+    }
+    io(pair_fn_), io(pair_kn_);
     io(pair_ks_), io(bond_force_), io(bond_torque_first_), io(bond_torque_second_), io(bond_break_energy_);
     io(wall_force_prev_), io(time_), io(steps_), io(half_dt_), io(energy_), io(inertia_factor_);
   }
@@ -222,8 +233,13 @@ class Simulation {
   std::vector<PairProperties> wall_props_;  // [wall * nmat + material]
   NeighborList neighbors_;
   // per-pair results of the last force evaluation, aligned with neighbors_
-  std::vector<Vec3> pair_force_, pair_torque_dir_;  // force on first; n x force
-  std::vector<double> pair_arm_first_, pair_arm_second_;
+  // What the gather reads of a pair, in one cache line (four arrays cost the gather's random
+  // reads of the second balls' pairs three lines each): force on first, n x force, lever arms.
+  struct alignas(64) PairLoad {
+    Vec3 force, torque_dir;
+    double arm_first = 0, arm_second = 0;
+  };
+  std::vector<PairLoad> pair_load_;
   std::vector<double> pair_fn_, pair_kn_, pair_ks_;  // normal force, tangent stiffnesses
   // 0: the pair's results and history are known to be zero (apart, and cleared since), so a pair
   // that stays apart costs no writes; 1 after a rebuild or a restart (not checkpointed).
