@@ -676,12 +676,13 @@ bool Simulation::compute_bond_forces() {
       const Vec3 v_rel = p.velocity[j] - p.velocity[i] -
                          cross(arm_j * p.angular_velocity[j] + arm_i * p.angular_velocity[i], n_mid);
       const Vec3 w_rel = p.angular_velocity[j] - p.angular_velocity[i];
-      bond_block_loaded_[blk] = 1;
+      bond_block_loaded_[blk] |= 1;
       const BondKinematics kin{n, n_mid, v_rel, w_rel, arm_i, arm_j, dt};
       const BondResult res = evaluate_parallel_bond(kin, bonds.state[b], bonds.parameters(b));
       if (res.mode != BondFailure::kIntact) {
         bond_break_energy_[b] = res.released_energy;
         bonds.failure[b] = res.mode;
+        bond_block_loaded_[blk] |= 2;
       }
       // component by component: Vec3 copies compiled to a store-forwarding stall (see store())
       store(bond_force_[b], res.force);
@@ -689,16 +690,20 @@ bool Simulation::compute_bond_forces() {
       store(bond_torque_second_[b], res.torque_second);
     }
   });
-  // breakage record, in bond order (deterministic)
-  for (std::size_t b = 0; b < nbond; ++b) {
-    if (bond_break_energy_[b] < 0.0) continue;
-    const std::uint32_t i = bonds.first[b], j = bonds.second[b];
-    const Vec3 centre = p.position[i] + (p.radius[i] / (p.radius[i] + p.radius[j])) * (p.position[j] - p.position[i]);
-    bonds.breaks.push_back({static_cast<std::uint32_t>(b), bonds.failure[b], time_ + dt, centre, bond_break_energy_[b]});
-    energy_.released_bonds += bond_break_energy_[b];
+  // breakage record, in bond order (deterministic), over the blocks where some bond broke
+  for (std::size_t blk = 0; blk < nb; ++blk) {
+    if (!(bond_block_loaded_[blk] & 2)) continue;
+    const std::size_t end = std::min(nbond, (blk + 1) * kBlock);
+    for (std::size_t b = blk * kBlock; b < end; ++b) {
+      if (bond_break_energy_[b] < 0.0) continue;
+      const std::uint32_t i = bonds.first[b], j = bonds.second[b];
+      const Vec3 centre = p.position[i] + (p.radius[i] / (p.radius[i] + p.radius[j])) * (p.position[j] - p.position[i]);
+      bonds.breaks.push_back({static_cast<std::uint32_t>(b), bonds.failure[b], time_ + dt, centre, bond_break_energy_[b]});
+      energy_.released_bonds += bond_break_energy_[b];
+    }
   }
   // nothing to gather when every intact bond lies inside a clump
-  return std::find(bond_block_loaded_.begin(), bond_block_loaded_.end(), 1) != bond_block_loaded_.end();
+  return std::any_of(bond_block_loaded_.begin(), bond_block_loaded_.end(), [](unsigned char f) { return f & 1; });
 }
 
 std::vector<double> Simulation::inertia_factors_for(double dt, double safety) const {

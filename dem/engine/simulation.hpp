@@ -248,7 +248,8 @@ class Simulation {
   // per-bond results: force on first, torques on first and second
   std::vector<Vec3> bond_force_, bond_torque_first_, bond_torque_second_;
   std::vector<double> bond_break_energy_;  // >= 0: the bond broke in this step, energy released
-  std::vector<unsigned char> bond_block_loaded_;  // per block of bonds: some bond carried a force this step
+  // per block of bonds: bit 0 some bond carried a force this step, bit 1 some bond broke
+  std::vector<unsigned char> bond_block_loaded_;
   std::vector<Vec3> wall_force_prev_;
   std::vector<double> inertia_factor_;  // empty: no inertia scaling
   double time_ = 0.0;
