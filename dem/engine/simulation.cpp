@@ -443,8 +443,7 @@ void Simulation::compute_forces() {
           visc += 0.5 * dt * dot(history[k].damping_force, v_rel);
         }
         history[k] = ContactHistory{};
-        store(pair_load_[k].force, Vec3{});
-        store(pair_load_[k].torque_dir, Vec3{});
+        pair_load_[k] = PairLoad{};
         pair_fn_[k] = pair_kn_[k] = pair_ks_[k] = 0.0;
         continue;
       }
@@ -649,7 +648,7 @@ bool Simulation::compute_bond_forces() {
   const double dt = settings.time_step;
   const std::size_t nbond = bonds.size();
   const std::size_t nb = (nbond + kBlock - 1) / kBlock;
-  bond_block_loaded_.assign(nb, 0);
+  bond_block_flags_.assign(nb, 0);
   for_each_index(nb, parallel_worthwhile(nbond), [&](std::size_t blk) {
     const std::size_t end = std::min(nbond, (blk + 1) * kBlock);
     for (std::size_t b = blk * kBlock; b < end; ++b) {
@@ -676,13 +675,13 @@ bool Simulation::compute_bond_forces() {
       const Vec3 v_rel = p.velocity[j] - p.velocity[i] -
                          cross(arm_j * p.angular_velocity[j] + arm_i * p.angular_velocity[i], n_mid);
       const Vec3 w_rel = p.angular_velocity[j] - p.angular_velocity[i];
-      bond_block_loaded_[blk] |= 1;
+      bond_block_flags_[blk] |= kBlockLoaded;
       const BondKinematics kin{n, n_mid, v_rel, w_rel, arm_i, arm_j, dt};
       const BondResult res = evaluate_parallel_bond(kin, bonds.state[b], bonds.parameters(b));
       if (res.mode != BondFailure::kIntact) {
         bond_break_energy_[b] = res.released_energy;
         bonds.failure[b] = res.mode;
-        bond_block_loaded_[blk] |= 2;
+        bond_block_flags_[blk] |= kBlockBroke;
       }
       // component by component: Vec3 copies compiled to a store-forwarding stall (see store())
       store(bond_force_[b], res.force);
@@ -692,7 +691,7 @@ bool Simulation::compute_bond_forces() {
   });
   // breakage record, in bond order (deterministic), over the blocks where some bond broke
   for (std::size_t blk = 0; blk < nb; ++blk) {
-    if (!(bond_block_loaded_[blk] & 2)) continue;
+    if (!(bond_block_flags_[blk] & kBlockBroke)) continue;
     const std::size_t end = std::min(nbond, (blk + 1) * kBlock);
     for (std::size_t b = blk * kBlock; b < end; ++b) {
       if (bond_break_energy_[b] < 0.0) continue;
@@ -703,7 +702,7 @@ bool Simulation::compute_bond_forces() {
     }
   }
   // nothing to gather when every intact bond lies inside a clump
-  return std::any_of(bond_block_loaded_.begin(), bond_block_loaded_.end(), [](unsigned char f) { return f & 1; });
+  return std::any_of(bond_block_flags_.begin(), bond_block_flags_.end(), [](unsigned char f) { return f & kBlockLoaded; });
 }
 
 std::vector<double> Simulation::inertia_factors_for(double dt, double safety) const {

@@ -172,9 +172,12 @@ class Simulation {
     {  // the pair loads in the file as four arrays (the format of earlier versions)
       std::vector<Vec3> force(pair_load_.size()), torque_dir(pair_load_.size());
       std::vector<double> arm_first(pair_load_.size()), arm_second(pair_load_.size());
-      for (std::size_t k = 0; k < pair_load_.size(); ++k)
-        force[k] = pair_load_[k].force, torque_dir[k] = pair_load_[k].torque_dir,
-        arm_first[k] = pair_load_[k].arm_first, arm_second[k] = pair_load_[k].arm_second;
+      for (std::size_t k = 0; k < pair_load_.size(); ++k) {
+        force[k] = pair_load_[k].force;
+        torque_dir[k] = pair_load_[k].torque_dir;
+        arm_first[k] = pair_load_[k].arm_first;
+        arm_second[k] = pair_load_[k].arm_second;
+      }
       io(force), io(torque_dir), io(arm_first), io(arm_second);
       pair_load_.resize(force.size());
       for (std::size_t k = 0; k < pair_load_.size(); ++k)
@@ -248,8 +251,9 @@ class Simulation {
   // per-bond results: force on first, torques on first and second
   std::vector<Vec3> bond_force_, bond_torque_first_, bond_torque_second_;
   std::vector<double> bond_break_energy_;  // >= 0: the bond broke in this step, energy released
-  // per block of bonds: bit 0 some bond carried a force this step, bit 1 some bond broke
-  std::vector<unsigned char> bond_block_loaded_;
+  // per block of bonds, this step: kBlockLoaded some bond carried a force, kBlockBroke some broke
+  static constexpr unsigned char kBlockLoaded = 1, kBlockBroke = 2;
+  std::vector<unsigned char> bond_block_flags_;
   std::vector<Vec3> wall_force_prev_;
   std::vector<double> inertia_factor_;  // empty: no inertia scaling
   double time_ = 0.0;
