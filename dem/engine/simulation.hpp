@@ -15,6 +15,7 @@
 #pragma once
 #include <cstdint>
 #include <limits>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -179,6 +180,9 @@ class Simulation {
         arm_second[k] = pair_load_[k].arm_second;
       }
       io(force), io(torque_dir), io(arm_first), io(arm_second);
+      // (read before the file's hash is checked: a damaged length must not index past an array)
+      if (torque_dir.size() != force.size() || arm_first.size() != force.size() || arm_second.size() != force.size())
+        throw std::runtime_error("the pair arrays have different lengths");
       pair_load_.resize(force.size());
       for (std::size_t k = 0; k < pair_load_.size(); ++k)
         pair_load_[k] = PairLoad{force[k], torque_dir[k], arm_first[k], arm_second[k]};
