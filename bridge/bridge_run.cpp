@@ -1,4 +1,5 @@
 #include "bridge_run.hpp"
+#include "setup/provenance.hpp"
 
 #include <sys/wait.h>
 
@@ -509,7 +510,8 @@ void write_report(const BridgeCase& c, const DemSeries& S, const MaterialData& m
   }
   // summary.json
   JsonWriter j;
-  j.begin_object().value("crushlab_version", "0.1.0").value("case", c.name).value("case_file", c.file).value("dem_results", c.dem_results);
+  j.begin_object().value("crushlab_version", build_info().version).value("case", c.name).value("case_file", c.file).value("dem_results", c.dem_results);
+  write_build(j);
   j.value("series", S.name).value("grain_diameter_m", S.diameter).value("tests_in_series", S.total).value("valid_tests", S.valid);
   j.value("tests_compared", static_cast<long>(T.size())).value("at", c.at).value("profile", c.profile).value("radius_factor", c.radius_factor);
   j.value("young_modulus_Pa", m.E).value("poisson_ratio", m.nu).value("material_source", m.source);

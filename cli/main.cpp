@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "bench/contact_bench.hpp"
+#include "setup/provenance.hpp"
 #include "crush/crush_series.hpp"
 #include "io/mpi_ranks.hpp"
 #include "generation/generation_run.hpp"
@@ -464,7 +465,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (cmd == "version" || cmd == "--version") {
-      std::puts("crushlab 0.1.0");
+      std::puts(build_description().c_str());
       return 0;
     }
     const bool fem_keys = cmd == "keys" && argc == 3 && std::string(argv[2]) == "fem";

@@ -18,6 +18,25 @@
 option(CRUSHLAB_NATIVE "Optimise the engine for the build machine's CPU (-march=native)" ON)
 set(CRUSHLAB_LAYER_FLAGS -O3 $<IF:$<BOOL:${CRUSHLAB_NATIVE}>,-march=native,-march=x86-64-v2>)
 
+# Provenance (io/build_info.hpp): the git state at every build, compiler and flags (with
+# -march=native resolved to the CPU it means) at configure time.
+if(CRUSHLAB_NATIVE)
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -march=native -Q --help=target
+                  OUTPUT_VARIABLE _target_help ERROR_QUIET)
+  string(REGEX MATCH "-march=[ \t]+([A-Za-z0-9_.-]+)" _m "${_target_help}")
+  set(CRUSHLAB_MARCH "native (${CMAKE_MATCH_1})")
+else()
+  set(CRUSHLAB_MARCH "x86-64-v2")
+endif()
+set(CRUSHLAB_ENGINE_FLAGS_TEXT "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_RELEASE} -O3 -march=${CRUSHLAB_MARCH}")
+string(STRIP "${CRUSHLAB_ENGINE_FLAGS_TEXT}" CRUSHLAB_ENGINE_FLAGS_TEXT)
+set(CRUSHLAB_GENERATED_DIR ${CMAKE_BINARY_DIR}/generated)
+add_custom_target(crushlab_build_commit
+  COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -DOUT=${CRUSHLAB_GENERATED_DIR}/build_commit.hpp
+          -P ${PROJECT_SOURCE_DIR}/cmake/build_info.cmake
+  BYPRODUCTS ${CRUSHLAB_GENERATED_DIR}/build_commit.hpp
+  COMMENT "Recording the git state of the build")
+
 function(crushlab_layer name)
   cmake_parse_arguments(L "" "" "SOURCES;LINKS" ${ARGN})
   add_library(${name} STATIC ${L_SOURCES})
@@ -38,8 +57,12 @@ crushlab_layer(crushlab_core
 crushlab_layer(crushlab_io
   SOURCES io/checked_table.cpp io/key_docs.cpp io/hdf5_file.cpp io/json_writer.cpp io/svg_plot.cpp
           io/vtk_writer.cpp io/results_folder.cpp io/checkpoint_file.cpp io/record_reader.cpp io/packing_file.cpp io/mpi_ranks.cpp
-          io/grain_file.cpp io/json_reader.cpp
+          io/grain_file.cpp io/json_reader.cpp io/build_info.cpp
   LINKS crushlab_core tomlplusplus::tomlplusplus PkgConfig::HDF5 MPI::MPI_C)
+add_dependencies(crushlab_io crushlab_build_commit)
+target_include_directories(crushlab_io PRIVATE ${CRUSHLAB_GENERATED_DIR})
+set_source_files_properties(io/build_info.cpp PROPERTIES COMPILE_DEFINITIONS
+  "CRUSHLAB_VERSION=\"${PROJECT_VERSION}\";CRUSHLAB_COMPILER=\"${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}\";CRUSHLAB_ENGINE_FLAGS=\"${CRUSHLAB_ENGINE_FLAGS_TEXT}\";CRUSHLAB_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\"")
 
 crushlab_layer(crushlab_models
   SOURCES contact/contact_model.cpp contact/pair_properties.cpp contact/viscous_damping.cpp

@@ -9,6 +9,7 @@
 // coefficient of Jaeger's F/d^2 (2D: F/(d t)), and, for two opposite loads, the analytical
 // reference (sphere series, analytic.hpp; Hondros for the disc).
 #include "fem_command.hpp"
+#include "io/build_info.hpp"
 
 #include "analytic.hpp"
 #include "grain_problem.hpp"
@@ -513,6 +514,7 @@ int run_fem_command(const std::vector<std::string>& args) {
 
   JsonWriter j;
   j.begin_object().value("case", fs::absolute(case_file).string()).value("name", c.name).value("tool", "crushlab fem (deal.II + PETSc)");
+  write_build_json(j, "n/a (FEM verifier, no DEM kernels)");
   j.value("mode", runs.size() > 1 ? "study" : "single").begin_array("runs");
   try {
     for (size_t k = 0; k < runs.size(); ++k) {

@@ -20,6 +20,7 @@
 #include "io/case_error.hpp"
 #include "io/checked_table.hpp"
 #include "io/grain_file.hpp"
+#include "io/hdf5_file.hpp"
 #include "io/packing_file.hpp"
 #include "io/key_docs.hpp"
 #include "scene/scene_case.hpp"
@@ -205,6 +206,31 @@ TEST(Cli, RunWritesResultsAndNeverOverwritesSilently) {
   EXPECT_EQ(run_cli(run + " --overwrite", (d / "log").string()), 0);
   for (const auto& e : fs::directory_iterator(d))
     EXPECT_EQ(e.path().filename().string().find(".partial-"), std::string::npos) << "left-over temporary folder";
+  fs::remove_all(d);
+}
+
+// Provenance (issue 26): summary.json and results.h5 name the commit the binary was built from,
+// as git itself reports it for the source tree (skipped outside a git checkout).
+TEST(Cli, ResultsNameTheBuildThatMadeThem) {
+  std::string head;
+  if (FILE* g = ::popen(("git -C " + std::string(CRUSHLAB_SOURCE_DIR) + " rev-parse HEAD 2>/dev/null").c_str(), "r")) {
+    char buf[128] = {0};
+    if (std::fgets(buf, sizeof buf, g)) head = buf;
+    ::pclose(g);
+  }
+  while (!head.empty() && (head.back() == '\n' || head.back() == ' ')) head.pop_back();
+  if (head.size() != 40) GTEST_SKIP() << "not a git checkout";
+  const fs::path d = scratch("cli_build");
+  std::ofstream(d / "c.toml") << kValidCase;
+  const std::string run = "run " + (d / "c.toml").string() + " --output " + (d / "out").string() + " --quiet";
+  ASSERT_EQ(run_cli(run, (d / "log").string()), 0) << slurp((d / "log").string());
+  const std::string summary = slurp((d / "out" / "summary.json").string());
+  EXPECT_NE(summary.find("\"commit\": \"" + head + "\""), std::string::npos) << summary;
+  EXPECT_NE(summary.find("\"simd_target\""), std::string::npos);
+  EXPECT_NE(summary.find("\"compiler\""), std::string::npos);
+  Hdf5Reader h5((d / "out" / "results.h5").string());
+  EXPECT_EQ(h5.attribute("/", "build_commit"), head);
+  EXPECT_FALSE(h5.attribute("/", "build_simd").empty());
   fs::remove_all(d);
 }
 

@@ -1,4 +1,5 @@
 #include "calibration/calibration_run.hpp"
+#include "setup/provenance.hpp"
 
 #include <omp.h>
 
@@ -406,7 +407,8 @@ double hondros_szz(double P, double D, double t, double z) {
 std::string summary_json(const CalibrationCase& c, const Geometry& G, const Records& R, const Analysis& A,
                          const Simulation& sim, double secs, int threads) {
   JsonWriter j;
-  j.begin_object().value("crushlab_version", "0.1.0").value("case", c.name).value("case_file", c.file);
+  j.begin_object().value("crushlab_version", build_info().version).value("case", c.name).value("case_file", c.file);
+  write_build(j);
   j.value("test", calibration_test_name(c.test));
   j.value("specimen", c.lattice ? std::string("simple cubic lattice") : c.specimen_file);
   j.value("micrograins", static_cast<long>(sim.particles.size())).value("bonds", static_cast<long>(sim.bonds.size()));
@@ -450,6 +452,7 @@ std::string summary_json(const CalibrationCase& c, const Geometry& G, const Reco
 
 void write_records(const Records& R, const std::string& dir) {
   Hdf5File h5(dir + "/records.h5");
+  write_build(h5);
   for (std::size_t k = 0; k < R.names.size(); ++k) h5.write("/records/" + R.names[k], R[R.names[k]], 1, R.units[k]);
   h5.close();
   std::string csv;

@@ -1,4 +1,5 @@
 #include "crush/crush_series.hpp"
+#include "setup/provenance.hpp"
 
 #include <unistd.h>
 
@@ -42,6 +43,7 @@ std::string csv_field(const std::string& s) {
 
 void write_h5(const std::string& path, const CrushCase& c, const std::vector<CrushTestResult>& tests) {
   Hdf5File h5(path);
+  write_build(h5);
   h5.attribute("/", "crushlab_case", c.text);
   h5.attribute("/", "case_file", c.file);
   h5.attribute("/", "grain_file", c.test.grain_file);
@@ -256,7 +258,8 @@ void write_summary(const std::string& path, const CrushCase& c, const CrushSerie
   const CrushTestSpec& spec = c.test;
   JsonWriter j;
   j.begin_object();
-  j.value("crushlab_version", "0.1.0").value("case", c.name).value("case_file", c.file);
+  write_build(j);
+  j.value("crushlab_version", build_info().version).value("case", c.name).value("case_file", c.file);
   j.value("grain_file", spec.grain_file).value("grain_diameter_m", spec.grain_diameter);
   j.value("micrograins", static_cast<long>(spec.grain.radii.size())).value("bonds", static_cast<long>(spec.grain.bonds.size()));
   j.value("series_seed", static_cast<long>(c.seed)).value("tests", n).value("valid", out.valid);

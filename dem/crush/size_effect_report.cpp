@@ -1,4 +1,5 @@
 #include "crush/size_effect_report.hpp"
+#include "setup/provenance.hpp"
 
 #include <unistd.h>
 
@@ -131,7 +132,8 @@ void run_size_effect(const std::vector<std::string>& directories, const std::str
     plot_size_effect(D, s0, m_mean, tmp + "/size_effect.svg", "Size effect of the characteristic strength");
     plot_survival_sizes(forces, D, names, tmp + "/survival_sizes.svg", "Survival probability by grain size");
     JsonWriter j;
-    j.begin_object().value("crushlab_version", "0.1.0");
+    j.begin_object().value("crushlab_version", build_info().version);
+    write_build(j);
     j.begin_array("series");
     for (std::size_t k = 0; k < series.size(); ++k) {
       const WeibullFit& w = fits[k];

@@ -56,6 +56,8 @@ double rayleigh_time_step(double r, const Material& m) {
 
 }  // namespace
 
+const char* kernel_simd_target() { return "scalar (kernels not vectorised)"; }
+
 std::string Simulation::first_non_finite() const {
   const Particles& p = particles;
   auto bad = [](const Vec3& v) { return !(std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z)); };

@@ -64,6 +64,9 @@ struct EquilibriumMeasures {
   double mean_ratio() const { return mean_contact > 0 ? mean_unbalanced / mean_contact : 0.0; }
 };
 
+// The SIMD target the pair and bond kernels run on in this process (provenance of results).
+const char* kernel_simd_target();
+
 class Simulation {
  public:
   Particles particles;

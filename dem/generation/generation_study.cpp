@@ -1,4 +1,5 @@
 #include "generation/generation_study.hpp"
+#include "setup/provenance.hpp"
 
 #include <atomic>
 #include <cmath>
@@ -105,6 +106,7 @@ std::vector<GenerationStudyRow> run_generation_study(const GenerationSpec& spec,
     if (!f) throw std::runtime_error(tmp + "/grains.csv: write failed");
     JsonWriter j;
     j.begin_object().value("case_file", case_file).value("name", spec.name).value("seeds", o.seeds);
+    write_build(j);
     j.value("diameter_m", spec.diameter).value("d_min_m", spec.d_min).value("d_max_m", spec.d_max);
     j.begin_array("groups");
     for (const char* m : {"walls", "radius_scaling"})

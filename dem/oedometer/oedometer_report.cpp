@@ -1,4 +1,5 @@
 #include "oedometer/oedometer_report.hpp"
+#include "setup/provenance.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -914,7 +915,8 @@ void write_fit(JsonWriter& j, const char* key, const BauerFit& f) {
 
 std::string summary_json(const Analysis& A) {
   JsonWriter j;
-  j.begin_object().value("crushlab_version", "0.1.0").value("results", A.R.dir).value("case", A.R.name);
+  j.begin_object().value("crushlab_version", build_info().version).value("results", A.R.dir).value("case", A.R.name);
+  write_build(j);
   j.value("records", static_cast<long>(A.R.n)).value("load_steps", A.R.load_steps());
   j.begin_object("dilatancy_branch").value("present", A.dilatancy.present).value("end_record", static_cast<long>(A.dilatancy.end));
   j.value("rise", A.dilatancy.rise).value("sigma_z_end_Pa", A.dilatancy.sigma_z_end).end_object();
@@ -966,6 +968,7 @@ std::string summary_json(const Analysis& A) {
 
 void write_arrays(const Analysis& A, const std::string& path) {
   Hdf5File h5(path);
+  write_build(h5);
   h5.attribute("/", "results", A.R.dir);
   auto point = [&](const std::string& g, const PointResult& q) {
     h5.write(g + "/gsd_eq9/size", q.gsd_eq9.size, 1, "m");

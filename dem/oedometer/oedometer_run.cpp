@@ -1,4 +1,5 @@
 #include "oedometer/oedometer_run.hpp"
+#include "setup/provenance.hpp"
 
 #include <omp.h>
 
@@ -558,6 +559,7 @@ void write_results(const OedometerCase& c, const State& s, const std::string& di
   write_results_folder(dir, overwrite, [&](const std::string& tmp) {
     {
       Hdf5File h5(tmp + "/records.h5");
+      write_build(h5);
       h5.attribute("/", "crushlab_case", c.text);
       h5.attribute("/", "case_file", c.file);
       for (int k = 0; k < kColumns; ++k) h5.write(std::string("/records/") + kColumnDocs[k].name, s.records.col[k], 1, kColumnDocs[k].unit);
@@ -615,7 +617,8 @@ void write_results(const OedometerCase& c, const State& s, const std::string& di
     const Records& r = s.records;
     const std::size_t last = r.size() ? r.size() - 1 : 0;
     JsonWriter j;
-    j.begin_object().value("crushlab_version", "0.1.0").value("case", c.name).value("case_file", c.file);
+    j.begin_object().value("crushlab_version", build_info().version).value("case", c.name).value("case_file", c.file);
+    write_build(j);
     j.value("seed", static_cast<long>(c.seed)).value("side_m", c.side);
     j.begin_array("grains");
     for (std::size_t k = 0; k < c.grains.size(); ++k)

@@ -1,4 +1,5 @@
 #include "scene/scene_run.hpp"
+#include "setup/provenance.hpp"
 
 #include <omp.h>
 #include <unistd.h>
@@ -84,6 +85,7 @@ void write_dump(const std::string& path, const Simulation& s) {
   const std::string tmp = path + ".tmp";
   {
     Hdf5File h5(tmp);
+    write_build(h5);
     h5.attribute("/", "time_s", std::to_string(s.time()));
     h5.attribute("/", "step", std::to_string(s.step_count()));
     h5.write("/particles/id", std::vector<std::int64_t>(p.id.begin(), p.id.end()));
@@ -191,6 +193,7 @@ void write_results(const std::string& dir, const SceneCase& c, const Simulation&
                    const TimeStepEstimate& est, double wall_seconds, const std::string& stop_reason) {
   {
     Hdf5File h5(dir + "/results.h5");
+    write_build(h5);
     h5.attribute("/", "crushlab_case", c.text);
     h5.attribute("/", "case_file", c.file);
     for (std::size_t k = 0; k < series.names.size(); ++k)
@@ -217,7 +220,8 @@ void write_results(const std::string& dir, const SceneCase& c, const Simulation&
   const EquilibriumMeasures q = s.equilibrium();
   JsonWriter j;
   j.begin_object();
-  j.value("crushlab_version", "0.1.0");
+  write_build(j);
+  j.value("crushlab_version", build_info().version);
   j.value("case", c.name);
   j.value("case_file", c.file);
   j.value("seed", c.seed);
