@@ -16,7 +16,14 @@
 #   cli (../cli)       -> protocols
 # The engine's hot loops gain from FMA/AVX on the build machine; switch off for portable binaries.
 option(CRUSHLAB_NATIVE "Optimise the engine for the build machine's CPU (-march=native)" ON)
-set(CRUSHLAB_LAYER_FLAGS -O3 $<IF:$<BOOL:${CRUSHLAB_NATIVE}>,-march=native,-march=x86-64-v2>)
+# -ffp-contract=off: no multiply-add is fused behind the source's back (GCC's default for C++ is
+# "fast"), so that the SIMD kernels and the scalar reference perform the same IEEE operations and
+# every SIMD target and -march gives the same numbers (docs/performance.md, "Rounding").
+set(CRUSHLAB_LAYER_FLAGS -O3 -ffp-contract=off $<IF:$<BOOL:${CRUSHLAB_NATIVE}>,-march=native,-march=x86-64-v2>)
+# The pair and bond kernels over eight pairs / bonds at a time (engine/pair_kernels_simd.cpp, Google
+# Highway, run-time dispatch); OFF runs the scalar reference kernels.
+option(CRUSHLAB_SIMD "Vectorised pair and bond kernels (Google Highway, run-time dispatch)" ON)
+find_package(hwy REQUIRED)
 
 # Provenance (io/build_info.hpp): the git state at every build, compiler and flags (with
 # -march=native resolved to the CPU it means) at configure time.
@@ -28,7 +35,7 @@ if(CRUSHLAB_NATIVE)
 else()
   set(CRUSHLAB_MARCH "x86-64-v2")
 endif()
-set(CRUSHLAB_ENGINE_FLAGS_TEXT "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_RELEASE} -O3 -march=${CRUSHLAB_MARCH}")
+set(CRUSHLAB_ENGINE_FLAGS_TEXT "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_RELEASE} -O3 -ffp-contract=off -march=${CRUSHLAB_MARCH}")
 string(STRIP "${CRUSHLAB_ENGINE_FLAGS_TEXT}" CRUSHLAB_ENGINE_FLAGS_TEXT)
 set(CRUSHLAB_GENERATED_DIR ${CMAKE_BINARY_DIR}/generated)
 add_custom_target(crushlab_build_commit
@@ -77,7 +84,12 @@ crushlab_layer(crushlab_analysis
 
 crushlab_layer(crushlab_engine
   SOURCES engine/simulation.cpp engine/energy_ledger.cpp engine/time_step_policy.cpp engine/servo_box.cpp
-  LINKS crushlab_models OpenMP::OpenMP_CXX)
+          engine/pair_kernels.cpp engine/pair_kernels_simd.cpp
+  LINKS crushlab_models OpenMP::OpenMP_CXX hwy::hwy)
+target_compile_definitions(crushlab_engine PRIVATE CRUSHLAB_SIMD=$<BOOL:${CRUSHLAB_SIMD}>)
+# The SIMD kernels are compiled for every x86 target from SSE4 up (Highway's foreach_target), from a
+# baseline below the build machine's, so that one binary dispatches to what the CPU it runs on has.
+set_source_files_properties(engine/pair_kernels_simd.cpp PROPERTIES COMPILE_OPTIONS "-march=x86-64-v2")
 
 crushlab_layer(crushlab_setup
   SOURCES setup/shared_keys.cpp setup/bond_variation.cpp setup/love_weber.cpp

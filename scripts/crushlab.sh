@@ -7,7 +7,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-PACKAGES=(build-essential cmake pkg-config ccache libeigen3-dev libdeal.ii-dev libhdf5-dev
+PACKAGES=(build-essential cmake pkg-config ccache libeigen3-dev libdeal.ii-dev libhdf5-dev libhwy-dev
           libhdf5-openmpi-dev gmsh libgmsh-dev libgtest-dev libtomlplusplus-dev)
 
 missing=()

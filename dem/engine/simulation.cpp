@@ -1,5 +1,7 @@
 #include "engine/simulation.hpp"
 
+#include "engine/pair_kernels.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -9,6 +11,13 @@
 
 namespace crushlab {
 namespace {
+
+// The pair and bond kernels: SIMD (engine/pair_kernels_simd.cpp) unless built with CRUSHLAB_SIMD=OFF.
+#if defined(CRUSHLAB_SIMD) && CRUSHLAB_SIMD == 0
+constexpr bool kUseSimd = false;
+#else
+constexpr bool kUseSimd = true;
+#endif
 
 // Fixed block size of all reductions: partial sums per block, then a serial sum over blocks,
 // so results do not depend on how OpenMP splits the loops.
@@ -38,16 +47,6 @@ inline void for_each_index(std::size_t n, bool parallel, F&& f) {
 
 inline double sign(double v) { return (v > 0.0) - (v < 0.0); }
 
-// dst = v written component by component. In the pair and bond loops a plain Vec3 assignment was
-// compiled to scalar stores into a stack temporary and a 16-byte reload (a store-forwarding stall:
-// perf's hottest instruction of both loops).
-[[gnu::always_inline]] inline void store(Vec3& dst, const Vec3& v) {
-  const double x = v.x, y = v.y, z = v.z;
-  dst.x = x;
-  dst.y = y;
-  dst.z = z;
-}
-
 // Rayleigh time step for Hertz contacts (docs/physics.md §3; e.g. Li, Xu & Thornton 2005):
 // dt_R = pi R sqrt(rho/G) / (0.1631 nu + 0.8766).
 double rayleigh_time_step(double r, const Material& m) {
@@ -56,7 +55,7 @@ double rayleigh_time_step(double r, const Material& m) {
 
 }  // namespace
 
-const char* kernel_simd_target() { return "scalar (kernels not vectorised)"; }
+const char* kernel_simd_target() { return kUseSimd ? simd_target_name() : "scalar reference (built with CRUSHLAB_SIMD=OFF)"; }
 
 std::string Simulation::first_non_finite() const {
   const Particles& p = particles;
@@ -207,6 +206,7 @@ void Simulation::restored() {
                                                                   ? ball_wall_properties(m, w.friction)
                                                                   : ball_wall_properties_pfc31(m, w.friction));
   pair_live_.assign(neighbors_.size(), 1);
+  update_pair_types();
   initialized_ = true;
 }
 
@@ -319,7 +319,9 @@ void Simulation::half_kick() {
     return;
   }
   for_each_index(nb, parallel_worthwhile(n), [&](std::size_t b) {
-    double dissipated = 0.0;
+    // the dissipation in six independent sums (translation and rotation, per axis): one sum would
+    // be a chain of six dependent additions per ball, the latency that bounded this loop
+    double dis_t[3] = {0, 0, 0}, dis_r[3] = {0, 0, 0};
     const std::size_t end = std::min(n, (b + 1) * kBlock);
     for (std::size_t i = b * kBlock; i < end; ++i) {
       const double hm = h * p.inv_mass[i], hi = h * p.inv_inertia[i];
@@ -329,15 +331,15 @@ void Simulation::half_kick() {
         const double fd = -alpha * std::abs(f) * sign(v0);
         const double v1 = v0 + (f + fd) * hm;
         vel[k] = v1;
-        dissipated -= (hm > 0.0 ? h : 0.0) * fd * 0.5 * (v0 + v1);
+        dis_t[d] -= (hm > 0.0 ? h : 0.0) * fd * 0.5 * (v0 + v1);
         const double t = trq[k], w0 = omg[k];
         const double td = -alpha * std::abs(t) * sign(w0);
         const double w1 = w0 + (t + td) * hi;
         omg[k] = w1;
-        dissipated -= (hi > 0.0 ? h : 0.0) * td * 0.5 * (w0 + w1);
+        dis_r[d] -= (hi > 0.0 ? h : 0.0) * td * 0.5 * (w0 + w1);
       }
     }
-    block_scratch_[b] = dissipated;
+    block_scratch_[b] = ((dis_t[0] + dis_t[1]) + dis_t[2]) + ((dis_r[0] + dis_r[1]) + dis_r[2]);
   });
   for (double d : block_scratch_) energy_.dissipated_local += d;
 }
@@ -391,7 +393,18 @@ void Simulation::rebuild_contact_lists() {
   pair_kn_.resize(np);
   pair_ks_.resize(np);
   pair_live_.assign(np, 1);  // the next force evaluation writes every pair once
+  update_pair_types();
   for (Wall& w : walls) build_wall_candidates(w);
+}
+
+void Simulation::update_pair_types() {
+  const std::size_t np = neighbors_.size();
+  pair_type_.resize(np);
+  const int nmat = pair_table_.n;
+  for (std::size_t k = 0; k < np; ++k) {
+    const std::uint32_t i = neighbors_.first[k], j = neighbors_.second[k];
+    pair_type_[k] = clumps.same_body(i, j) ? -1 : particles.material[i] * nmat + particles.material[j];
+  }
 }
 
 void Simulation::build_wall_candidates(Wall& w) {
@@ -426,61 +439,31 @@ void Simulation::compute_forces() {
   const std::uint32_t* second = neighbors_.second.data();
   ContactHistory* history = neighbors_.history.data();
 
-  // 1. ball-ball contacts, one pair at a time (no write to particle arrays: race-free)
+  // 1. ball-ball contacts, a block of pairs at a time (no write to particle arrays: race-free)
+  const std::size_t n = p.size();
+  if (kUseSimd) {  // the balls packed as the SIMD kernels read them
+    records_.resize(n);
+    const std::size_t nrb = (n + kBlock - 1) / kBlock;
+    for_each_index(nrb, parallel_worthwhile(n), [&](std::size_t b) {
+      pack_records(p.position.data(), p.velocity.data(), p.angular_velocity.data(), p.radius.data(), p.inv_mass.data(),
+                   p.mass.data(), b * kBlock, std::min(n, (b + 1) * kBlock), records_.data());
+    });
+  }
+  PairKernelData pk;
+  pk.records = records_.data();
+  pk.model = model;
+  pk.dt = dt;
+  pk.position = p.position.data(), pk.velocity = p.velocity.data(), pk.angular_velocity = p.angular_velocity.data();
+  pk.radius = p.radius.data(), pk.mass = p.mass.data(), pk.inv_mass = p.inv_mass.data();
+  pk.first = first, pk.second = second, pk.type = pair_type_.data(), pk.props = pair_table_.props.data();
+  pk.history = history, pk.load = pair_load_.data();
+  pk.fn = pair_fn_.data(), pk.kn = pair_kn_.data(), pk.ks = pair_ks_.data(), pk.live = pair_live_.data();
   for_each_index(nb, parallel_worthwhile(np), [&](std::size_t b) {
-    double slip = 0, visc = 0, stiff = 0;
-    const std::size_t end = std::min(np, (b + 1) * kBlock);
-    for (std::size_t k = b * kBlock; k < end; ++k) {
-      const std::uint32_t i = first[k], j = second[k];
-      const Vec3 d = p.position[j] - p.position[i];
-      const double ri = p.radius[i], rj = p.radius[j], rsum = ri + rj;
-      const double dist2 = norm2(d);
-      const bool same_clump = clumps.same_body(i, j);  // rigid: no contact
-      if (dist2 >= rsum * rsum || same_clump) {
-        if (!pair_live_[k]) continue;  // apart and cleared already: nothing to write
-        pair_live_[k] = 0;
-        if (!(history[k].damping_force == Vec3{})) {  // just separated: second half of its damping work
-          const Vec3 n = d / std::sqrt(dist2);
-          const Vec3 v_rel = p.velocity[j] - p.velocity[i] - cross(rj * p.angular_velocity[j] + ri * p.angular_velocity[i], n);
-          visc += 0.5 * dt * dot(history[k].damping_force, v_rel);
-        }
-        history[k] = ContactHistory{};
-        pair_load_[k] = PairLoad{};
-        pair_fn_[k] = pair_kn_[k] = pair_ks_[k] = 0.0;
-        continue;
-      }
-      const double dist = std::sqrt(dist2);
-      pair_live_[k] = 1;
-      ContactGeometry g;
-      g.normal = d / dist;
-      g.overlap = rsum - dist;
-      const double arm_i = ri - 0.5 * g.overlap, arm_j = rj - 0.5 * g.overlap;
-      g.r_star = ri * rj / rsum;
-      const double inv_m = p.inv_mass[i] + p.inv_mass[j];
-      g.m_star = inv_m > 0.0 ? 1.0 / inv_m : p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
-      g.v_rel = p.velocity[j] - p.velocity[i] -
-                cross(arm_j * p.angular_velocity[j] + arm_i * p.angular_velocity[i], g.normal);
-      g.dt = dt;
-      ContactHistory h = history[k];
-      const ContactResult r = evaluate_contact(model, pair_table_(p.material[i], p.material[j]), g, h);
-      history[k] = h;
-      // component by component: a Vec3 copy compiled to two 8-byte stores and a 16-byte reload
-      // (a store-forwarding stall, perf's hottest instruction of this loop)
-      PairLoad& load = pair_load_[k];
-      store(load.force, r.force);
-      store(load.torque_dir, cross(g.normal, r.force));
-      load.arm_first = arm_i;
-      load.arm_second = arm_j;
-      pair_fn_[k] = r.fn_total;
-      pair_kn_[k] = r.kn;
-      pair_ks_[k] = r.ks;
-      slip += r.slip_work;
-      visc += r.damping_work;
-      stiff += r.stiffness_work;
-    }
-    sums[3 * b] = slip;
-    sums[3 * b + 1] = visc;
-    sums[3 * b + 2] = stiff;
+    const std::size_t lo = b * kBlock, hi = std::min(np, (b + 1) * kBlock);
+    const PairSums r = kUseSimd ? evaluate_pairs_simd(pk, lo, hi) : evaluate_pairs_reference(pk, lo, hi);
+    sums[3 * b] = r.slip;
+    sums[3 * b + 1] = r.viscous;
+    sums[3 * b + 2] = r.stiffness;
   });
   for (std::size_t b = 0; b < nb; ++b) {
     energy_.dissipated_slip += sums[3 * b];
@@ -498,7 +481,6 @@ void Simulation::compute_forces() {
 
   // 3. gather per particle, in canonical pair and bond order: contacts and bonds in one pass over
   // the particles (the contact sum first, the bond sum added to it: the same sums as two passes)
-  const std::size_t n = p.size();
   const Vec3 g = settings.gravity;
   const std::uint32_t* row = neighbors_.row_begin.data();
   const std::uint32_t* col = neighbors_.col_begin.data();
@@ -651,45 +633,20 @@ bool Simulation::compute_bond_forces() {
   const std::size_t nbond = bonds.size();
   const std::size_t nb = (nbond + kBlock - 1) / kBlock;
   bond_block_flags_.assign(nb, 0);
+  BondKernelData bk;
+  bk.dt = dt;
+  bk.records = records_.data();
+  bk.position = p.position.data(), bk.velocity = p.velocity.data(), bk.angular_velocity = p.angular_velocity.data();
+  bk.radius = p.radius.data(), bk.clump_of = clumps.clump_of.data();
+  bk.first = bonds.first.data(), bk.second = bonds.second.data(), bk.bond_radius = bonds.radius.data();
+  bk.kn = bonds.kn.data(), bk.ks = bonds.ks.data(), bk.sigma_c = bonds.sigma_c.data(), bk.tau_c = bonds.tau_c.data();
+  bk.state = bonds.state.data(), bk.failure = bonds.failure.data();
+  bk.force = bond_force_.data(), bk.torque_first = bond_torque_first_.data(), bk.torque_second = bond_torque_second_.data();
+  bk.break_energy = bond_break_energy_.data();
   for_each_index(nb, parallel_worthwhile(nbond), [&](std::size_t blk) {
-    const std::size_t end = std::min(nbond, (blk + 1) * kBlock);
-    for (std::size_t b = blk * kBlock; b < end; ++b) {
-      bond_break_energy_[b] = -1.0;  // >= 0 when the bond breaks in this step
-      if (bonds.failure[b] != BondFailure::kIntact) {
-        bond_force_[b] = bond_torque_first_[b] = bond_torque_second_[b] = Vec3{};
-        continue;
-      }
-      const std::uint32_t i = bonds.first[b], j = bonds.second[b];
-      // a bond inside one clump is rigid with it: no deformation, no force (its state is kept)
-      if (clumps.same_body(i, j)) {
-        bond_force_[b] = bond_torque_first_[b] = bond_torque_second_[b] = Vec3{};
-        continue;
-      }
-      const Vec3 d = p.position[j] - p.position[i];
-      const double dist = norm(d);
-      // (d / dist, not d * (1 / dist): the results stay bit-identical with earlier versions; under
-      // local damping a rounding change grows to O(1) within ~10^4 steps in a settling grain)
-      const Vec3 n = d / dist;
-      const double U = p.radius[i] + p.radius[j] - dist;  // < 0 for a gap
-      const double arm_i = p.radius[i] - 0.5 * U, arm_j = p.radius[j] - 0.5 * U;
-      // kinematics at mid-step, consistent with the velocities of this step
-      const Vec3 n_mid = normalized(d - (0.5 * dt) * (p.velocity[j] - p.velocity[i]));
-      const Vec3 v_rel = p.velocity[j] - p.velocity[i] -
-                         cross(arm_j * p.angular_velocity[j] + arm_i * p.angular_velocity[i], n_mid);
-      const Vec3 w_rel = p.angular_velocity[j] - p.angular_velocity[i];
-      bond_block_flags_[blk] |= kBlockLoaded;
-      const BondKinematics kin{n, n_mid, v_rel, w_rel, arm_i, arm_j, dt};
-      const BondResult res = evaluate_parallel_bond(kin, bonds.state[b], bonds.parameters(b));
-      if (res.mode != BondFailure::kIntact) {
-        bond_break_energy_[b] = res.released_energy;
-        bonds.failure[b] = res.mode;
-        bond_block_flags_[blk] |= kBlockBroke;
-      }
-      // component by component: Vec3 copies compiled to a store-forwarding stall (see store())
-      store(bond_force_[b], res.force);
-      store(bond_torque_first_[b], res.torque_first);
-      store(bond_torque_second_[b], res.torque_second);
-    }
+    const std::size_t lo = blk * kBlock, hi = std::min(nbond, (blk + 1) * kBlock);
+    const BondRangeFlags f = kUseSimd ? evaluate_bonds_simd(bk, lo, hi) : evaluate_bonds_reference(bk, lo, hi);
+    bond_block_flags_[blk] = (f.loaded ? kBlockLoaded : 0) | (f.broke ? kBlockBroke : 0);
   });
   // breakage record, in bond order (deterministic), over the blocks where some bond broke
   for (std::size_t blk = 0; blk < nb; ++blk) {

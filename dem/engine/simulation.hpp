@@ -26,6 +26,7 @@
 #include "core/material.hpp"
 #include "core/particles.hpp"
 #include "engine/energy_ledger.hpp"
+#include "engine/pair_kernels.hpp"
 #include "neighbor/neighbor_list.hpp"
 #include "walls/wall.hpp"
 
@@ -207,6 +208,7 @@ class Simulation {
 
  private:
   void rebuild_contact_lists();
+  void update_pair_types();  // pair_type_ from the pair list, materials and clumps
   void reevaluate_contacts();  // contact lists and forces at the current state, zero increment
   void build_wall_candidates(Wall& w);
   void compute_forces();
@@ -242,18 +244,15 @@ class Simulation {
   PairTable pair_table_;
   std::vector<PairProperties> wall_props_;  // [wall * nmat + material]
   NeighborList neighbors_;
-  // per-pair results of the last force evaluation, aligned with neighbors_
-  // What the gather reads of a pair, in one cache line (four arrays cost the gather's random
-  // reads of the second balls' pairs three lines each): force on first, n x force, lever arms.
-  struct alignas(64) PairLoad {
-    Vec3 force, torque_dir;
-    double arm_first = 0, arm_second = 0;
-  };
+  // per-pair results of the last force evaluation, aligned with neighbors_ (PairLoad: engine/pair_kernels.hpp)
   std::vector<PairLoad> pair_load_;
   std::vector<double> pair_fn_, pair_kn_, pair_ks_;  // normal force, tangent stiffnesses
   // 0: the pair's results and history are known to be zero (apart, and cleared since), so a pair
   // that stays apart costs no writes; 1 after a rebuild or a restart (not checkpointed).
   std::vector<std::uint8_t> pair_live_;
+  // per pair: index of its material pair in pair_table_, -1 for two members of one clump (no contact)
+  std::vector<std::int32_t> pair_type_;
+  std::vector<ParticleRecord> records_;  // the balls as the SIMD kernels read them, packed each force evaluation
   std::vector<double> block_scratch_;               // per-block partial sums (deterministic)
   // per-bond results: force on first, torques on first and second
   std::vector<Vec3> bond_force_, bond_torque_first_, bond_torque_second_;
