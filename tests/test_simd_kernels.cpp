@@ -177,12 +177,13 @@ TEST(SimdKernels, PairKernelAgreesWithTheReferenceForEveryLawAndOption) {
           for (double k : ref.kn) touching += k > 0;
           EXPECT_GT(touching, static_cast<long>(kStates / 2));
           EXPECT_GT(sr.slip, 0.0);
-          if (tl != TangentialLaw::kLinear) EXPECT_NE(sr.stiffness, 0.0);
-          // energy sums: the SIMD kernel adds them lane by lane (another order)
-          const double scale_slip = std::abs(sr.slip), scale_visc = std::abs(sr.viscous) + 1e-30;
-          EXPECT_LE(std::abs(sr.slip - sv.slip), 1e-12 * scale_slip);
-          EXPECT_LE(std::abs(sr.viscous - sv.viscous), 1e-12 * scale_visc);
-          EXPECT_LE(std::abs(sr.stiffness - sv.stiffness), 1e-12 * (std::abs(sr.stiffness) + 1e-30));
+          if (tl != TangentialLaw::kLinear) {
+            EXPECT_NE(sr.stiffness, 0.0);
+          }
+          // energy sums: both add in four lanes, then the lanes in order: the same sums
+          EXPECT_EQ(sr.slip, sv.slip);
+          EXPECT_EQ(sr.viscous, sv.viscous);
+          EXPECT_EQ(sr.stiffness, sv.stiffness);
           // every SIMD target of this CPU: the same bits as the best one
           for (std::int64_t t : simd_targets()) {
             use_simd_target(t);
@@ -352,4 +353,36 @@ TEST(SimdKernels, BondKernelAgreesWithTheReferenceInEveryLoadingMode) {
 TEST(SimdKernels, TheTargetIsNamed) {
   EXPECT_GT(std::strlen(simd_target_name()), 0u);
   EXPECT_FALSE(simd_targets().empty());
+}
+
+// The half kick with local damping: SIMD and reference give the same velocities and dissipation.
+TEST(SimdKernels, DampedHalfKickAgreesWithTheReference) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const std::size_t n = kStates + 3;  // a remainder of three balls
+  std::vector<double> v(3 * n), w(3 * n), f(3 * n), t(3 * n), im(n), ii(n);
+  for (std::size_t k = 0; k < 3 * n; ++k) {
+    v[k] = (k % 17 == 0) ? 0.0 : u(rng);  // some degrees of freedom at rest: sign 0
+    w[k] = (k % 13 == 0) ? 0.0 : 100 * u(rng);
+    f[k] = 1e-3 * u(rng);
+    t[k] = 1e-7 * u(rng);
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    im[i] = (i % 29 == 0) ? 0.0 : 1e4 * (1 + u(rng));  // some fixed balls
+    ii[i] = (i % 31 == 0) ? 0.0 : 1e10 * (1 + u(rng));
+  }
+  const std::vector<double> v_start = v;
+  std::vector<double> v2 = v, w2 = w;
+  const KickData a{5e-9, 0.7, v.data(), w.data(), f.data(), t.data(), im.data(), ii.data()};
+  const KickData b{5e-9, 0.7, v2.data(), w2.data(), f.data(), t.data(), im.data(), ii.data()};
+  const double er = kick_reference(a, 0, n), es = kick_simd(b, 0, n);
+  EXPECT_GT(er, 0.0);  // local damping dissipates
+  EXPECT_EQ(er, es);
+  EXPECT_EQ(std::memcmp(v.data(), v2.data(), v.size() * sizeof(double)), 0);
+  EXPECT_EQ(std::memcmp(w.data(), w2.data(), w.size() * sizeof(double)), 0);
+  // the velocity change is the damped force's, F + F_d with F_d = -0.7 |F| sign(v) (PFC local damping)
+  for (std::size_t k = 0; k < 3 * n; k += 997) {
+    const double v0 = v_start[k], s = (v0 > 0) - (v0 < 0);
+    EXPECT_NEAR(v2[k], v0 + 5e-9 * (f[k] - 0.7 * std::abs(f[k]) * s) * im[k / 3], 1e-15 * (std::abs(v0) + 1));
+  }
 }

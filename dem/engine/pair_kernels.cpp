@@ -128,4 +128,33 @@ BondRangeFlags evaluate_bonds_reference(const BondKernelData& a, std::size_t beg
   return flags;
 }
 
+namespace {
+inline double sign(double v) { return (v > 0.0) - (v < 0.0); }
+}  // namespace
+
+double kick_reference(const KickData& K, std::size_t begin, std::size_t end) {
+  double dis_t[12] = {}, dis_r[12] = {};  // the lane of degree of freedom d of ball i: 3 ((i - begin) % 4) + d
+  const double h = K.h, alpha = K.alpha;
+  for (std::size_t i = begin; i < end; ++i) {
+    const double hm = h * K.inv_mass[i], hi = h * K.inv_inertia[i];
+    for (int d = 0; d < 3; ++d) {
+      const std::size_t k = 3 * i + d, lane = 3 * ((i - begin) % 4) + d;
+      const double f = K.force[k], v0 = K.velocity[k];
+      const double fd = -alpha * std::abs(f) * sign(v0);
+      const double v1 = v0 + (f + fd) * hm;
+      K.velocity[k] = v1;
+      dis_t[lane] -= (hm > 0.0 ? h : 0.0) * fd * 0.5 * (v0 + v1);
+      const double t = K.torque[k], w0 = K.angular_velocity[k];
+      const double td = -alpha * std::abs(t) * sign(w0);
+      const double w1 = w0 + (t + td) * hi;
+      K.angular_velocity[k] = w1;
+      dis_r[lane] -= (hi > 0.0 ? h : 0.0) * td * 0.5 * (w0 + w1);
+    }
+  }
+  double st = 0, sr = 0;
+  for (int l = 0; l < 12; ++l) st += dis_t[l];
+  for (int l = 0; l < 12; ++l) sr += dis_r[l];
+  return st + sr;
+}
+
 }  // namespace crushlab

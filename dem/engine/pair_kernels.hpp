@@ -122,6 +122,23 @@ struct BondRangeFlags {
 BondRangeFlags evaluate_bonds_reference(const BondKernelData& a, std::size_t begin, std::size_t end);
 BondRangeFlags evaluate_bonds_simd(const BondKernelData& a, std::size_t begin, std::size_t end);
 
+// The half kick with local damping (Simulation::half_kick; docs/physics.md §3) over particles
+// [begin, end), begin a multiple of 4: v += h (F + F_d) / m, w += h (T + T_d) / I with
+// F_d = -alpha |F| sign(v) per degree of freedom. Returns the energy the damping dissipated. Both
+// versions add the dissipation in the same twelve lanes (the degrees of freedom of four balls)
+// and then the lanes in order, so that they agree to the bit.
+struct KickData {
+  double h = 0, alpha = 0;  // dt / 2, local damping
+  double* velocity = nullptr;          // 3 per particle
+  double* angular_velocity = nullptr;  // 3 per particle
+  const double* force = nullptr;
+  const double* torque = nullptr;
+  const double* inv_mass = nullptr;
+  const double* inv_inertia = nullptr;
+};
+double kick_reference(const KickData& k, std::size_t begin, std::size_t end);
+double kick_simd(const KickData& k, std::size_t begin, std::size_t end);
+
 // The SIMD target the *_simd kernels dispatch to in this process, e.g. "AVX3" (AVX-512), "AVX2".
 const char* simd_target_name();
 // For tests: the targets the kernels were compiled for that this CPU can run (Highway target bits,

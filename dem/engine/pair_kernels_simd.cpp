@@ -370,6 +370,68 @@ BondRangeFlags BondsSimd(const BondKernelData& a, std::size_t begin, std::size_t
   return flags;
 }
 
+// --- the half kick with local damping --------------------------------------------------------
+
+// One 4-lane slice of the degrees of freedom (velocity or angular velocity) of four balls.
+HWY_INLINE V kick_slice(D d, V x0, V f, V hm, V hsel, V alpha, V& acc) {
+  const V zero = hn::Zero(d), one = hn::Set(d, 1.0);
+  const V sign = hn::IfThenElseZero(hn::Gt(x0, zero), one) - hn::IfThenElseZero(hn::Lt(x0, zero), one);
+  const V fd = hn::Neg(alpha) * hn::Abs(f) * sign;
+  const V x1 = x0 + (f + fd) * hm;
+  acc = acc - hsel * fd * hn::Set(d, 0.5) * (x0 + x1);
+  return x1;
+}
+
+double KickSimd(const KickData& K, std::size_t begin, std::size_t end) {
+  const D d;
+  const V h = hn::Set(d, K.h), alpha = hn::Set(d, K.alpha), zero = hn::Zero(d);
+  // the per-ball factor of lane q of the twelve degrees of freedom of four balls
+  alignas(32) static constexpr std::int64_t kSpread[3][4] = {{0, 0, 0, 1}, {1, 1, 2, 2}, {2, 3, 3, 3}};
+  const hn::RebindToSigned<D> di;
+  const auto s0 = hn::SetTableIndices(d, kSpread[0]), s1 = hn::SetTableIndices(d, kSpread[1]),
+             s2 = hn::SetTableIndices(d, kSpread[2]);
+  V acc_t[3] = {zero, zero, zero}, acc_r[3] = {zero, zero, zero};
+  std::size_t i = begin;
+  for (; i + 4 <= end; i += 4) {
+    const V hm4 = h * hn::LoadU(d, K.inv_mass + i), hi4 = h * hn::LoadU(d, K.inv_inertia + i);
+    const V hsm4 = hn::IfThenElseZero(hn::Gt(hm4, zero), h), hsi4 = hn::IfThenElseZero(hn::Gt(hi4, zero), h);
+    const decltype(s0) spread[3] = {s0, s1, s2};
+    for (std::size_t q = 0; q < 3; ++q) {
+      const std::size_t k = 3 * i + 4 * q;
+      hn::StoreU(kick_slice(d, hn::LoadU(d, K.velocity + k), hn::LoadU(d, K.force + k), hn::TableLookupLanes(hm4, spread[q]),
+                            hn::TableLookupLanes(hsm4, spread[q]), alpha, acc_t[q]),
+                 d, K.velocity + k);
+      hn::StoreU(kick_slice(d, hn::LoadU(d, K.angular_velocity + k), hn::LoadU(d, K.torque + k),
+                            hn::TableLookupLanes(hi4, spread[q]), hn::TableLookupLanes(hsi4, spread[q]), alpha, acc_r[q]),
+                 d, K.angular_velocity + k);
+    }
+  }
+  (void)di;
+  // the remaining balls (fewer than four) into the same lanes, then the lanes in order (as the reference)
+  alignas(32) double dis_t[12], dis_r[12];
+  for (std::size_t q = 0; q < 3; ++q) hn::Store(acc_t[q], d, dis_t + 4 * q), hn::Store(acc_r[q], d, dis_r + 4 * q);
+  for (std::size_t b = i; b < end; ++b) {
+    const double hm = K.h * K.inv_mass[b], hi = K.h * K.inv_inertia[b];
+    for (int c = 0; c < 3; ++c) {
+      const std::size_t k = 3 * b + c, lane = 3 * (b - i) + c;
+      const double f = K.force[k], v0 = K.velocity[k];
+      const double fd = -K.alpha * std::abs(f) * ((v0 > 0.0) - (v0 < 0.0));
+      const double v1 = v0 + (f + fd) * hm;
+      K.velocity[k] = v1;
+      dis_t[lane] -= (hm > 0.0 ? K.h : 0.0) * fd * 0.5 * (v0 + v1);
+      const double t = K.torque[k], w0 = K.angular_velocity[k];
+      const double td = -K.alpha * std::abs(t) * ((w0 > 0.0) - (w0 < 0.0));
+      const double w1 = w0 + (t + td) * hi;
+      K.angular_velocity[k] = w1;
+      dis_r[lane] -= (hi > 0.0 ? K.h : 0.0) * td * 0.5 * (w0 + w1);
+    }
+  }
+  double st = 0, sr = 0;
+  for (int l = 0; l < 12; ++l) st += dis_t[l];
+  for (int l = 0; l < 12; ++l) sr += dis_r[l];
+  return st + sr;
+}
+
 #else  // CRUSHLAB_SIMD_KERNELS
 
 PairSums PairsSimd(const PairKernelData& a, std::size_t begin, std::size_t end) {
@@ -378,6 +440,7 @@ PairSums PairsSimd(const PairKernelData& a, std::size_t begin, std::size_t end) 
 BondRangeFlags BondsSimd(const BondKernelData& a, std::size_t begin, std::size_t end) {
   return evaluate_bonds_reference(a, begin, end);
 }
+double KickSimd(const KickData& k, std::size_t begin, std::size_t end) { return kick_reference(k, begin, end); }
 
 #endif  // CRUSHLAB_SIMD_KERNELS
 #undef CRUSHLAB_SIMD_KERNELS
@@ -391,6 +454,11 @@ namespace crushlab {
 
 HWY_EXPORT(PairsSimd);
 HWY_EXPORT(BondsSimd);
+HWY_EXPORT(KickSimd);
+
+double kick_simd(const KickData& k, std::size_t begin, std::size_t end) {
+  return HWY_DYNAMIC_DISPATCH(KickSimd)(k, begin, end);
+}
 
 bool simd_covers(const ContactModel& m) { return m.friction_limit == FrictionLimit::kElastic; }
 

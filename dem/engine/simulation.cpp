@@ -318,28 +318,10 @@ void Simulation::half_kick() {
     });
     return;
   }
+  const KickData kd{h, alpha, vel, omg, frc, trq, p.inv_mass.data(), p.inv_inertia.data()};
   for_each_index(nb, parallel_worthwhile(n), [&](std::size_t b) {
-    // the dissipation in six independent sums (translation and rotation, per axis): one sum would
-    // be a chain of six dependent additions per ball, the latency that bounded this loop
-    double dis_t[3] = {0, 0, 0}, dis_r[3] = {0, 0, 0};
-    const std::size_t end = std::min(n, (b + 1) * kBlock);
-    for (std::size_t i = b * kBlock; i < end; ++i) {
-      const double hm = h * p.inv_mass[i], hi = h * p.inv_inertia[i];
-      for (int d = 0; d < 3; ++d) {
-        const std::size_t k = 3 * i + d;
-        const double f = frc[k], v0 = vel[k];
-        const double fd = -alpha * std::abs(f) * sign(v0);
-        const double v1 = v0 + (f + fd) * hm;
-        vel[k] = v1;
-        dis_t[d] -= (hm > 0.0 ? h : 0.0) * fd * 0.5 * (v0 + v1);
-        const double t = trq[k], w0 = omg[k];
-        const double td = -alpha * std::abs(t) * sign(w0);
-        const double w1 = w0 + (t + td) * hi;
-        omg[k] = w1;
-        dis_r[d] -= (hi > 0.0 ? h : 0.0) * td * 0.5 * (w0 + w1);
-      }
-    }
-    block_scratch_[b] = ((dis_t[0] + dis_t[1]) + dis_t[2]) + ((dis_r[0] + dis_r[1]) + dis_r[2]);
+    const std::size_t lo = b * kBlock, hi = std::min(n, (b + 1) * kBlock);
+    block_scratch_[b] = kUseSimd ? kick_simd(kd, lo, hi) : kick_reference(kd, lo, hi);
   });
   for (double d : block_scratch_) energy_.dissipated_local += d;
 }
