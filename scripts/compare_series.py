@@ -2,7 +2,7 @@
 """Two crushing series of the same case and seeds side by side: valid counts, Weibull m and sigma0
 (regression on the Weibull plot with Bernard median ranks, 95% bootstrap intervals), mean strength,
 strain at the peak, energy residuals, time step, CPU time; two-sample Kolmogorov-Smirnov test on
-the valid strengths. Usage: python3 scripts/compare_series.py <series dir A> <series dir B>
+the valid strengths; two-proportion z test on the valid fractions; the build that made each. Usage: python3 scripts/compare_series.py <series dir A> <series dir B>
 (each with tests.csv and summary.json, as written by crushlab crush)."""
 import csv, json, math, sys, random
 def load(d):
@@ -48,6 +48,15 @@ for name, d in [('A', sys.argv[1]), ('B', sys.argv[2])]:
           f" regression m {m:.2f} [{ml:.2f}, {mh:.2f}] sigma0 {s0:.2f} [{sl:.2f}, {sh:.2f}] MPa; mean {mean:.2f} +- {sd/math.sqrt(len(s)):.2f} MPa;"
           f" median strain at peak {eps[len(eps)//2]:.4f}; energy error median {en[len(en)//2]:.2e} max {en[-1]:.2e};"
           f" dt {r[0]['time_step_min_s']} s; steps median {sorted(int(x['compression_steps']) for x in r)[len(r)//2]}; CPU {wall/60:.1f} min")
+    b = sm.get('build', {})
+    print(f"   build: {b.get('git', 'not recorded (before provenance)')} {b.get('flags', '')} SIMD {b.get('simd_target', '-')}")
     out[name] = s
+    out[name + 'n'] = (len(v), len(r))
 d, p = ks(out['A'], out['B'])
 print(f"two-sample KS on the valid strengths: D = {d:.3f}, p = {p:.2f}")
+(va, na), (vb, nb) = out['An'], out['Bn']
+pool = (va + vb) / (na + nb)
+se = math.sqrt(pool * (1 - pool) * (1 / na + 1 / nb))
+z = 0.0 if se == 0 else (va / na - vb / nb) / se
+print(f"two-proportion z test on the valid fractions: {va}/{na} against {vb}/{nb}, z = {z:.2f}, "
+      f"p = {math.erfc(abs(z) / math.sqrt(2)):.2f}")
