@@ -74,31 +74,42 @@ void NeighborList::build(const Particles& p, double skin_, const std::int32_t* g
       std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
       for (std::size_t i = 0; i < n; ++i) cell_items_[fill[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
     }
-    // Candidate pairs, row by row in index order; each row sorted by j.
-    std::vector<std::uint32_t> row;
-    for (std::size_t i = 0; i < n; ++i) {
-      const Vec3& xi = p.position[i];
-      const double ri = p.radius[i];
-      const std::int32_t gi = group ? group[i] : -1;
-      const long c = cell_of_[i];
-      const long cx = c % nx, cy = (c / nx) % ny, cz = c / (nx * ny);
-      row.clear();
-      for (long z = std::max(0L, cz - 1); z <= std::min(nz - 1, cz + 1); ++z)
-        for (long y = std::max(0L, cy - 1); y <= std::min(ny - 1, cy + 1); ++y)
-          for (long x = std::max(0L, cx - 1); x <= std::min(nx - 1, cx + 1); ++x) {
-            const long cc = (z * ny + y) * nx + x;
-            for (std::uint32_t k = cell_start_[cc]; k < cell_start_[cc + 1]; ++k) {
-              const std::uint32_t j = cell_items_[k];
-              if (j <= i || (gi >= 0 && group[j] == gi)) continue;
-              const double cut = ri + p.radius[j] + skin;
-              if (norm2(p.position[j] - xi) < cut * cut) row.push_back(j);
+    // Candidate pairs, row by row in index order; each row sorted by j. Blocks of rows on the
+    // OpenMP team, then joined in block order: the same list for any thread count.
+    constexpr std::size_t kRows = 4096;
+    const std::size_t nblocks = (n + kRows - 1) / kRows;
+    std::vector<std::vector<std::uint32_t>> block_first(nblocks), block_second(nblocks);
+#pragma omp parallel for schedule(dynamic) if (n >= 8192)
+    for (std::size_t b = 0; b < nblocks; ++b) {
+      std::vector<std::uint32_t> row, &bf = block_first[b], &bs = block_second[b];
+      for (std::size_t i = b * kRows; i < std::min(n, (b + 1) * kRows); ++i) {
+        const Vec3& xi = p.position[i];
+        const double ri = p.radius[i];
+        const std::int32_t gi = group ? group[i] : -1;
+        const long c = cell_of_[i];
+        const long cx = c % nx, cy = (c / nx) % ny, cz = c / (nx * ny);
+        row.clear();
+        for (long z = std::max(0L, cz - 1); z <= std::min(nz - 1, cz + 1); ++z)
+          for (long y = std::max(0L, cy - 1); y <= std::min(ny - 1, cy + 1); ++y)
+            for (long x = std::max(0L, cx - 1); x <= std::min(nx - 1, cx + 1); ++x) {
+              const long cc = (z * ny + y) * nx + x;
+              for (std::uint32_t k = cell_start_[cc]; k < cell_start_[cc + 1]; ++k) {
+                const std::uint32_t j = cell_items_[k];
+                if (j <= i || (gi >= 0 && group[j] == gi)) continue;
+                const double cut = ri + p.radius[j] + skin;
+                if (norm2(p.position[j] - xi) < cut * cut) row.push_back(j);
+              }
             }
-          }
-      std::sort(row.begin(), row.end());
-      for (std::uint32_t j : row) {
-        new_first.push_back(static_cast<std::uint32_t>(i));
-        new_second.push_back(j);
+        std::sort(row.begin(), row.end());
+        for (std::uint32_t j : row) {
+          bf.push_back(static_cast<std::uint32_t>(i));
+          bs.push_back(j);
+        }
       }
+    }
+    for (std::size_t b = 0; b < nblocks; ++b) {
+      new_first.insert(new_first.end(), block_first[b].begin(), block_first[b].end());
+      new_second.insert(new_second.end(), block_second[b].begin(), block_second[b].end());
     }
   }
 
