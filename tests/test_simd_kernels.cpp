@@ -26,6 +26,18 @@ namespace {
 
 constexpr std::size_t kStates = 100000;
 
+// Uniform numbers and directions from the engine's bits (the standard library's distributions
+// differ between standard libraries; mt19937_64's output does not).
+struct Random {
+  explicit Random(std::uint64_t seed) : engine(seed) {}
+  std::mt19937_64 engine;
+  double operator()() { return static_cast<double>(engine() >> 11) * 0x1.0p-53; }  // [0, 1)
+  Vec3 unit() {
+    const double z = 2 * (*this)() - 1, phi = 2 * M_PI * (*this)(), s = std::sqrt(1 - z * z);
+    return Vec3{s * std::cos(phi), s * std::sin(phi), z};
+  }
+};
+
 double rel_diff(double a, double b, double scale) { return std::abs(a - b) / std::max(scale, 1e-300); }
 
 // A pool of balls and a list of pairs between them, with random positions, motions and histories.
@@ -59,49 +71,46 @@ struct PairWorld {
 };
 
 PairWorld make_pairs(std::uint64_t seed, std::size_t pairs, bool linear) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  auto unit = [&] {
-    const double z = 2 * u(rng) - 1, phi = 2 * M_PI * u(rng), s = std::sqrt(1 - z * z);
-    return Vec3{s * std::cos(phi), s * std::sin(phi), z};
-  };
+  Random u(seed);
+  auto& rng = u.engine;
+  auto unit = [&] { return u.unit(); };
   PairWorld W;
   std::vector<Material> mats(2);
   mats[0] = Material{"a", 90e9, 0.08, 2650, 0.55, 0.3, 2e6, 1.5e6};
   mats[1] = Material{"b", 70e9, 0.25, 2500, 0.3, 0.05, 5e5, 4e5};
   W.table = make_pair_table(mats);
   auto add_ball = [&](const Vec3& at) {
-    const double r = 0.2e-3 + 1.3e-3 * u(rng);
+    const double r = 0.2e-3 + 1.3e-3 * u();
     W.r.push_back(r);
     W.m.push_back(2650 * 4.0 / 3.0 * M_PI * r * r * r);
-    W.inv_m.push_back(u(rng) < 0.05 ? 0.0 : 1.0 / W.m.back());  // some fixed balls
+    W.inv_m.push_back(u() < 0.05 ? 0.0 : 1.0 / W.m.back());  // some fixed balls
     W.x.push_back(at);
-    W.v.push_back(unit() * (u(rng) < 0.1 ? 0.0 : std::pow(10.0, -4 + 4 * u(rng))));
-    W.w.push_back(unit() * (u(rng) < 0.1 ? 0.0 : std::pow(10.0, -2 + 5 * u(rng))));
+    W.v.push_back(unit() * (u() < 0.1 ? 0.0 : std::pow(10.0, -4 + 4 * u())));
+    W.w.push_back(unit() * (u() < 0.1 ? 0.0 : std::pow(10.0, -2 + 5 * u())));
     return static_cast<std::uint32_t>(W.r.size() - 1);
   };
   const double E = 90e9;
   for (std::size_t k = 0; k < pairs; ++k) {
     // the first ball new, or (30 %) one of an earlier pair: balls recur (repeated gather indices)
-    const std::uint32_t i = (k > 0 && u(rng) < 0.3) ? W.first[rng() % k] : add_ball(Vec3{u(rng), u(rng), u(rng)} * 1e-2);
+    const std::uint32_t i = (k > 0 && u() < 0.3) ? W.first[rng() % k] : add_ball(Vec3{u(), u(), u()} * 1e-2);
     const std::uint32_t j = add_ball(Vec3{});
     // ball j placed against ball i: overlap log-uniform in [1e-12, 0.1] R_min, 20 % of the pairs apart
     const double rs = W.r[i] + W.r[j], rmin = std::min(W.r[i], W.r[j]);
-    const double U = u(rng) < 0.2 ? -rmin * u(rng) * 0.05 : rmin * std::pow(10.0, -12 + 11 * u(rng));
+    const double U = u() < 0.2 ? -rmin * u() * 0.05 : rmin * std::pow(10.0, -12 + 11 * u());
     W.x[j] = W.x[i] + unit() * (rs - U);
     W.first.push_back(i);
     W.second.push_back(j);
     const int mi = static_cast<int>(rng() % 2), mj = static_cast<int>(rng() % 2);
-    W.type.push_back(u(rng) < 0.02 ? -1 : mi * 2 + mj);
+    W.type.push_back(u() < 0.02 ? -1 : mi * 2 + mj);
     // history: shear force up to twice the Coulomb limit of an overlap like this one (sticking and
     // sliding), the previous shear stiffness equal, near, above, below or zero, an old damping force
     ContactHistory h;
     const double Fn = linear ? 2e6 * std::abs(U) : 4.0 / 3.0 * E * std::sqrt(rmin * std::abs(U)) * std::abs(U);
-    h.shear = unit() * (u(rng) < 0.2 ? 0.0 : 2.0 * 0.55 * Fn * u(rng));
+    h.shear = unit() * (u() < 0.2 ? 0.0 : 2.0 * 0.55 * Fn * u());
     const double ks_guess = linear ? 1.5e6 : 8 * 30e9 * std::sqrt(rmin * std::abs(U) / 2);
-    const double c = u(rng);
-    h.shear_stiffness = c < 0.2 ? 0.0 : ks_guess * (0.5 + u(rng));
-    h.damping_force = u(rng) < 0.3 ? Vec3{} : unit() * Fn * 0.1 * u(rng);
+    const double c = u();
+    h.shear_stiffness = c < 0.2 ? 0.0 : ks_guess * (0.5 + u());
+    h.damping_force = u() < 0.3 ? Vec3{} : unit() * Fn * 0.1 * u();
     W.hist.push_back(h);
     W.force_scale = std::max(W.force_scale, Fn);
   }
@@ -110,7 +119,7 @@ PairWorld make_pairs(std::uint64_t seed, std::size_t pairs, bool linear) {
   W.kn.assign(pairs, 0.0);
   W.ks.assign(pairs, 0.0);
   W.live.resize(pairs);
-  for (std::size_t k = 0; k < pairs; ++k) W.live[k] = (u(rng) < 0.8);
+  for (std::size_t k = 0; k < pairs; ++k) W.live[k] = (u() < 0.8);
   for (std::size_t k = 0; k < pairs; ++k)  // a pair not live has a cleared history (the kernels' invariant)
     if (!W.live[k]) W.hist[k] = ContactHistory{};
   return W;
@@ -230,46 +239,43 @@ struct BondWorld {
 };
 
 BondWorld make_bonds(std::uint64_t seed, std::size_t bonds) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  auto unit = [&] {
-    const double z = 2 * u(rng) - 1, phi = 2 * M_PI * u(rng), s = std::sqrt(1 - z * z);
-    return Vec3{s * std::cos(phi), s * std::sin(phi), z};
-  };
+  Random u(seed);
+  auto& rng = u.engine;
+  auto unit = [&] { return u.unit(); };
   BondWorld W;
   auto add_ball = [&](const Vec3& at) {
-    W.r.push_back(0.1e-3 + 0.3e-3 * u(rng));
+    W.r.push_back(0.1e-3 + 0.3e-3 * u());
     W.x.push_back(at);
-    W.v.push_back(unit() * std::pow(10.0, -5 + 4 * u(rng)));
-    W.w.push_back(unit() * std::pow(10.0, -2 + 4 * u(rng)));
-    W.clump_of.push_back(u(rng) < 0.05 ? static_cast<std::int32_t>(rng() % 2) : -1);
+    W.v.push_back(unit() * std::pow(10.0, -5 + 4 * u()));
+    W.w.push_back(unit() * std::pow(10.0, -2 + 4 * u()));
+    W.clump_of.push_back(u() < 0.05 ? static_cast<std::int32_t>(rng() % 2) : -1);
     return static_cast<std::uint32_t>(W.r.size() - 1);
   };
   for (std::size_t k = 0; k < bonds; ++k) {
-    const std::uint32_t i = (k > 0 && u(rng) < 0.3) ? W.first[rng() % k] : add_ball(Vec3{u(rng), u(rng), u(rng)} * 1e-2);
+    const std::uint32_t i = (k > 0 && u() < 0.3) ? W.first[rng() % k] : add_ball(Vec3{u(), u(), u()} * 1e-2);
     const std::uint32_t j = add_ball(Vec3{});
     const double rs = W.r[i] + W.r[j];
-    W.x[j] = W.x[i] + unit() * (rs * (1 + 0.02 * (2 * u(rng) - 1)));  // overlap or gap of up to 2 %
+    W.x[j] = W.x[i] + unit() * (rs * (1 + 0.02 * (2 * u() - 1)));  // overlap or gap of up to 2 %
     W.first.push_back(i);
     W.second.push_back(j);
     const double R = 0.5 * std::min(W.r[i], W.r[j]);
     const BondSection s = bond_section(R);
     W.R.push_back(R);
-    W.kn.push_back(4.75e14 * (0.5 + u(rng)));
-    W.ks.push_back(4.75e14 * (0.5 + u(rng)));
-    W.sigma_c.push_back(465e6 * (0.5 + u(rng)));
-    W.tau_c.push_back(465e6 * (0.5 + u(rng)));
+    W.kn.push_back(4.75e14 * (0.5 + u()));
+    W.ks.push_back(4.75e14 * (0.5 + u()));
+    W.sigma_c.push_back(465e6 * (0.5 + u()));
+    W.tau_c.push_back(465e6 * (0.5 + u()));
     // a state of one of five kinds: tension, compression, shear, twist, bending, mixed
     BondState st;
     const double Fc = W.sigma_c.back() * s.area;
     const int kind = static_cast<int>(rng() % 6);
-    const double f = 1.2 * u(rng);  // up to 20 % beyond the failure load
-    st.normal_force = kind == 0 ? -f * Fc : kind == 1 ? 3 * f * Fc : (2 * u(rng) - 1) * 0.3 * Fc;
-    st.shear_force = unit() * ((kind == 2 || kind == 5) ? f * W.tau_c.back() * s.area : 0.1 * u(rng) * Fc);
-    st.twist = (kind == 3 || kind == 5 ? f : 0.1 * u(rng)) * W.tau_c.back() * s.polar / R * (u(rng) < 0.5 ? -1 : 1);
-    st.bending = unit() * ((kind == 4 || kind == 5 ? f : 0.1 * u(rng)) * W.sigma_c.back() * s.inertia / R);
+    const double f = 1.2 * u();  // up to 20 % beyond the failure load
+    st.normal_force = kind == 0 ? -f * Fc : kind == 1 ? 3 * f * Fc : (2 * u() - 1) * 0.3 * Fc;
+    st.shear_force = unit() * ((kind == 2 || kind == 5) ? f * W.tau_c.back() * s.area : 0.1 * u() * Fc);
+    st.twist = (kind == 3 || kind == 5 ? f : 0.1 * u()) * W.tau_c.back() * s.polar / R * (u() < 0.5 ? -1 : 1);
+    st.bending = unit() * ((kind == 4 || kind == 5 ? f : 0.1 * u()) * W.sigma_c.back() * s.inertia / R);
     double near = 0;
-    if (u(rng) < 0.05) {  // put the state at a failure threshold (after the increment of this step it lies near it)
+    if (u() < 0.05) {  // put the state at a failure threshold (after the increment of this step it lies near it)
       const double ratio = bond_failure_ratio(st, s, W.sigma_c.back(), W.tau_c.back());
       if (ratio > 0) {
         st.shear_force *= 1.0 / ratio, st.twist *= 1.0 / ratio, st.bending *= 1.0 / ratio;
@@ -279,7 +285,7 @@ BondWorld make_bonds(std::uint64_t seed, std::size_t bonds) {
     }
     W.near_threshold.push_back(near);
     W.state.push_back(st);
-    W.failure.push_back(u(rng) < 0.05 ? BondFailure::kTension : BondFailure::kIntact);
+    W.failure.push_back(u() < 0.05 ? BondFailure::kTension : BondFailure::kIntact);
   }
   W.force.assign(bonds, Vec3{});
   W.t1.assign(bonds, Vec3{});
@@ -357,19 +363,19 @@ TEST(SimdKernels, TheTargetIsNamed) {
 
 // The half kick with local damping: SIMD and reference give the same velocities and dissipation.
 TEST(SimdKernels, DampedHalfKickAgreesWithTheReference) {
-  std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Random r01(11);
+  auto u = [&] { return 2 * r01() - 1; };
   const std::size_t n = kStates + 3;  // a remainder of three balls
   std::vector<double> v(3 * n), w(3 * n), f(3 * n), t(3 * n), im(n), ii(n);
   for (std::size_t k = 0; k < 3 * n; ++k) {
-    v[k] = (k % 17 == 0) ? 0.0 : u(rng);  // some degrees of freedom at rest: sign 0
-    w[k] = (k % 13 == 0) ? 0.0 : 100 * u(rng);
-    f[k] = 1e-3 * u(rng);
-    t[k] = 1e-7 * u(rng);
+    v[k] = (k % 17 == 0) ? 0.0 : u();  // some degrees of freedom at rest: sign 0
+    w[k] = (k % 13 == 0) ? 0.0 : 100 * u();
+    f[k] = 1e-3 * u();
+    t[k] = 1e-7 * u();
   }
   for (std::size_t i = 0; i < n; ++i) {
-    im[i] = (i % 29 == 0) ? 0.0 : 1e4 * (1 + u(rng));  // some fixed balls
-    ii[i] = (i % 31 == 0) ? 0.0 : 1e10 * (1 + u(rng));
+    im[i] = (i % 29 == 0) ? 0.0 : 1e4 * (1 + u());  // some fixed balls
+    ii[i] = (i % 31 == 0) ? 0.0 : 1e10 * (1 + u());
   }
   const std::vector<double> v_start = v;
   std::vector<double> v2 = v, w2 = w;
