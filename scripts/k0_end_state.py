@@ -9,10 +9,13 @@
 2. Our K0 as oedometer-report fits it (least-squares slope of (sigma_x + sigma_y)/2 on sigma_z,
    with intercept, records with sigma_z > 0 after the dilatancy branch), over the records up to
    the first one whose overall void ratio reaches the report's e_end (matched e), and up to
-   the first one reaching a given sigma_z (matched stress), and over the whole run.
+   the first one reaching a given sigma_z (matched stress), and over the whole run; a 95 %
+   interval from a block bootstrap over load steps (the records of a load step resampled together).
 Standard library only; reads records.csv and report/summary.json of each run.
 """
-import csv, json, math, os, sys
+import csv, json, math, os, random, sys
+
+BOOT = 400  # bootstrap resamples
 
 ROOT = sys.argv[1] if len(sys.argv) > 1 else os.path.join(os.path.dirname(__file__), "..", "docs", "oedometer_runs")
 
@@ -57,7 +60,7 @@ def load(run):
         sz = float(r["sigma_z [Pa]"])
         if sz > 0:
             recs.append((sz, 0.5 * (float(r["sigma_x [Pa]"]) + float(r["sigma_y [Pa]"])),
-                         float(r["void_ratio [-]"]), float(r["core_void_ratio [-]"])))
+                         float(r["void_ratio [-]"]), float(r["core_void_ratio [-]"]), int(float(r["load_step [-]"]))))
     return recs
 
 
@@ -68,7 +71,19 @@ def k0_until(recs, stop):
         if stop(rec):
             break
     k, r2 = fit([s[0] for s in sel], [s[1] for s in sel])
-    return dict(K0=k, r2=r2, records=len(sel), sigma_z_min_MPa=min(s[0] for s in sel) / 1e6, sigma_z_max_MPa=max(s[0] for s in sel) / 1e6,
+    # block bootstrap over load steps (records within a load step are correlated): 95 % interval
+    blocks = {}
+    for rec in sel:
+        blocks.setdefault(rec[4], []).append(rec)
+    keys = sorted(blocks)
+    rng = random.Random(1)
+    ks = []
+    for _ in range(BOOT):
+        pick = [rec for _k in keys for rec in blocks[rng.choice(keys)]]
+        ks.append(fit([q[0] for q in pick], [q[1] for q in pick])[0])
+    ks.sort()
+    lo, hi = ks[int(0.025 * BOOT)], ks[int(0.975 * BOOT) - 1]
+    return dict(ci=(lo, hi), K0=k, r2=r2, records=len(sel), sigma_z_min_MPa=min(s[0] for s in sel) / 1e6, sigma_z_max_MPa=max(s[0] for s in sel) / 1e6,
                 e_last=sel[-1][2], e_core_last=sel[-1][3], reached=stop(sel[-1]))
 
 
@@ -81,7 +96,7 @@ def main():
               f"h_end = {r['h_end']:.3f} mm -> e_end = {r['e_end']:.3f}; {r['load_steps']:.1f} load steps of 0.16 mm")
     runs = [("dense_reference", "dense"), ("loose_reference", "loose"), ("loose_to_0355", "loose")]
     print("\nOur K0 ((sx+sy)/2 on sz, records after the dilatancy branch, sigma_z > 0):")
-    print(f"  {'run':16s} {'range':34s} {'K0':>6s} {'R2':>7s} {'recs':>5s} {'sz_min..max MPa':>18s} {'e_last':>7s} {'ecore':>6s}")
+    print(f"  {'run':16s} {'range':34s} {'K0 [95% block bootstrap]':>22s} {'R2':>7s} {'recs':>5s} {'sz_min..max MPa':>18s} {'e_last':>7s} {'ecore':>6s}")
     for run, kind in runs:
         if not os.path.isdir(os.path.join(ROOT, run)):
             continue
@@ -93,7 +108,7 @@ def main():
         for label, stop in cases:
             f = k0_until(recs, stop)
             note = "" if f["reached"] or label == "whole run" else "  (not reached: whole run)"
-            print(f"  {run:16s} {label:34s} {f['K0']:6.3f} {f['r2']:7.4f} {f['records']:5d} "
+            print(f"  {run:16s} {label:34s} {f['K0']:6.3f} [{f['ci'][0]:.3f}, {f['ci'][1]:.3f}] {f['r2']:7.4f} {f['records']:5d} "
                   f"{f['sigma_z_min_MPa']:8.2g}..{f['sigma_z_max_MPa']:<8.1f} {f['e_last']:7.3f} {f['e_core_last']:6.3f}{note}")
 
 
