@@ -17,6 +17,7 @@ crushlab_test(test_restitution)
 crushlab_test(test_sliding_sphere)
 crushlab_test(test_contact_options)
 crushlab_test(test_energy_conservation)
+crushlab_test(test_ledger_options)
 crushlab_test(test_settling)
 # --- neighbour search ---
 crushlab_test(test_neighbor_search)

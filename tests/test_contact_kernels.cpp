@@ -157,10 +157,13 @@ TEST(EvaluateContact, CoulombLimit) {
     ASSERT_TRUE(r.sliding);
     ++sliding_steps;
     EXPECT_LT(rel_err(norm(h.shear), limit), kIdentityTol);  // on the limit when sliding
-    // direction of the trial force, dissipation mu F_n * slip increment
+    // direction of the trial force; dissipation: the trapezoidal work of the spring force over the
+    // increment minus the change of its energy, (F_t - F_new) . (F_old + F_new) / (2 k_s) — in
+    // steady sliding (every step after the first) mu F_n times the slip increment
     const Vec3 trial = before + (c.ks() * c.geo.dt) * c.geo.v_rel;
     EXPECT_LT(norm(h.shear / limit - trial / norm(trial)), 1e-12);
-    EXPECT_LT(rel_err(r.slip_work, limit * (norm(trial) - limit) / c.ks()), kIdentityTol);
+    const double expected = step == 0 ? 0.5 * limit * (norm(trial) - limit) / c.ks() : limit * (norm(trial) - limit) / c.ks();
+    EXPECT_LT(rel_err(r.slip_work, expected), kIdentityTol);
   }
   EXPECT_EQ(sliding_steps, 5);
   // reversing the motion unloads elastically: the spring leaves the limit at once

@@ -168,16 +168,19 @@ TEST(SimdKernels, PairKernelAgreesWithTheReferenceForEveryLawAndOption) {
   for (NormalLaw nl : normals)
     for (TangentialLaw tl : tangentials)
       for (DampingLaw dl : dampings)
-        for (FrictionLimit fl : limits) {
+        for (FrictionLimit fl : limits)
+        for (TorqueArm arm : {TorqueArm::kContactPoint, TorqueArm::kRadius}) {
           ContactModel model;
           model.normal = nl, model.tangential = tl, model.damping = dl, model.friction_limit = fl;
+          model.ball_torque_arm = arm;
           const bool linear = nl == NormalLaw::kLinear;
           const PairWorld start = make_pairs(seed++, kStates + 5, linear);  // + 5: a remainder below 8
           PairWorld ref = start, simd = start;
           const double dt = 1e-8;
           const PairSums sr = evaluate_pairs_reference(ref.data(model, dt), 0, kStates + 5);
           const PairSums sv = evaluate_pairs_simd(simd.data(model, dt), 0, kStates + 5);
-          SCOPED_TRACE(std::string(to_string(nl)) + " / " + to_string(tl) + " / " + to_string(dl) + " / " + to_string(fl));
+          SCOPED_TRACE(std::string(to_string(nl)) + " / " + to_string(tl) + " / " + to_string(dl) + " / " + to_string(fl) + " / " +
+                       to_string(arm));
           EXPECT_LE(pair_difference(ref, simd), 1e-12);
           // stronger than the rule asks: the same operations give the same bits
           EXPECT_TRUE(same_bits(ref, simd));

@@ -13,7 +13,7 @@ const char* to_string(TangentialLaw l) {
 const char* to_string(DampingLaw l) { return l == DampingLaw::kNone ? "none" : "viscous"; }
 
 const char* to_string(FrictionLimit f) { return f == FrictionLimit::kElastic ? "elastic" : "total"; }
-const char* to_string(WallTorqueArm a) { return a == WallTorqueArm::kContactPoint ? "contact_point" : "radius"; }
+const char* to_string(TorqueArm a) { return a == TorqueArm::kContactPoint ? "contact_point" : "radius"; }
 
 const char* to_string(WallLaw l) { return l == WallLaw::kRigidHertz ? "rigid_hertz" : "pfc3d_3_1"; }
 

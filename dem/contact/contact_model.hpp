@@ -38,10 +38,12 @@ enum class DampingLaw : std::uint8_t { kNone, kViscous };
 //             Fncrit = |F_n,total|; Chung & Ooi 2011's benchmark solutions).
 // With viscous damping they differ: in a sliding impact kElastic gives ~4% less friction impulse.
 enum class FrictionLimit : std::uint8_t { kElastic, kTotal };
-// Lever arm of a ball-wall contact force about the ball's centre:
-//   kContactPoint: the distance to the wall plane, R - U (the force acts at the contact point);
+// Lever arm of a contact force about a ball's centre (wall_torque_arm, ball_torque_arm):
+//   kContactPoint: the distance to the contact point, R - U against a wall plane, R - U/2 in a
+//                  ball-ball contact (the force acts at the middle of the overlap);
 //   kRadius:       R (rigid-body theory of impacts, e.g. Chung & Ooi 2011 test 6–8).
-enum class WallTorqueArm : std::uint8_t { kContactPoint, kRadius };
+enum class TorqueArm : std::uint8_t { kContactPoint, kRadius };
+using WallTorqueArm = TorqueArm;
 // Ball-wall law (pair_properties.hpp): the rigid plane (F = 4/3 E/(1-nu^2) sqrt(R) U^{3/2},
 // textbook), or PFC3D 3.1's ball-ball law with the ball's properties and R~ = R (2.83x softer).
 enum class WallLaw : std::uint8_t { kRigidHertz, kPfc31 };
@@ -51,7 +53,8 @@ struct ContactModel {
   TangentialLaw tangential = TangentialLaw::kMindlin;
   DampingLaw damping = DampingLaw::kNone;
   FrictionLimit friction_limit = FrictionLimit::kElastic;
-  WallTorqueArm wall_torque_arm = WallTorqueArm::kContactPoint;
+  TorqueArm wall_torque_arm = TorqueArm::kContactPoint;
+  TorqueArm ball_torque_arm = TorqueArm::kContactPoint;
   WallLaw wall_law = WallLaw::kRigidHertz;
 };
 
@@ -101,6 +104,29 @@ struct ContactResult {
 // The tangent stiffness of the tangential sub-model at overlap U > 0 [N/m].
 [[gnu::always_inline]] inline double shear_stiffness(const ContactModel& model, const PairProperties& p, double r_star, double U) {
   return model.tangential == TangentialLaw::kLinear ? p.ks_linear : mindlin_shear_stiffness(p.g_star, r_star, U);
+}
+
+// Lever arm of a ball of radius R in a ball-ball contact of overlap U (ball_torque_arm).
+[[gnu::always_inline]] inline double ball_torque_arm(const ContactModel& model, double radius, double overlap) {
+  return model.ball_torque_arm == TorqueArm::kRadius ? radius : radius - 0.5 * overlap;
+}
+
+// Energy stored in a contact's shear spring, |F_s|^2 / (2 k_s) [J].
+[[gnu::always_inline]] inline double shear_spring_energy(const ContactHistory& h) {
+  return h.shear_stiffness > 0.0 ? dot(h.shear, h.shear) / (2.0 * h.shear_stiffness) : 0.0;
+}
+
+// What a contact's ledger still owes when it ends (the history is dropped at the first step apart,
+// v_rel the relative velocity of that step): the second half of its last damping force's work, and
+// the shear spring's energy, released as slip, with the second half of the spring force's work
+// (both as the trapezoidal rule of the integrator has them). Under friction_limit = "total" the
+// spring may hold the dashpot's share at separation (see evaluate_contact): ~100 % of a damped
+// sliding impact's input went missing when this was not booked.
+struct ContactRelease {
+  double damping_work = 0, slip_work = 0;
+};
+[[gnu::always_inline]] inline ContactRelease release_contact(const ContactHistory& h, const Vec3& v_rel, double dt) {
+  return {0.5 * dt * dot(h.damping_force, v_rel), shear_spring_energy(h) + 0.5 * dt * dot(h.shear, v_rel)};
 }
 
 // Evaluates the composed law for one contact and updates its history. U > 0 is required.
@@ -153,7 +179,13 @@ struct ContactResult {
   } else {
     // Total: spring + dashpot together limited by mu F_n,total (LAMMPS GRANULAR's mindlin: when
     // |F_s,spring + F_s,damp| > mu F_n the sum is scaled to mu F_n and the spring set to the
-    // scaled sum minus the dashpot force). Slip work: the limited force over the slip of the spring.
+    // scaled sum minus the dashpot force). The dashpot force stays applied in full (its work is
+    // booked as viscous below); the spring is reset from its trial force to the scaled sum minus
+    // the dashpot force, which can be far from the trial (a dashpot force above mu F_n, e.g. at the
+    // first step of a sliding impact: the spring then takes -F_damp, a negative slip work). Its
+    // slip work is that reset's (slip_work(), as in the elastic limit); booking mu F_n over the
+    // slip instead counted the dashpot's share twice and missed the reset's energy (up to 400 %
+    // of a damped sliding impact's input, issue 30; tests/test_ledger_options.cpp).
     TangentialResponse tr = incremental_shear(h.shear, n, vs, r.ks, g.dt, std::numeric_limits<double>::infinity(), 1.0);
     if (model.damping == DampingLaw::kViscous) {
       cs = viscous_coefficient(p.beta_shear, g.m_star, r.ks);
@@ -164,7 +196,7 @@ struct ContactResult {
     if (mag2 > limit * limit) {
       total *= limit / std::sqrt(mag2);
       const Vec3 spring = total - fs_damp;
-      if (r.ks > 0.0) r.slip_work = dot(total, tr.shear - spring) / r.ks;
+      r.slip_work = slip_work(tr.shear, tr.shear - (r.ks * g.dt) * vs, spring, r.ks);  // old: rotated onto this plane
       tr.shear = spring;
       r.sliding = true;
     }
@@ -179,7 +211,7 @@ struct ContactResult {
   h.damping_force = f_damp;
 
   r.force = -r.fn_total * n + h.shear + fs_damp;
-  r.strain_energy = nr.energy + (r.ks > 0.0 ? dot(h.shear, h.shear) / (2.0 * r.ks) : 0.0);
+  r.strain_energy = nr.energy + shear_spring_energy(h);
   return r;
 }
 
@@ -187,7 +219,7 @@ const char* to_string(NormalLaw);
 const char* to_string(TangentialLaw);
 const char* to_string(DampingLaw);
 const char* to_string(FrictionLimit);
-const char* to_string(WallTorqueArm);
+const char* to_string(TorqueArm);
 const char* to_string(WallLaw);
 
 }  // namespace crushlab

@@ -55,10 +55,12 @@ void accumulate_pairs_reference(const PairKernelData& a, std::size_t lane0, std:
       if (!a.live[k]) continue;  // apart and cleared already: nothing to write
       a.live[k] = 0;
       ContactHistory& h = a.history[k];
-      if (!(h.damping_force == Vec3{})) {  // just separated: second half of its damping work
+      if (!(h.damping_force == Vec3{}) || !(h.shear == Vec3{})) {  // just separated: what it still owes
         const Vec3 n = d / std::sqrt(dist2);
         const Vec3 v_rel = a.velocity[j] - a.velocity[i] - cross(rj * a.angular_velocity[j] + ri * a.angular_velocity[i], n);
-        s.viscous[lane] += 0.5 * a.dt * dot(h.damping_force, v_rel);
+        const ContactRelease rel = release_contact(h, v_rel, a.dt);
+        s.viscous[lane] += rel.damping_work;
+        s.slip[lane] += rel.slip_work;
       }
       h = ContactHistory{};
       a.load[k] = PairLoad{};
@@ -70,7 +72,7 @@ void accumulate_pairs_reference(const PairKernelData& a, std::size_t lane0, std:
     ContactGeometry g;
     g.normal = d / dist;
     g.overlap = rsum - dist;
-    const double arm_i = ri - 0.5 * g.overlap, arm_j = rj - 0.5 * g.overlap;
+    const double arm_i = ball_torque_arm(a.model, ri, g.overlap), arm_j = ball_torque_arm(a.model, rj, g.overlap);
     g.r_star = ri * rj / rsum;
     const double inv_m = a.inv_mass[i] + a.inv_mass[j];
     g.m_star = inv_m > 0.0 ? 1.0 / inv_m : a.mass[i] * a.mass[j] / (a.mass[i] + a.mass[j]);

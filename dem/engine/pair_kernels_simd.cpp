@@ -109,6 +109,7 @@ PairSums PairsSimd(const PairKernelData& a, std::size_t begin, std::size_t end) 
   const bool mindlin = model.tangential != TangentialLaw::kLinear;
   const bool rescale = model.tangential == TangentialLaw::kMindlinRescale;
   const bool viscous = model.damping == DampingLaw::kViscous;
+  const bool radius_arm = model.ball_torque_arm == TorqueArm::kRadius;
   const V zero = hn::Zero(d), one = hn::Set(d, 1.0), half = hn::Set(d, 0.5);
   const V dt = hn::Set(d, a.dt), half_dt = hn::Set(d, 0.5 * a.dt);
   const double* rec = &a.records[0].x;
@@ -133,7 +134,7 @@ PairSums PairsSimd(const PairKernelData& a, std::size_t begin, std::size_t end) 
     const V dist = hn::Sqrt(dist2);
     const V3 n = quot(dv, dist);
     const V U = rsum - dist;
-    const V arm_i = bi.r - half * U, arm_j = bj.r - half * U;
+    const V arm_i = radius_arm ? bi.r : bi.r - half * U, arm_j = radius_arm ? bj.r : bj.r - half * U;  // ball_torque_arm()
     const V r_star = bi.r * bj.r / rsum;
     const V inv_m = bi.inv_m + bj.inv_m;
     const V m_star = hn::IfThenElse(hn::Gt(inv_m, zero), one / inv_m, bi.m * bj.m / (bi.m + bj.m));
@@ -150,6 +151,7 @@ PairSums PairsSimd(const PairKernelData& a, std::size_t begin, std::size_t end) 
     V ks_old;
     load_fields(d, hp, 0, shear.x, shear.y, shear.z, ks_old);
     load_fields(d, hp, 3, ks_old, damp_old.x, damp_old.y, damp_old.z);
+    const V3 shear_old = shear;  // as stored (the release of a contact that ends)
 
     // --- evaluate_contact, friction_limit = "elastic" --------------------------------------------
     // normal sub-model
@@ -188,6 +190,7 @@ PairSums PairsSimd(const PairKernelData& a, std::size_t begin, std::size_t end) 
       const V3 fr2 = select(hn::Gt(new2, zero), mul(fr, hn::Sqrt(old2 / new2)), fr);
       fs = select(hn::Gt(old2, zero), fr2, fs);
     }
+    const V3 rotated = fs;
     fs = add(fs, mul(vs, ks * dt));
     const V limit = mu * fn;
     const V mag2 = dot(fs, fs);
@@ -195,9 +198,12 @@ PairSums PairsSimd(const PairKernelData& a, std::size_t begin, std::size_t end) 
     V slip_work = zero;
     if (!hn::AllFalse(d, hn::And(sliding, touch))) {
       const V mag = hn::Sqrt(mag2);
-      slip_work = hn::IfThenElseZero(hn::And(sliding, hn::Gt(ks, zero)), limit * (mag - limit) / ks);
+      const V3 trial = fs;
       const V f = hn::IfThenElse(hn::Gt(mag, zero), limit / mag, zero);
       fs = select(sliding, mul(fs, f), fs);
+      // slip_work(trial, rotated, fs, ks) (mindlin_tangential.hpp)
+      slip_work = hn::IfThenElseZero(hn::And(sliding, hn::Gt(ks, zero)),
+                                     dot(sub(trial, fs), add(rotated, fs)) / (hn::Set(d, 2.0) * ks));
     }
     V3 fs_damp{zero, zero, zero};
     if (viscous) {
@@ -209,15 +215,20 @@ PairSums PairsSimd(const PairKernelData& a, std::size_t begin, std::size_t end) 
     const V3 force = add(add(mul(n, hn::Neg(fn_total)), fs), fs_damp);
     const V3 torque_dir = cross(n, force);
 
-    // the lanes apart: zeros, and the second half of the damping work of a contact that just ended
-    // (computed with the arms of the reference's separation branch: the radii)
+    // the lanes apart: zeros, and what a contact that just ended still owes (release_contact: the
+    // second half of its damping work, its spring's energy and the second half of the spring's
+    // work; computed with the arms of the reference's separation branch: the radii)
     const M damp_left = hn::Or(hn::Or(hn::Ne(damp_old.x, zero), hn::Ne(damp_old.y, zero)), hn::Ne(damp_old.z, zero));
-    V tail = zero;
-    if (!hn::AllFalse(d, hn::AndNot(touch, damp_left))) {
+    const M shear_left = hn::Or(hn::Or(hn::Ne(shear_old.x, zero), hn::Ne(shear_old.y, zero)), hn::Ne(shear_old.z, zero));
+    const M ended = hn::AndNot(touch, hn::Or(damp_left, shear_left));
+    V tail = zero, tail_slip = zero;
+    if (!hn::AllFalse(d, ended)) {
       const V3 v_apart = sub(sub(bj.v, bi.v), cross(add(mul(bj.w, bj.r), mul(bi.w, bi.r)), n));
-      tail = hn::IfThenElseZero(hn::AndNot(touch, damp_left), half_dt * dot(damp_old, v_apart));
+      tail = hn::IfThenElseZero(ended, half_dt * dot(damp_old, v_apart));
+      const V energy = hn::IfThenElse(hn::Gt(ks_old, zero), dot(shear_old, shear_old) / (hn::Set(d, 2.0) * ks_old), zero);
+      tail_slip = hn::IfThenElseZero(ended, energy + half_dt * dot(shear_old, v_apart));
     }
-    acc_slip = acc_slip + hn::IfThenElseZero(touch, slip_work);
+    acc_slip = acc_slip + hn::IfThenElse(touch, slip_work, tail_slip);
     acc_visc = acc_visc + hn::IfThenElse(touch, damping_work, tail);
     acc_stiff = acc_stiff + hn::IfThenElseZero(touch, stiffness_work);
     // results: the pair loads, the history, F_n, k_n, k_s

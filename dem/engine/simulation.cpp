@@ -511,10 +511,12 @@ void Simulation::compute_forces() {
       const double s = w.distance(p.position[i]);
       const double r = p.radius[i];
       if (s >= r || !w.covers(p.position[i])) {
-        if (!(w.history[c].damping_force == Vec3{})) {  // just separated: second half of its damping work
+        if (!(w.history[c].damping_force == Vec3{}) || !(w.history[c].shear == Vec3{})) {  // just separated: what it still owes
           const double arm = model.wall_torque_arm == WallTorqueArm::kContactPoint ? s : r;
           const Vec3 v_rel = w.velocity - p.velocity[i] - cross(arm * p.angular_velocity[i], -w.normal);
-          energy_.dissipated_viscous += 0.5 * dt * dot(w.history[c].damping_force, v_rel);
+          const ContactRelease rel = release_contact(w.history[c], v_rel, dt);
+          energy_.dissipated_viscous += rel.damping_work;
+          energy_.dissipated_slip += rel.slip_work;
         }
         w.history[c] = ContactHistory{};
         w.contact_force[c] = Vec3{};
@@ -718,7 +720,7 @@ double Simulation::contact_strain_energy() const {
       const double U = rsum - std::sqrt(norm2(p.position[j] - p.position[i]));
       const ContactHistory& h = neighbors_.history[k];
       block += normal_response(model, pair_table_(p.material[i], p.material[j]), ri * rj / rsum, U).energy +
-               (h.shear_stiffness > 0.0 ? dot(h.shear, h.shear) / (2.0 * h.shear_stiffness) : 0.0);
+               shear_spring_energy(h);
     }
     strain += block;
   }
@@ -730,8 +732,7 @@ double Simulation::contact_strain_energy() const {
       const double s = w.distance(p.position[i]), r = p.radius[i];
       if (s >= r || !w.covers(p.position[i])) continue;
       const ContactHistory& h = w.history[c];
-      strain += normal_response(model, wall_props_[wi * nmat + p.material[i]], r, r - s).energy +
-                (h.shear_stiffness > 0.0 ? dot(h.shear, h.shear) / (2.0 * h.shear_stiffness) : 0.0);
+      strain += normal_response(model, wall_props_[wi * nmat + p.material[i]], r, r - s).energy + shear_spring_energy(h);
     }
   }
   return strain;

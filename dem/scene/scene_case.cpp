@@ -8,6 +8,7 @@
 #include <map>
 #include <random>
 #include <sstream>
+#include <utility>
 
 #include "contact/viscous_damping.hpp"
 #include "io/checked_table.hpp"
@@ -132,6 +133,7 @@ const KeySchema& scene_case_keys() {
      {"contact.friction_limit", "string", "\"elastic\"", "\"elastic\", \"total\"", "Coulomb limit \\|F_s\\| <= μ F_n with F_n the elastic normal force (PFC3D 3.1, the report's model) or the total one, elastic + viscous (LAMMPS GRANULAR, textbook impact solutions; Chung & Ooi 2011)"},
      {"contact.wall_law", "string", "\"rigid_hertz\"", "\"rigid_hertz\", \"pfc3d_3_1\"", "ball-wall contact law: the rigid plane F = 4/3 E/(1−ν²) √R U^(3/2) (textbook Hertz), or PFC3D 3.1's ball-ball law with the ball's properties and R̃ = R, F = 2G√(2R)/(3(1−ν)) U^(3/2) (report Eq. 8; 2.83x softer)"},
      {"contact.wall_torque_arm", "string", "\"contact_point\"", "\"contact_point\", \"radius\"", "lever arm of a ball-wall force: the distance to the wall plane R − U (the force acts at the contact point), or R (rigid-body impact theory)"},
+     {"contact.ball_torque_arm", "string", "\"contact_point\"", "\"contact_point\", \"radius\"", "lever arm of a ball-ball force about each centre: the distance to the middle of the overlap R − U/2, or R (rigid-body impact theory)"},
      {"material[].name", "string", "required", "unique", "referenced by particles"}},
     elastic_material_keys("material[].", "0", "ball-ball Coulomb μ (a pair uses the smaller of its two)"),
     {{"material[].damping_ratio", "number", "0", "[0, 1]", "viscous damping β, fraction of critical (needs `contact.damping = \"viscous\"`)"},
@@ -197,8 +199,8 @@ void read_contact_model(CheckedTable& top, ContactModel& model) {
     model.friction_limit = fl == "elastic" ? FrictionLimit::kElastic : FrictionLimit::kTotal;
     model.wall_law = ct->string("wall_law", "rigid_hertz", {"rigid_hertz", "pfc3d_3_1"}) == "rigid_hertz" ? WallLaw::kRigidHertz
                                                                                                           : WallLaw::kPfc31;
-    const std::string arm = ct->string("wall_torque_arm", "contact_point", {"contact_point", "radius"});
-    model.wall_torque_arm = arm == "contact_point" ? WallTorqueArm::kContactPoint : WallTorqueArm::kRadius;
+    for (auto [key, arm] : {std::pair{"wall_torque_arm", &model.wall_torque_arm}, std::pair{"ball_torque_arm", &model.ball_torque_arm}})
+      *arm = ct->string(key, "contact_point", {"contact_point", "radius"}) == "contact_point" ? TorqueArm::kContactPoint : TorqueArm::kRadius;
     ct->finish();
   }
 
