@@ -654,6 +654,65 @@ TEST(Robustness, CrushTestsThatCannotEndAreRefused) {
   fs::remove_all(d);
 }
 
+// Issue 30: the oedometer and the virtual material tests refuse, like crush, what cannot end or
+// whose steps round to nothing, in check and in the command alike, before anything is written,
+// naming the file and the key: a platen at 1e-300 m/s; a load step's loading substep of 1e300 s
+// or of less than half a time step; a rest substep that rounds to no step; a platen too slow to
+// reach the final height within max_load_steps; a sedimentation allowed 1e300 s or given a fixed
+// step far above the clumps' stable one (it blew up: exit 4 at step 200); a calibration platen
+// at 1e-300 m/s (an ETA of 300 digits), a settling of 1e300 s, and a fixed step far above the
+// critical one (was exit 3, an internal error).
+TEST(Robustness, OedometerAndCalibrationRunsThatCannotEndAreRefused) {
+  const fs::path d = scratch("cannot_end_protocols");
+  auto case_from = [&](const std::string& file, const std::string& rel, const std::string& abs) {
+    std::string t = slurp(kSrc + "/" + file);
+    EXPECT_NE(t.find(rel), std::string::npos) << file;
+    if (t.find(rel) != std::string::npos) t.replace(t.find(rel), rel.size(), abs);  // the probes live in the scratch folder
+    return t;
+  };
+  const std::string oed = case_from("tests/cases_oedometer/tiny.toml", "../../cases/grains", kSrc + "/cases/grains");
+  const std::string cal = case_from("cases/calibration/uniaxial_reference.toml", "../specimens", kSrc + "/cases/specimens");
+  auto with = [](std::string t, const std::string& from, const std::string& to) {
+    const auto at = t.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) t.replace(at, from.size(), to);
+    return t;
+  };
+  struct Bad { const char* name; const char* command; std::string text, expect; };
+  const std::vector<Bad> bad = {
+      {"creep", "oedometer", with(oed, "platen_velocity = 0.01", "platen_velocity = 1e-300"), "compression.platen_velocity = 1e-300"},
+      {"long_load", "oedometer", with(oed, "loading_time = 0.02", "loading_time = 1e300"), "compression.loading_time = 1e+300"},
+      {"short_load", "oedometer", with(oed, "loading_time = 0.02", "loading_time = 1e-9"), "compression.loading_time = 1e-09 s is shorter than half a time step"},
+      {"short_rest", "oedometer", with(oed, "rest_time = 0.002", "rest_time = 1e-8"), "compression.rest_time = 1e-08 s is shorter"},
+      {"load_steps", "oedometer", with(oed, "platen_velocity = 0.01", "platen_velocity = 1e-5"), "compression.max_load_steps = 1000"},
+      {"sed_time", "oedometer", with(oed, "[series]", "[sedimentation]\nmax_time = 1e300\n[series]"), "sedimentation.max_time = 1e+300"},
+      {"sed_step", "oedometer", with(oed, "[series]", "[sedimentation]\ntime_step = 1e-3\n[series]"), "sedimentation.time_step = 0.001 s exceeds the stable step"},
+      {"cal_creep", "calibrate", with(cal, "platen_velocity = 0.02 ", "platen_velocity = 1e-300 "), "test.platen_velocity = 1e-300"},
+      {"cal_settle", "calibrate", with(cal, "max_strain = 0.03", "max_strain = 0.03\nsettle_max_time = 1e300"), "test.settle_max_time = 1e+300"},
+      {"cal_step", "calibrate", with(cal, "max_strain = 0.03", "max_strain = 0.03\ntime_step = 1e-3"), "test.time_step = 0.001 s exceeds the critical time step"},
+  };
+  for (const Bad& b : bad) {
+    const fs::path f = d / ("case_" + std::string(b.name) + ".toml");
+    std::ofstream(f) << b.text;
+    const CliRun c = run(d, "check " + f.string());
+    EXPECT_EQ(c.rc, 1) << b.name << ": " << c.out << c.err;
+    EXPECT_NE(c.err.find(b.expect), std::string::npos) << b.name << ": " << c.err;
+    EXPECT_NE(c.err.find(f.string()), std::string::npos) << b.name << ": the message names the case file: " << c.err;
+    const CliRun r = run(d, std::string(b.command) + " " + f.string() + " --threads 1 --output " + (d / b.name).string());
+    EXPECT_EQ(r.rc, 1) << b.name << ": " << b.command << " refuses it too: " << r.err;
+    EXPECT_NE(r.err.find(b.expect), std::string::npos) << b.name << ": " << r.err;
+    EXPECT_FALSE(any_leftover(d, std::string(b.name) + ".")) << b.name << ": nothing written (no checkpoint)";
+    EXPECT_FALSE(fs::exists(d / b.name)) << b.name << ": nothing written";
+  }
+  // the unchanged cases pass (the bounds are far from real cases)
+  for (const std::string& t : {oed, cal}) {
+    std::ofstream(d / "ok.toml") << t;
+    const CliRun ok = run(d, "check " + (d / "ok.toml").string());
+    EXPECT_EQ(ok.rc, 0) << ok.err;
+  }
+  fs::remove_all(d);
+}
+
 // Checkpoint files carry the FNV-1a hash of their fields: one changed byte is "damaged", a cut
 // file "truncated", both CaseErrors naming the file; a file of the format before the hash
 // (magic, fields, magic) is still read with the same values.

@@ -6,6 +6,7 @@
 #include "io/case_error.hpp"
 #include "io/checked_table.hpp"
 #include "setup/shared_keys.hpp"
+#include "calibration/calibration_run.hpp"
 
 namespace crushlab {
 
@@ -147,6 +148,7 @@ CalibrationCase read_calibration_case(const std::string& path) {
 
   read_output_table(top, c.name, c.output_directory, c.plots);
   top.finish();
+  check_calibration_run_length(c);
   return c;
 }
 

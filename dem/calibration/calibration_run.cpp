@@ -15,6 +15,7 @@
 #include "analysis/measurement_sphere.hpp"
 #include "analysis/stress_average.hpp"
 #include "engine/simulation.hpp"
+#include "engine/time_step_policy.hpp"
 #include "io/case_error.hpp"
 #include "io/hdf5_file.hpp"
 #include "io/json_writer.hpp"
@@ -22,6 +23,7 @@
 #include "io/svg_plot.hpp"
 #include "io/vtk_writer.hpp"
 #include "setup/love_weber.hpp"
+#include "setup/run_length.hpp"
 
 namespace crushlab {
 
@@ -88,6 +90,16 @@ struct Analysis {
   bool poisson_elastic() const { return window_records >= 3 && poisson.slope > -1 && poisson.slope < 0.5; }
 };
 
+// The time-step policy of test.time_step; a fixed step above the critical estimate is a case error
+// (exit 1), at set-up or when re-checked during the loading.
+void apply_test_time_step(const CalibrationCase& c, Simulation& sim) {
+  try {
+    apply_time_step_policy(sim, c.time_step, "test.time_step");
+  } catch (const TimeStepError& e) {
+    throw CaseError(c.file + ": " + e.what());
+  }
+}
+
 // --- step 1 ---------------------------------------------------------------------------------------
 void build_specimen(const CalibrationCase& c, Simulation& sim, Geometry& G) {
   sim.materials = {c.material};
@@ -131,9 +143,7 @@ void build_specimen(const CalibrationCase& c, Simulation& sim, Geometry& G) {
   sim.walls[kTop].point = {0, 0, hi + 10 * (hi - lo)};
   sim.settings.time_step = c.time_step.automatic ? 1e-12 : c.time_step.fixed;  // provisional: the policy sets it
   sim.initialize();
-  apply_time_step_policy(sim, c.time_step, "test.time_step");
-  std::printf("specimen: %zu micrograins, %zu bonds%s; time step %.3g s\n", sim.particles.size(), sim.bonds.size(),
-              c.lattice ? " (simple cubic lattice)" : "", sim.settings.time_step);
+  apply_test_time_step(c, sim);
 }
 
 // --- step 2 ---------------------------------------------------------------------------------------
@@ -313,7 +323,7 @@ void load(const CalibrationCase& c, Simulation& sim, const Geometry& G, Records&
     if (strain >= c.max_strain) break;
     if (c.stop_below_peak > 0 && peak > 0 && f < c.stop_below_peak * peak &&
         R["broken_ratio_tension"].back() + R["broken_ratio_shear"].back() >= std::max(1e-300, c.stop_min_broken)) break;
-    if (steps % 1000 < c.record_interval) apply_time_step_policy(sim, c.time_step, "test.time_step");
+    if (steps % 1000 < c.record_interval) apply_test_time_step(c, sim);
     if (o.progress && seconds_since(last_print) > 10) {
       last_print = Clock::now();
       const double frac = (sim.time() - t0) / t_end, el = seconds_since(start);
@@ -514,6 +524,25 @@ void write_plots(const CalibrationCase& c, const Geometry& G, const Records& R, 
 
 }  // namespace
 
+void check_calibration_run_length(const CalibrationCase& c) {
+  Simulation sim;
+  Geometry G;
+  build_specimen(c, sim, G);
+  const double dt = sim.settings.time_step;
+  const auto g = short_number;
+  check_run_steps(c.file, "test.settle_max_time = " + g(c.settle_max_time) + " s", c.settle_max_time / dt, dt,
+                  "(test.time_step)", "settle_max_time <= " + g(kMaxRunSteps * dt) + " s");
+  double lo = 1e300, hi = -1e300;
+  for (std::size_t i = 0; i < sim.particles.size(); ++i)
+    lo = std::min(lo, sim.particles.position[i].z - sim.particles.radius[i]),
+    hi = std::max(hi, sim.particles.position[i].z + sim.particles.radius[i]);
+  const bool brazilian = c.test == CalibrationTest::kBrazilian;
+  const double travel = c.max_strain * (brazilian ? G.diameter : hi - lo);
+  check_run_steps(c.file, "test.platen_velocity = " + g(c.platen_velocity) + " m/s", travel / (c.platen_velocity * dt), dt,
+                  std::string("(test.time_step) to max_strain x ") + (brazilian ? "D" : "h0") + " = " + g(travel) + " m",
+                  "platen_velocity >= " + g(travel / (kMaxRunSteps * dt)) + " m/s at this time step, or a smaller max_strain");
+}
+
 std::string run_calibration(const CalibrationCase& c, const CalibrationOptions& o) {
   const std::string dir = o.output_dir.empty() ? c.output_directory : o.output_dir;
   check_results_folder(dir, o.overwrite);
@@ -528,6 +557,8 @@ std::string run_calibration(const CalibrationCase& c, const CalibrationOptions& 
   std::vector<Profile> profiles;
   std::printf("calibration %s: %s test, %d thread(s)\n", c.name.c_str(), calibration_test_name(c.test), threads);
   build_specimen(c, sim, G);
+  std::printf("specimen: %zu micrograins, %zu bonds%s; time step %.3g s\n", sim.particles.size(), sim.bonds.size(),
+              c.lattice ? " (simple cubic lattice)" : "", sim.settings.time_step);
   settle_free(c, sim);
   if (c.test == CalibrationTest::kTension) place_grips(c, sim, G);
   else place_platens(c, sim, G);

@@ -38,4 +38,10 @@ struct CalibrationOptions {
 // Returns the results folder. Throws CaseError / OutputError / RunFailed.
 std::string run_calibration(const CalibrationCase& c, const CalibrationOptions& o);
 
+// Issue 30, called by read_calibration_case (so by calibrate and crushlab check alike): the
+// specimen built as the run builds it; a fixed test.time_step above its critical estimate, a
+// settling (settle_max_time) or a loading (max_strain at platen_velocity) of more than
+// kMaxRunSteps steps is a CaseError naming the key and the bound.
+void check_calibration_run_length(const CalibrationCase& c);
+
 }  // namespace crushlab

@@ -17,6 +17,7 @@
 #include "engine/time_step_policy.hpp"
 #include "contact/pair_properties.hpp"
 #include "contact/hertz_normal.hpp"
+#include "setup/run_length.hpp"
 
 namespace crushlab {
 namespace {
@@ -365,23 +366,15 @@ CrushTestResult run_crushing_test(const CrushTestSpec& spec, long index, std::ui
 // particle-steps/s) is refused naming the keys; a fixed step above the critical estimate is
 // refused as the test itself would refuse it.
 void check_crushing_test_length(const CrushTestSpec& spec, std::uint64_t series_seed, const std::string& file) {
-  constexpr double kMaxSteps = 1e9;
   const std::uint64_t seed = crush_test_seed(series_seed, 0);
   CrushTestResult r;
   std::mt19937_64 rng(seed);
   Simulation sim;
   set_up_grain_and_platens(spec, rotate_grain(spec, rng, r), seed, sim, r);
   const double drop_dt = clump_time_step(spec, sim.clumps.mass[0]);
-  const double drop_steps = spec.drop_max_time / drop_dt;
-  auto g = [](double x) {
-    char b[40];
-    std::snprintf(b, sizeof b, "%.3g", x);
-    return std::string(b);
-  };
-  if (!(drop_steps <= kMaxSteps))
-    throw CaseError(file + ": [drop] max_time = " + g(spec.drop_max_time) + " s would take " + g(drop_steps) +
-                    " steps of the clump's " + g(drop_dt) + " s: at most " + g(kMaxSteps) + " steps are allowed (max_time <= " +
-                    g(kMaxSteps * drop_dt) + " s)");
+  const auto g = short_number;
+  check_run_steps(file, "[drop] max_time = " + g(spec.drop_max_time) + " s", spec.drop_max_time / drop_dt, drop_dt,
+                  "of the clump", "max_time <= " + g(kMaxRunSteps * drop_dt) + " s");
   sim.settings.time_step = drop_dt;
   sim.initialize();
   place_platens(spec, sim);
@@ -392,12 +385,10 @@ void check_crushing_test_length(const CrushTestSpec& spec, std::uint64_t series_
   }
   const double dt = sim.settings.time_step;
   const double travel = spec.max_strain * spec.grain_diameter;
-  const double steps = travel / (spec.platen_velocity * dt);
-  if (!(steps <= kMaxSteps))
-    throw CaseError(file + ": [compression] platen_velocity = " + g(spec.platen_velocity) + " m/s would take " + g(steps) +
-                    " steps of " + g(dt) + " s (compression.time_step) to max_strain x D = " + g(travel) + " m: at most " +
-                    g(kMaxSteps) + " steps are allowed (platen_velocity >= " + g(travel / (kMaxSteps * dt)) +
-                    " m/s at this time step, or a larger time_step / smaller max_strain)");
+  check_run_steps(file, "[compression] platen_velocity = " + g(spec.platen_velocity) + " m/s",
+                  travel / (spec.platen_velocity * dt), dt, "(compression.time_step) to max_strain x D = " + g(travel) + " m",
+                  "platen_velocity >= " + g(travel / (kMaxRunSteps * dt)) +
+                      " m/s at this time step, or a larger time_step / smaller max_strain");
 }
 
 }  // namespace crushlab

@@ -1,6 +1,7 @@
 #include "oedometer/oedometer_case.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
@@ -8,6 +9,9 @@
 #include "io/checked_table.hpp"
 #include "io/packing_file.hpp"
 #include "io/record_reader.hpp"
+#include "engine/simulation.hpp"
+#include "engine/time_step_policy.hpp"
+#include "setup/run_length.hpp"
 #include "setup/shared_keys.hpp"
 
 namespace crushlab {
@@ -92,6 +96,71 @@ void check_fits_the_box(CheckedTable& t, const GrainGeometry& g, double side) {
                   2 * reach);
     t.fail("path", b);
   }
+}
+
+// The upper bound of an automatic compression step: kRayleighFraction x the Rayleigh step of the
+// smallest micrograin, as the engine computes it (time_step_policy.hpp).
+double largest_automatic_step(const Material& m, double r_min) {
+  Simulation one;
+  one.materials = {m};
+  one.particles.add_sphere({}, r_min, m.density, 0);
+  one.settings.time_step = 1.0;
+  one.initialize();
+  return kRayleighFraction * one.critical_time_step().rayleigh;
+}
+
+// Issue 30: the phases of the run must be able to end, estimated from the case alone (run_length.hpp).
+//  - sedimentation: a fixed time_step above the clumps' stable step is refused (it blew up); at
+//    most max_time / dt steps;
+//  - compression: a load step's loading and rest substeps run round(duration / dt) steps with a
+//    fixed step (at least one each); the platen travels at least (1 - final_height_ratio) x the
+//    solid height V_s / A (h0 >= V_s / A: no specimen is denser than solid), which bounds from
+//    below the loading steps (at the largest step the run can take) and the load steps.
+void check_run_length(const OedometerCase& c) {
+  const auto g = short_number;
+  double v_solid = 0, r_min = 1e300, dt_stable = 1e300;
+  auto kind = [&](const GrainGeometry& grain, long count) {
+    double M = 0, r_max = 0;
+    for (double r : grain.radii) {
+      M += c.material.density * 4.0 / 3.0 * M_PI * r * r * r;
+      r_max = std::max(r_max, r);
+      r_min = std::min(r_min, r);
+    }
+    v_solid += count * M / c.material.density;
+    dt_stable = std::min(dt_stable, clump_time_step(c.material, M, r_max, c.gravity, 1.0));
+  };
+  for (const OedometerGrainKind& k : c.grains) kind(k.grain, k.count);
+  if (c.top_up_count > 0) kind(c.top_up_grain, c.top_up_count);
+  const std::string& f = c.file;
+  if (c.sedimentation_time_step > dt_stable)
+    throw CaseError(f + ": sedimentation.time_step = " + g(c.sedimentation_time_step) + " s exceeds the stable step " +
+                    g(dt_stable) + " s of the grains as rigid clumps on Hertzian contacts (\"auto\" takes half of it): lower it " +
+                    "or use time_step = \"auto\"");
+  const double dt_sed = c.sedimentation_time_step > 0 ? c.sedimentation_time_step : 0.5 * dt_stable;
+  check_run_steps(f, "sedimentation.max_time = " + g(c.sedimentation_max_time) + " s", c.sedimentation_max_time / dt_sed,
+                  dt_sed, "", "max_time <= " + g(kMaxRunSteps * dt_sed) + " s");
+  const bool fixed = c.time_step > 0;
+  const double dt = fixed ? c.time_step : largest_automatic_step(c.material, r_min);
+  const std::string dt_what = fixed ? "(compression.time_step)" : "(the largest automatic compression.time_step)";
+  if (fixed) {
+    check_at_least_one_step(f, "compression.loading_time", c.loading_time, dt, "compression.time_step");
+    if (c.rest_time > 0) check_at_least_one_step(f, "compression.rest_time", c.rest_time, dt, "compression.time_step", ", or 0");
+  }
+  check_run_steps(f, "compression.loading_time = " + g(c.loading_time) + " s", c.loading_time / dt, dt,
+                  dt_what + " per load step", "loading_time <= " + g(kMaxRunSteps * dt) + " s");
+  check_run_steps(f, "compression.rest_time = " + g(c.rest_time) + " s", c.rest_time / dt, dt, dt_what + " per load step",
+                  "rest_time <= " + g(kMaxRunSteps * dt) + " s");
+  const double travel = (1 - c.final_height_ratio) * v_solid / (c.side * c.side);
+  check_run_steps(f, "compression.platen_velocity = " + g(c.platen_velocity) + " m/s", travel / (c.platen_velocity * dt), dt,
+                  dt_what + " to travel at least (1 - final_height_ratio) x the solid height = " + g(travel) + " m",
+                  "platen_velocity >= " + g(travel / (kMaxRunSteps * dt)) + " m/s");
+  const double load_steps = travel / (c.platen_velocity * c.loading_time);
+  if (!(load_steps <= c.max_load_steps))
+    throw CaseError(f + ": compression.platen_velocity x loading_time = " + g(c.platen_velocity * c.loading_time) +
+                    " m per load step needs at least " + g(load_steps) + " load steps to travel (1 - final_height_ratio) x " +
+                    "the solid height = " + g(travel) + " m, more than compression.max_load_steps = " +
+                    std::to_string(c.max_load_steps) + " (platen_velocity x loading_time >= " +
+                    g(travel / c.max_load_steps) + " m, or more max_load_steps)");
 }
 
 }  // namespace
@@ -198,6 +267,7 @@ OedometerCase read_oedometer_case(const std::string& path) {
   c.plots = out.boolean("plots", true);
   out.finish();
   top.finish();
+  check_run_length(c);
   return c;
 }
 
