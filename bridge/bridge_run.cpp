@@ -1,17 +1,23 @@
 #include "bridge_run.hpp"
 #include "setup/provenance.hpp"
 
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <Eigen/Dense>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "analysis/stress_average.hpp"
@@ -237,6 +243,30 @@ std::string fem_case_text(const BridgeCase& c, const MaterialData& m, double D, 
   return t + b;
 }
 
+// Runs `exe case --output out` with stdout and stderr into `log` and returns its wait status. The
+// child dies with the bridge whatever signal ends it (PR_SET_PDEATHSIG: SIGKILL when the thread
+// that started it is gone; that thread waits for it), so a killed bridge leaves no orphan solving on.
+int run_fem_child(const std::string& exe, const std::string& case_file, const std::string& out, const std::string& log) {
+  const pid_t parent = ::getpid();
+  const pid_t pid = ::fork();
+  if (pid < 0) return -1;
+  if (pid == 0) {
+    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (::getppid() != parent) ::_exit(127);  // the parent died before the line above
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd < 0) ::_exit(127);
+    ::dup2(fd, 1);
+    ::dup2(fd, 2);
+    const char* argv[] = {exe.c_str(), case_file.c_str(), "--output", out.c_str(), nullptr};
+    ::execv(exe.c_str(), const_cast<char* const*>(argv));
+    ::_exit(127);
+  }
+  int st = 0;
+  while (::waitpid(pid, &st, 0) < 0)
+    if (errno != EINTR) return -1;
+  return st;
+}
+
 // --- step 4 -----------------------------------------------------------------------------------------
 void solve_fem(const BridgeCase& c, const BridgeOptions& o, const std::string& ck, const MaterialData& m, double D,
                std::vector<TestResult>& T, const std::string& sub = "fem") {
@@ -245,6 +275,7 @@ void solve_fem(const BridgeCase& c, const BridgeOptions& o, const std::string& c
   std::atomic<long> done{0};
   std::mutex io_mutex;
   std::string first_error;
+  bool input_or_output = false;
   const auto t0 = Clock::now();
   auto worker = [&]() {
     while (true) {
@@ -256,11 +287,20 @@ void solve_fem(const BridgeCase& c, const BridgeOptions& o, const std::string& c
         fs::create_directories(dir);
         write_text_file(dir + "/case.toml", fem_case_text(c, m, D, r, k == 0));
         fs::remove_all(out);
-        const std::string cmd = "'" + o.fem_executable + "' '" + dir + "/case.toml' --output '" + out + "' > '" + dir + "/fem.log' 2>&1";
-        const int st = std::system(cmd.c_str());
+        const int st = run_fem_child(o.fem_executable, dir + "/case.toml", out, dir + "/fem.log");
         if (!WIFEXITED(st) || WEXITSTATUS(st) != 0) {
           std::lock_guard<std::mutex> lock(io_mutex);
-          if (first_error.empty()) first_error = "test " + std::to_string(r.dem.index) + ": crushlab-fem failed (" + dir + "/fem.log)";
+          if (first_error.empty()) {
+            // exit 1: crushlab-fem could not write its output (a full disk) or refused its input:
+            // the bridge's exit 1 too, with the child's own message; anything else is a failed run
+            input_or_output = WIFEXITED(st) && WEXITSTATUS(st) == 1;
+            std::ifstream log(dir + "/fem.log");
+            std::string line, last;
+            while (std::getline(log, line))
+              if (!line.empty()) last = line;
+            first_error = "test " + std::to_string(r.dem.index) + ": crushlab-fem failed (" + dir + "/fem.log" +
+                          (last.empty() ? "" : ": " + last) + ")";
+          }
           return;
         }
       }
@@ -276,6 +316,7 @@ void solve_fem(const BridgeCase& c, const BridgeOptions& o, const std::string& c
   std::vector<std::thread> pool;
   for (long w = 0; w < std::min<long>(c.workers, static_cast<long>(T.size())); ++w) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
+  if (!first_error.empty() && input_or_output) throw OutputError(first_error + "; the solved tests are kept, continue with --resume");
   if (!first_error.empty()) throw RunFailed(first_error + "; the solved tests are kept, continue with --resume");
 }
 
@@ -366,10 +407,19 @@ double interpolate(const std::vector<double>& x, const std::vector<double>& y, d
   return y.back();
 }
 
-StressProfile stress_profile(const BridgeCase& c, const BridgeOptions& o, const std::string& ck, const MaterialData& m,
-                             const DemSeries& S) {
+// The profile's inputs, read and checked before anything is computed or written (issue 30: an
+// error of [profile] used to leave a checkpoint folder behind): the test, its half-peak contacts
+// and the series' crushing case.
+struct ProfilePlan {
   StressProfile P;
-  if (c.crush_case.empty()) return P.note = "no DEM stress profile (profile.crush_case not given)", P;
+  TestResult half;
+  std::optional<CrushCase> cc;
+};
+
+ProfilePlan plan_profile(const BridgeCase& c, const DemSeries& S) {
+  ProfilePlan plan;
+  StressProfile& P = plan.P;
+  if (c.crush_case.empty()) return P.note = "no DEM stress profile (profile.crush_case not given)", plan;
   // the test: given, or the median peak force of the valid ones
   std::vector<std::pair<long, double>> v = S.valid_tests;
   std::pair<long, double> pick{-1, 0};
@@ -383,15 +433,25 @@ StressProfile stress_profile(const BridgeCase& c, const BridgeOptions& o, const 
     pick = v[(v.size() - 1) / 2];
   }
   Hdf5Reader h5(c.dem_results + "/results.h5");
-  TestResult half;
+  TestResult& half = plan.half;
   half.dem = read_dem_test(c, h5, pick.first, pick.second, "half_peak");
   contact_set(c, S.diameter, half);
   P.test = pick.first, P.force = half.dem.force_top, P.strain = half.dem.strain;
   P.axis = half.loads.front().direction;  // crushlab-fem's loading axis: its first load's direction
-  const CrushCase cc = read_crush_case(c.crush_case);
+  plan.cc = read_crush_case(c.crush_case);
+  const CrushCase& cc = *plan.cc;
   if (std::abs(cc.test.grain_diameter - S.diameter) > 1e-9 * S.diameter)
     throw CaseError(c.file + ": profile.crush_case: " + c.crush_case + " crushes grains of " + std::to_string(cc.test.grain_diameter * 1e3) +
                     " mm, the series " + std::to_string(S.diameter * 1e3) + " mm: not the case of dem.results");
+  return plan;
+}
+
+// The replay of the planned test to its half-peak record (DEM only, nothing written: a replay that
+// does not match the series is refused before any FEM solve).
+void replay_profile(const BridgeCase& c, const BridgeOptions& o, const DemSeries& S, ProfilePlan& plan) {
+  if (!plan.cc) return;
+  StressProfile& P = plan.P;
+  const CrushCase& cc = *plan.cc;
   if (o.progress) std::fprintf(stderr, "  stress profile: replaying test %ld of %s to its half-peak record (strain %.5f)\n", P.test, c.crush_case.c_str(), P.strain);
   // the replay
   std::vector<Sym3> m0, m1;
@@ -423,8 +483,14 @@ StressProfile stress_profile(const BridgeCase& c, const BridgeOptions& o, const 
     const auto [tr, ax] = transverse_and_axial(t, P.axis);
     P.s.push_back(s), P.dem_transverse.push_back(tr), P.dem_axial.push_back(ax);
   }
-  // the FEM of the same loads
-  std::vector<TestResult> one{half};
+}
+
+// The FEM of the replayed loads.
+void profile_fem(const BridgeCase& c, const BridgeOptions& o, const std::string& ck, const MaterialData& m, const DemSeries& S,
+                 ProfilePlan& plan) {
+  if (!plan.cc) return;
+  StressProfile& P = plan.P;
+  std::vector<TestResult> one{plan.half};
   solve_fem(c, o, ck, m, S.diameter, one, "profile");
   const JsonValue j = read_json_file(ck + "/profile/" + test_name(P.test) + "/fem/summary.json");
   const JsonValue& axis = j["runs"].at(0)["axis"];
@@ -432,7 +498,6 @@ StressProfile stress_profile(const BridgeCase& c, const BridgeOptions& o, const 
   for (double s : P.s)
     P.fem_transverse.push_back(interpolate(P.fem_s_all, P.fem_transverse_all, s)), P.fem_axial.push_back(interpolate(P.fem_s_all, P.fem_axial_all, s));
   P.available = true;
-  return P;
 }
 
 void write_profile(const BridgeCase& c, const DemSeries& S, const StressProfile& P, const std::string& ck, const std::string& tmp) {
@@ -585,10 +650,10 @@ std::string run_bridge(const BridgeCase& c, const BridgeOptions& o) {
   const std::string dir = o.output_dir.empty() ? c.output_directory : o.output_dir;
   const std::string ck = checkpoint_folder_path(dir);
   const bool resume = settle_checkpoint_folder(ck, dir, c.text, c.file, o.overwrite, o.resume, {}, "this bridge");
-  check_results_folder(dir, o.overwrite);
   check_output_location(dir, "results folder");
-  remove_stale_partials(dir);
   if (!fs::exists(o.fem_executable)) throw CaseError(o.fem_executable + ": missing (crushlab-fem is built with the FEM part)");
+  // every input read and checked first (the profile's too), so that an output holding one of them
+  // is refused before anything is computed or written
   const DemSeries S = read_dem_series(c);
   const MaterialData m = read_material(c);
   std::vector<TestResult> T;
@@ -598,14 +663,18 @@ std::string run_bridge(const BridgeCase& c, const BridgeOptions& o) {
     contact_set(c, S.diameter, r);
     T.push_back(r);
   }
+  ProfilePlan plan = plan_profile(c, S);
+  check_results_folder(dir, o.overwrite);
+  remove_stale_partials(dir);
+  replay_profile(c, o, S, plan);  // first: a replay that does not match fails fast, before any write
   if (!resume) {
-    fs::create_directories(ck);
-    write_text_file(ck + "/case.toml", c.text);
+    create_checkpoint_folder(ck, c.text);
   }
   std::printf("bridge %s: %zu tests of %s (D = %.4g mm), E = %.4g GPa, nu = %.4f, %ld worker(s)%s\n", c.name.c_str(), T.size(),
               S.name.c_str(), S.diameter * 1e3, m.E * 1e-9, m.nu, c.workers, resume ? ", resuming" : "");
   std::fflush(stdout);
-  const StressProfile P = stress_profile(c, o, ck, m, S);  // first: a replay that does not match fails fast
+  profile_fem(c, o, ck, m, S, plan);
+  const StressProfile& P = plan.P;
   solve_fem(c, o, ck, m, S.diameter, T);
   coefficients(ck, S.diameter, m, T);
   const Fits F = weibull(c, T);

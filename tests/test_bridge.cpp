@@ -8,16 +8,21 @@
 //  - a record with a tilted (frictional) pair of forces is balanced and solved; bad bridge cases
 //    exit 1 naming the key, nothing written.
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/mount.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <random>
 #include <set>
+#include <sstream>
 #include <string>
+#include <thread>
 
 #include "cli_test_helpers.hpp"
 
@@ -141,6 +146,153 @@ TEST(Bridge, SymmetricRecordReproducesTheDiametralFemSolution) {
   EXPECT_THROW(read_bridge_case((d / "bad3.toml").string()), CaseError);
   const std::set<std::string> read = bridge_case_keys().read_keys();
   for (const KeyDoc& k : bridge_case_keys().keys()) EXPECT_TRUE(read.count(k.key)) << k.key << " is documented but never read";
+  fs::remove_all(d);
+}
+
+// Issue 30: the bridge refuses what it can refuse before any FEM solve, leaving nothing behind —
+// an --output (a crushlab results folder, --overwrite) that holds its DEM series (was refused
+// only after every solve, leaving <output>.checkpoint/), and errors of its [profile] table (a test
+// the series does not hold as valid, a series without the half-peak record the profile replays:
+// they left a checkpoint folder holding only the case).
+TEST(Bridge, OutputHoldingAnInputAndProfileErrorsAreRefusedBeforeAnySolve) {
+  const fs::path d = fs::temp_directory_path() / ("crushlab_bridge_early_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d / "res");
+  std::ofstream(d / "res" / ".crushlab-results") << "";  // a results folder crushlab wrote
+  const double D = 3e-3, R = 0.5 * D, r = 0.25e-3, F = 100.0;
+  write_series(d / "res" / "series", D, {{0, 0, -R + r}, {0, 0, R - r}}, {{0, 0, F}, {0, 0, -F}}, r);
+  const std::string head = "[dem]\nresults = \"res/series\"\n[material]\nyoung_modulus = 30e9\npoisson_ratio = 0.2\n"
+                           "[fem]\nfe_degree = 1\nglobal_refinements = 0\nlocal_refinements = 0\n";
+  std::ofstream(d / "bridge.toml") << head;
+  EXPECT_EQ(run("bridge " + (d / "bridge.toml").string() + " --output " + (d / "res").string() + " --overwrite --quiet", d / "log1"), 1);
+  EXPECT_NE(slurp(d / "log1").find("series"), std::string::npos) << slurp(d / "log1");
+  EXPECT_FALSE(fs::exists(d / "res.checkpoint")) << "nothing left behind";
+  EXPECT_TRUE(fs::exists(d / "res" / "series" / "results.h5")) << "the input is untouched";
+  std::ofstream(d / "crush_3mm.toml") << slurp(std::string(CRUSHLAB_SOURCE_DIR) + "/tests/cases_crush/short_2mm.toml");
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {"[profile]\ncrush_case = \"crush_3mm.toml\"\ntest = 5\n", "profile.test = 5 is not a valid test"},
+      {"[profile]\ncrush_case = \"crush_3mm.toml\"\n", "half_peak/wall missing"}};  // the synthetic series has no half-peak record
+  for (const auto& [profile, expect] : bad) {
+    std::ofstream(d / "bad.toml") << head << profile;
+    EXPECT_EQ(run("bridge " + (d / "bad.toml").string() + " --output " + (d / "o").string() + " --quiet", d / "log2"), 1) << profile;
+    EXPECT_NE(slurp(d / "log2").find(expect), std::string::npos) << slurp(d / "log2");
+    EXPECT_FALSE(fs::exists(d / "o.checkpoint")) << profile << ": no checkpoint folder left";
+    EXPECT_FALSE(fs::exists(d / "o")) << profile;
+  }
+  fs::remove_all(d);
+}
+
+namespace {
+
+// The processes below `root` (children, grandchildren, ...), from /proc.
+std::vector<pid_t> descendants(pid_t root) {
+  std::vector<std::pair<pid_t, pid_t>> parent_of;  // (pid, ppid)
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string name = e.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream st(e.path() / "stat");
+    std::string line;
+    if (!std::getline(st, line) || line.rfind(')') == std::string::npos) continue;
+    std::istringstream rest(line.substr(line.rfind(')') + 2));
+    char state;
+    pid_t ppid;
+    if (rest >> state >> ppid) parent_of.push_back({std::stoi(name), ppid});
+  }
+  std::vector<pid_t> out{root};
+  for (std::size_t k = 0; k < out.size(); ++k)
+    for (const auto& [pid, ppid] : parent_of)
+      if (ppid == out[k]) out.push_back(pid);
+  out.erase(out.begin());
+  return out;
+}
+
+bool alive(pid_t pid) {
+  std::ifstream st("/proc/" + std::to_string(pid) + "/stat");
+  std::string line;
+  if (!std::getline(st, line) || line.rfind(')') == std::string::npos) return false;
+  return line[line.rfind(')') + 2] != 'Z';  // a zombie has ended
+}
+
+}  // namespace
+
+// Issue 30: a bridge killed while crushlab-fem solves takes the solver with it (whatever the
+// signal: the child's PR_SET_PDEATHSIG); it used to run on as an orphan. The wait for the child's
+// end is a bound on a kill, not a timing of the code (it ends at once when it works).
+TEST(Bridge, AKilledBridgeLeavesNoFemChildRunning) {
+  const fs::path d = fs::temp_directory_path() / ("crushlab_bridge_kill_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  const double D = 3e-3, R = 0.5 * D, r = 0.25e-3, F = 100.0;
+  write_series(d / "series", D, {{0, 0, -R + r}, {0, 0, R - r}}, {{0, 0, F}, {0, 0, -F}}, r);
+  std::ofstream(d / "bridge.toml") << "[dem]\nresults = \"series\"\n[material]\nyoung_modulus = 30e9\npoisson_ratio = 0.2\n"
+                                      "[fem]\nfe_degree = 3\nglobal_refinements = 3\nlocal_refinements = 0\n";
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string c = (d / "bridge.toml").string(), o = (d / "out").string(), log = (d / "log").string();
+    if (!std::freopen(log.c_str(), "w", stdout) || !std::freopen(log.c_str(), "a", stderr)) ::_exit(127);
+    ::execl(CRUSHLAB_BINARY, CRUSHLAB_BINARY, "bridge", c.c_str(), "--output", o.c_str(), "--quiet", static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  std::vector<pid_t> children;
+  for (int k = 0; k < 6000 && children.empty(); ++k) {  // until the solver runs (at most 10 min)
+    for (pid_t c : descendants(pid)) {
+      std::ifstream comm("/proc/" + std::to_string(c) + "/comm");
+      std::string name;
+      if (std::getline(comm, name) && name == "crushlab-fem") children.push_back(c);
+    }
+    if (children.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  ASSERT_FALSE(children.empty()) << "crushlab-fem never started: " << slurp(d / "log");
+  ::kill(pid, SIGKILL);
+  int st = 0;
+  ::waitpid(pid, &st, 0);
+  bool gone = false;
+  for (int k = 0; k < 600 && !gone; ++k) {
+    gone = !alive(children[0]);
+    if (!gone) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  EXPECT_TRUE(gone) << "crushlab-fem " << children[0] << " runs on after its bridge was killed";
+  if (!gone) ::kill(children[0], SIGKILL);  // do not leave it behind
+  fs::remove_all(d);
+}
+
+// Issue 30: with no space at all, neither `run` nor `bridge` leaves an empty case.toml checkpoint
+// behind (exit 1, nothing at the output); when crushlab-fem cannot write its results (a file-size
+// limit), the bridge exits 1 like every command on a full disk (it was 4, "the run failed").
+TEST(Bridge, FullDiskIsExitOneAndLeavesNoEmptyCheckpoint) {
+  const fs::path d = fs::temp_directory_path() / ("crushlab_bridge_disk_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d / "disk");
+  const double D = 3e-3, R = 0.5 * D, r = 0.25e-3, F = 100.0;
+  write_series(d / "series", D, {{0, 0, -R + r}, {0, 0, R - r}}, {{0, 0, F}, {0, 0, -F}}, r);
+  std::ofstream(d / "bridge.toml") << "[dem]\nresults = \"series\"\n[material]\nyoung_modulus = 30e9\npoisson_ratio = 0.2\n"
+                                      "[fem]\nfe_degree = 1\nglobal_refinements = 0\nlocal_refinements = 0\n";
+  std::ofstream(d / "scene.toml") << "[simulation]\nduration = 1e-8\ntime_step = 1e-8\n[[material]]\nname = \"q\"\n"
+                                     "young_modulus = 90e9\npoisson_ratio = 0.08\ndensity = 2650.0\n[[particle]]\nmaterial = \"q\"\n"
+                                     "position = [0, 0, 0]\nradius = 1e-4\n";
+  // the FEM's results beyond a 4 kB file-size limit (its VTU and summary): exit 1, one message
+  EXPECT_EQ(std::system(("bash -c 'ulimit -f 4; " + std::string(CRUSHLAB_BINARY) + " bridge " + (d / "bridge.toml").string() +
+                         " --output " + (d / "lim").string() + " --quiet > " + (d / "log0").string() + " 2>&1'").c_str()) >> 8, 1)
+      << slurp(d / "log0");
+  EXPECT_NE(slurp(d / "log0").find("crushlab-fem failed"), std::string::npos) << slurp(d / "log0");
+  EXPECT_FALSE(fs::exists(d / "lim"));
+  if (::geteuid() != 0 || ::mount("tmpfs", (d / "disk").c_str(), "tmpfs", 0, "size=256k") != 0) {
+    fs::remove_all(d);
+    GTEST_SKIP() << "the no-space part needs root and tmpfs";
+  }
+  {  // fill it to the last byte
+    std::ofstream ballast(d / "disk" / "ballast", std::ios::binary);
+    const std::string block(4096, 'x');
+    while (ballast.write(block.data(), block.size())) {}
+  }
+  for (const std::string cmd : {"run " + (d / "scene.toml").string(), "bridge " + (d / "bridge.toml").string()}) {
+    const int rc = run(cmd + " --output " + (d / "disk" / "out").string() + " --quiet", d / "log1");
+    EXPECT_EQ(rc, 1) << cmd << ": " << slurp(d / "log1");
+    EXPECT_FALSE(fs::exists(d / "disk" / "out.checkpoint")) << cmd << ": a checkpoint without its case is left";
+    EXPECT_FALSE(fs::exists(d / "disk" / "out")) << cmd;
+  }
+  ::umount((d / "disk").c_str());
   fs::remove_all(d);
 }
 

@@ -206,7 +206,23 @@ void write_text_file(const std::string& path, const std::string& text) {
   f << text;
   f.flush();
   f.close();
-  if (!f) throw OutputError(path + ": write failed (disk full?)");
+  if (!f) {
+    std::error_code ec;
+    fs::remove(path, ec);  // no empty or cut file is left for a reader to take as complete
+    throw OutputError(path + ": write failed (disk full?)");
+  }
+}
+
+void create_checkpoint_folder(const std::string& ck, const std::string& case_text) {
+  std::error_code ec;
+  fs::create_directories(ck, ec);
+  if (ec) throw OutputError(ck + ": cannot create the checkpoint folder: " + ec.message());
+  try {
+    write_text_file(ck + "/case.toml", case_text);
+  } catch (...) {
+    fs::remove_all(ck, ec);  // this run created it: a folder without its case is not left behind
+    throw;
+  }
 }
 
 void sync_file(const std::string& path) {

@@ -89,6 +89,10 @@ bool settle_checkpoint_folder(const std::string& ck, const std::string& dir, con
                               const std::vector<std::string>& required, const std::string& what,
                               const std::vector<std::string>& may_change = {});
 
+// A new checkpoint folder ck holding case.toml (the run's case text); when that cannot be written
+// (a full disk) ck is removed again and the OutputError passed on: no empty case.toml is left.
+void create_checkpoint_folder(const std::string& ck, const std::string& case_text);
+
 // While alive, a checkpoint folder that an exception leaves without `state` (a run that failed
 // before its first checkpoint: nothing to resume) is removed, so that the next run is not told
 // to --resume it.

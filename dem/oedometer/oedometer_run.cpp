@@ -718,8 +718,7 @@ std::string run_oedometer(const OedometerCase& c, const OedometerOptions& o) {
       std::printf("resuming %s in %s at t = %.4f s\n", c.name.c_str(),
                   s.phase == kSedimentation ? "the sedimentation" : "the top-up settling", s.sim.time());
   } else {
-    fs::create_directories(ck);
-    write_text_file(ck + "/case.toml", c.text);
+    create_checkpoint_folder(ck, c.text);
     std::printf("oedometer %s: box %.3g mm, %d thread(s)\n", c.name.c_str(), c.side * 1e3, threads);
     std::mt19937_64 rng(c.seed);
     place_grains_in_cell_grid(c, s, rng);
