@@ -317,6 +317,17 @@ TEST(SizeEffect, ReadsSeriesFoldersAndFitsTheExponent) {
   EXPECT_TRUE(fs::exists(root + "/out/size_effect.svg"));
   EXPECT_THROW(run_size_effect(dirs, root + "/out", false), CaseError);  // never overwritten silently
   EXPECT_THROW(read_series_table(root + "/nothing"), CaseError);
+  // issue 30: a file cut inside a quoted field (its row has the header's field count) is refused
+  {
+    std::ofstream f(dirs[0] + "/tests.csv", std::ios::app);
+    f << "100,1.0," << 1.0 / (2e-3 * 2e-3) << ",1,\"val";
+  }
+  try {
+    read_series_table(dirs[0]);
+    ADD_FAILURE() << "a row cut inside its quoted field was read";
+  } catch (const CaseError& e) {
+    EXPECT_NE(std::string(e.what()).find("line 23: a quoted field does not end"), std::string::npos) << e.what();
+  }
   fs::remove_all(root);
 }
 

@@ -184,6 +184,16 @@ TEST(Oedometer, TinySpecimenSettlesCompressesAndResumesBitIdentically) {
   ::kill(pid, SIGKILL);
   ::waitpid(pid, nullptr, 0);
   ASSERT_FALSE(fs::exists(out / "records.csv"));
+  // issue 30: the same checkpoint without its first snapshot is refused on --resume (it wrote a
+  // results folder the report then refused), naming the file; nothing written
+  const fs::path cut = d / "cut";
+  fs::copy(out.string() + ".checkpoint", cut.string() + ".checkpoint", fs::copy_options::recursive);
+  fs::remove(cut.string() + ".checkpoint/step_0000.h5");
+  EXPECT_EQ(run("oedometer " + kCase + " --output " + cut.string() + " --load-steps 3 --threads 1 --resume", d / "log2c"), 1)
+      << slurp(d / "log2c");
+  EXPECT_NE(slurp(d / "log2c").find("step_0000.h5: missing"), std::string::npos) << slurp(d / "log2c");
+  EXPECT_FALSE(fs::exists(cut));
+  fs::remove_all(cut.string() + ".checkpoint");
   ASSERT_EQ(run("oedometer " + kCase + " --output " + out.string() + " --load-steps 3 --threads 1 --resume", d / "log2"), 0)
       << slurp(d / "log2");
   EXPECT_NE(slurp(d / "log2").find("resuming"), std::string::npos);

@@ -21,8 +21,9 @@ namespace crushlab {
 namespace fs = std::filesystem;
 namespace {
 
-// Splits one CSV line (fields may be double-quoted with "" for a quote).
-std::vector<std::string> split_csv(const std::string& line) {
+// Splits one CSV line (fields may be double-quoted with "" for a quote); `closed` is false when a
+// quoted field does not end on the line (a file cut inside it).
+std::vector<std::string> split_csv(const std::string& line, bool& closed) {
   std::vector<std::string> out(1);
   bool quoted = false;
   for (std::size_t k = 0; k < line.size(); ++k) {
@@ -39,6 +40,7 @@ std::vector<std::string> split_csv(const std::string& line) {
       out.back() += c;
     }
   }
+  closed = !quoted;
   return out;
 }
 
@@ -53,7 +55,8 @@ SeriesTable read_series_table(const std::string& directory) {
   if (!f) throw CaseError(path + ": cannot open (not a crushing series folder from `crushlab crush`?)");
   std::string line;
   std::getline(f, line);
-  const std::vector<std::string> head = split_csv(line);
+  bool closed = true;
+  const std::vector<std::string> head = split_csv(line, closed);
   std::map<std::string, std::size_t> col;
   for (std::size_t k = 0; k < head.size(); ++k) col[head[k]] = k;
   for (const char* need : {"peak_force_N", "strength_Pa", "valid"})
@@ -63,7 +66,9 @@ SeriesTable read_series_table(const std::string& directory) {
   while (std::getline(f, line)) {
     ++lineno;
     if (line.empty()) continue;
-    const std::vector<std::string> v = split_csv(line);
+    const std::vector<std::string> v = split_csv(line, closed);
+    if (!closed)  // strict: a row cut inside a quoted field is not a complete row
+      throw CaseError(path + ": line " + std::to_string(lineno) + ": a quoted field does not end on its line (the file is cut?)");
     if (v.size() != head.size())
       throw CaseError(path + ": line " + std::to_string(lineno) + ": " + std::to_string(v.size()) + " fields, header has " +
                       std::to_string(head.size()));

@@ -711,6 +711,13 @@ std::string run_oedometer(const OedometerCase& c, const OedometerOptions& o) {
   const StatelessCheckpointGuard guard(ck, "state.bin");
   if (resume) {
     read_checkpoint_file(ck + "/state.bin", kMagic, "crushlab oedometer checkpoint", [&](BinaryIn& i) { s.visit(i); });
+    // strict (issue 30): a compression checkpoint holds the snapshot of every load step done,
+    // from step 0 (the released specimen) on; one missing gives results the report refuses
+    for (long k = 0; s.phase == kCompression && k <= s.load_steps_done; ++k)
+      if (!fs::exists(ck + "/" + step_name(k) + ".h5"))
+        throw CaseError(ck + "/" + step_name(k) + ".h5: missing: the checkpoint after load step " +
+                        std::to_string(s.load_steps_done) + " holds no snapshot of load step " + std::to_string(k) +
+                        ", it cannot be resumed" + kStartAfreshHint);
     s.sim.restored();
     if (s.phase == kCompression)
       std::printf("resuming %s after load step %ld (h = %.4f mm)\n", c.name.c_str(), s.load_steps_done, height(s.sim) * 1e3);
