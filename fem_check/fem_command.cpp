@@ -533,7 +533,9 @@ int run_fem_command(const std::vector<std::string>& args) {
       const GrainResults r = solve_grain_problem(run.prm);
       const Reference ref = reference_for(c, run.prm);
       if (root) {
-        std::cout << "  dofs " << r.n_dofs << ", CG " << r.cg_iterations << " it, " << r.total_seconds << " s; centre "
+        std::cout << "  dofs " << r.n_dofs << ", "
+                  << (r.direct_solver ? std::string("direct solver (MUMPS)") : "CG " + std::to_string(r.cg_iterations) + " it")
+                  << ", " << r.total_seconds << " s; centre "
                   << r.centre_transverse / r.jaeger_stress << " x Jaeger";
         if (!r.axis_max_resolved)
           std::cout << " (axis maximum not resolved: " << r.axis_max_cells_below_surface << " cells below the surface)";

@@ -1,7 +1,8 @@
 #!/bin/bash
 # ctest series.MpiRanksGiveTheSameSeries: a crushing series over 2 MPI ranks writes the same
-# tests.csv (all columns but the wall time) as one process, and a run killed after its first
-# finished test resumes over the ranks to the same table.
+# tests.csv (all columns but the wall time) as one process, its progress counts all 3 tests on
+# every rank, and a run killed after its first finished test resumes over the ranks to the same
+# table.
 #   usage: mpi_series.sh <crushlab binary> <case.toml> <work dir>
 set -euo pipefail
 bin=$1 case=$2 work=$3
@@ -10,7 +11,10 @@ mpi=(mpirun --oversubscribe -np 2)
 [ "$(id -u)" = 0 ] && mpi=(mpirun --allow-run-as-root --oversubscribe -np 2)
 strip() { sed 's/,[^,]*$//' "$1"; }   # the last column is the test's wall time
 "$bin" crush "$case" --tests 3 --workers 1 --output "$work/one" --quiet > "$work/one.log" 2>&1
-"${mpi[@]}" "$bin" crush "$case" --tests 3 --workers 1 --output "$work/two" --quiet > "$work/two.log" 2>&1
+"${mpi[@]}" "$bin" crush "$case" --tests 3 --workers 1 --output "$work/two" > "$work/two.log" 2>&1
+# the progress of every rank counts the series' tests, not its share (issue 30: "[2/2]" of 4)
+grep -q '/3\] test' "$work/two.log" || { echo "FAIL: no progress line counting the 3 tests"; cat "$work/two.log"; exit 1; }
+if grep -Eq '/[12]\] test' "$work/two.log"; then echo "FAIL: a progress line counts one rank's share"; cat "$work/two.log"; exit 1; fi
 diff <(strip "$work/one/tests.csv") <(strip "$work/two/tests.csv") || { echo "FAIL: 2 ranks differ from 1 process"; exit 1; }
 grep -q '"workers": 2' "$work/two/summary.json" || { echo "FAIL: summary.json does not count the workers of both ranks"; exit 1; }
 # killed after the first finished test, resumed over the ranks

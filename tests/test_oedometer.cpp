@@ -137,6 +137,22 @@ void check_report(const fs::path& d, const fs::path& results, const std::string&
     EXPECT_FALSE(fs::exists(d / "rbad")) << args;
   }
   EXPECT_EQ(run("oedometer-report " + results.string() + " --overwrite", d / "rlog8"), 0) << slurp(d / "rlog8");
+  // issue 30: a disk that fills while the plots are converted to PNG (a converter leaving an empty
+  // file and saying success, or a cut one and failing) is exit 1 with nothing written
+  const fs::path fake = d / "fakebin";
+  fs::create_directories(fake);
+  for (const auto& [body, name] : std::vector<std::pair<std::string, std::string>>{
+           {"while [ $# -gt 1 ]; do [ \"$1\" = -o ] && : > \"$2\"; shift; done; exit 0", "empty"},
+           {"while [ $# -gt 1 ]; do [ \"$1\" = -o ] && printf '\\211PNG\\r\\n\\032\\nabc' > \"$2\"; shift; done; exit 1", "incomplete"}}) {
+    std::ofstream(fake / "rsvg-convert") << "#!/bin/sh\n" << body << "\n";
+    fs::permissions(fake / "rsvg-convert", fs::perms::owner_all);
+    const fs::path out = d / ("rpng_" + name), log = d / ("rlog_png_" + name);
+    const int st = std::system(("PATH=" + fake.string() + ":$PATH " + kBin + " oedometer-report " + results.string() + " --output " +
+                                out.string() + " > " + log.string() + " 2>&1").c_str());
+    EXPECT_EQ(WIFEXITED(st) ? WEXITSTATUS(st) : -1, 1) << name << ": " << slurp(log);
+    EXPECT_NE(slurp(log).find(".png: rsvg-convert left it " + name), std::string::npos) << slurp(log);
+    EXPECT_FALSE(fs::exists(out)) << name;
+  }
 }
 
 }  // namespace
@@ -147,6 +163,13 @@ TEST(Oedometer, TinySpecimenSettlesCompressesAndResumesBitIdentically) {
   fs::create_directories(d);
   ASSERT_EQ(run("oedometer " + kCase + " --output " + (d / "straight").string() + " --load-steps 3 --threads 1", d / "log1"), 0)
       << slurp(d / "log1");
+  // issue 30: stdout (the header lines) is flushed before each progress line (stderr) — in one file
+  // the headers come first
+  const std::string log1 = slurp(d / "log1");
+  ASSERT_NE(log1.find("cell grid:"), std::string::npos) << log1;
+  for (const char* progress : {"  sedimentation: t =", "[load step"})
+    if (log1.find(progress) != std::string::npos) EXPECT_LT(log1.find("cell grid:"), log1.find(progress)) << log1;
+  EXPECT_LT(log1.find("compression: "), log1.find("[load step")) << log1;
   const std::string summary = slurp(d / "straight" / "summary.json");
   const double weight = json_number(summary, "weight_N"), base = json_number(summary, "base_force_N");
   std::printf("  weight %.9g N, base force %.9g N\n", weight, base);

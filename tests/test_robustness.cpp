@@ -713,6 +713,37 @@ TEST(Robustness, OedometerAndCalibrationRunsThatCannotEndAreRefused) {
   fs::remove_all(d);
 }
 
+// Issue 30, honest states: a scene whose stop criterion (stop_at_equilibrium) is not met by the end
+// of its duration says so (summary.json status "incomplete", its stop reason, a warning on the
+// terminal; exit 0, the results are written) and a scene without dumps announces and leaves no
+// dumps/ folder; the FEM names the direct solver instead of printing "CG 0 it".
+TEST(Robustness, UnmetStopCriteriaEmptyDumpsAndTheDirectSolverAreReportedAsTheyAre) {
+  const fs::path d = scratch("honest");
+  std::string text = slurp(kSrc + "/cases/settling_pack.toml");
+  const std::string dur = "duration = 0.3 ";
+  ASSERT_NE(text.find(dur), std::string::npos);
+  text.replace(text.find(dur), dur.size(), "duration = 2e-4 ");  // far too short to settle
+  std::ofstream(d / "short.toml") << text;
+  CliRun r = run(d, "run " + (d / "short.toml").string() + " --threads 1 --output " + (d / "out").string());
+  EXPECT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.err.find("simulation.stop_at_equilibrium = 0.0001 was not met"), std::string::npos) << r.err;
+  const std::string summary = slurp(d / "out" / "summary.json");
+  EXPECT_NE(summary.find("\"status\": \"incomplete\""), std::string::npos) << summary;
+  EXPECT_NE(summary.find("duration reached before equilibrium"), std::string::npos) << summary;
+  EXPECT_FALSE(fs::exists(d / "out" / "dumps")) << "no dumps were asked for";
+  EXPECT_EQ(r.out.find("dumps/"), std::string::npos) << r.out;
+  // the FEM of a small diametral case (direct solver below direct_max_dofs)
+  std::ofstream(d / "fem.toml") << "[grain]\ndiameter = 3e-3\nyoung_modulus = 30e9\npoisson_ratio = 0.2\n"
+                                   "[mesh]\nfe_degree = 1\nglobal_refinements = 0\nlocal_refinements = 0\n"
+                                   "[load]\ntype = \"diametral\"\nforce = 100\nprofile = \"uniform\"\ncontact_radius = 2.5e-4\n"
+                                   "[output]\nvtu = false\n";
+  r = run(d, "fem " + (d / "fem.toml").string() + " --output " + (d / "fem").string());
+  EXPECT_EQ(r.rc, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("direct solver (MUMPS)"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("CG 0 it"), std::string::npos) << r.out;
+  fs::remove_all(d);
+}
+
 // Checkpoint files carry the FNV-1a hash of their fields: one changed byte is "damaged", a cut
 // file "truncated", both CaseErrors naming the file; a file of the format before the hash
 // (magic, fields, magic) is still read with the same values.

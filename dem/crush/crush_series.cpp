@@ -163,10 +163,19 @@ std::vector<long> load_checkpoints(const CrushCase& c, const std::string& ck, lo
 }
 
 // Runs the tests `todo` on `workers` threads (each test single-threaded and deterministic),
-// checkpointing each finished test, with progress and ETA.
+// checkpointing each finished test, with progress and ETA. Over MPI ranks `todo` is this rank's
+// share of `series` (the tests of the run on all ranks): the progress counts the tests of `series`
+// finished on every rank (their checkpoints in the shared folder) against all of them (issue 30:
+// it showed "[2/2]" for a 4-test series).
 void run_tests(const CrushCase& c, const CrushOptions& o, const std::string& ck, const std::vector<long>& todo,
-               int workers, CrushSeriesResult& out) {
+               const std::vector<long>& series, int workers, CrushSeriesResult& out) {
   const long n_run = static_cast<long>(todo.size());
+  const bool shared = series.size() != todo.size();
+  auto finished_in_series = [&] {
+    long n = 0;
+    for (long i : series) n += fs::exists(ck + "/" + test_name(i) + ".bin") || fs::exists(ck + "/" + test_name(i) + ".error");
+    return n;
+  };
   std::atomic<long> next{0}, done{0};
   std::atomic<double> psteps{0.0};
   std::mutex print_mutex;
@@ -201,8 +210,9 @@ void run_tests(const CrushCase& c, const CrushOptions& o, const std::string& ck,
       if (o.progress) {
         std::lock_guard<std::mutex> lock(print_mutex);
         const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const long shown = shared ? std::max(k, finished_in_series()) : k, of = static_cast<long>(series.size());
         std::fprintf(stderr, "[%3ld/%ld] test %4ld: peak %.4g N at strain %.4f, %s; elapsed %s, ETA %s, %.3g particle-steps/s\n",
-                     k, n_run, i, r.peak_force, r.peak_strain, r.error.empty() ? r.judgement.reason.c_str() : r.error.c_str(),
+                     shown, of, i, r.peak_force, r.peak_strain, r.error.empty() ? r.judgement.reason.c_str() : r.error.c_str(),
                      format_duration(el).c_str(), format_duration(el * (n_run - k) / k).c_str(), psteps.load() / std::max(el, 1e-9));
       }
       out.tests[i] = std::move(r);
@@ -388,7 +398,7 @@ CrushSeriesResult run_crush_series(const CrushCase& c, const CrushOptions& o_in)
   std::string failure;
   try {
     workers = static_cast<int>(std::max<long>(1, std::min<long>(workers, static_cast<long>(mine.size()))));
-    run_tests(c, o, ck, mine, workers, out);
+    run_tests(c, o, ck, mine, todo, workers, out);
     if (several)
       for (long i : mine)
         if (!out.tests[i].error.empty()) write_text_file(ck + "/" + test_name(i) + ".error", out.tests[i].error);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <set>
 
@@ -381,8 +382,11 @@ struct PointResult {
   ClusterSizes sizes;
   GradingCurve gsd_eq9, gsd_principal;
   GradingEntropy entropy_eq9, entropy_principal;
-  std::vector<double> f_inter, f_intra;  // |F| of the contacts without a bond [N]
-  LogHistogram h_all, h_inter, h_intra;
+  // The contacts without a bond: their normal force |F . n| (n along the centre line; the report's
+  // and PFC's contact-force histograms) between clusters and inside one, and the magnitude |F|
+  // (normal and shear; up to ~12 % more at sliding contacts) of all of them [N]
+  std::vector<double> f_inter, f_intra, f_magnitude;
+  LogHistogram h_all, h_inter, h_intra, h_magnitude;
 };
 
 PointResult analyse_point(const Results& R, long k) {
@@ -406,11 +410,12 @@ PointResult analyse_point(const Results& R, long k) {
   p.entropy_principal = grading_entropy(p.sizes.principal, p.sizes.volume);
   const std::vector<ContactClass> c = classify_contacts(f, s.contact_first, s.contact_second, s.contact_bonded);
   for (std::size_t q = 0; q < c.size(); ++q) {
-    const double F = norm(s.force[q]);
+    const Vec3 d = s.x[s.contact_second[q]] - s.x[s.contact_first[q]];
+    const double F = std::abs(dot(s.force[q], d)) / norm(d), magnitude = norm(s.force[q]);
     if (c[q] == ContactClass::kBonded) ++p.bonded_contacts;
     else if (!(F > 0)) continue;  // touching without force: not on a log axis
-    else if (c[q] == ContactClass::kInterCluster) p.f_inter.push_back(F);
-    else p.f_intra.push_back(F);
+    else if (c[q] == ContactClass::kInterCluster) p.f_inter.push_back(F), p.f_magnitude.push_back(magnitude);
+    else p.f_intra.push_back(F), p.f_magnitude.push_back(magnitude);
   }
   return p;
 }
@@ -438,11 +443,11 @@ Histograms compare_histograms(std::vector<PointResult>& pts, int per_decade, con
   Histograms H;
   double lo = 1e300, hi = 0;
   for (const PointResult* p : {&initial})
-    for (const auto* v : {&p->f_inter, &p->f_intra})
+    for (const auto* v : {&p->f_inter, &p->f_intra, &p->f_magnitude})
       for (double F : *v)
         if (F > 0) lo = std::min(lo, F), hi = std::max(hi, F);
   for (const auto& p : pts)
-    for (const auto* v : {&p.f_inter, &p.f_intra})
+    for (const auto* v : {&p.f_inter, &p.f_intra, &p.f_magnitude})
       for (double F : *v)
         if (F > 0) lo = std::min(lo, F), hi = std::max(hi, F);
   if (!(hi > 0)) return H;
@@ -456,6 +461,7 @@ Histograms compare_histograms(std::vector<PointResult>& pts, int per_decade, con
     p.h_all = log_histogram(all, H.lo, H.hi, H.bins);
     p.h_inter = log_histogram(p.f_inter, H.lo, H.hi, H.bins);
     p.h_intra = log_histogram(p.f_intra, H.lo, H.hi, H.bins);
+    p.h_magnitude = log_histogram(p.f_magnitude, H.lo, H.hi, H.bins);
   }
   auto scaled = [](const std::vector<double>& a, const std::vector<double>& b, double mode) {
     std::vector<double> v;
@@ -745,7 +751,7 @@ void plot_histograms(const Analysis& A, const std::string& dir, std::vector<std:
   if (A.histograms.bins == 0) return;
   for (std::size_t i = 0; i < A.at.size(); ++i) {
     const PointResult& q = A.at[i];
-    PlotAxis ax{"contact force |F| [N]"}, ay{"number of contacts [-]"};
+    PlotAxis ax{"normal contact force F_n [N]"}, ay{"number of contacts [-]"};
     ax.log = true;
     ay.min = 0;
     ay.headroom = 0.25;
@@ -756,6 +762,7 @@ void plot_histograms(const Analysis& A, const std::string& dir, std::vector<std:
     step_line(p, q.h_all, "all without a bond (the report's histogram): " + std::to_string(q.h_all.samples), "black");
     step_line(p, q.h_inter, "between clusters: " + std::to_string(q.h_inter.samples), "#1f77b4");
     step_line(p, q.h_intra, "cracks inside a cluster: " + std::to_string(q.h_intra.samples), "#d62728", true);
+    step_line(p, q.h_magnitude, "all without a bond, |F| (normal and shear)", "#7f7f7f", true);
     const std::string name = "force_histogram_point_" + std::to_string(i + 1) + ".svg";
     p.write(dir + "/" + name);
     files.push_back(name);
@@ -980,11 +987,13 @@ void write_arrays(const Analysis& A, const std::string& path) {
     h5.write(g + "/clusters/volume", q.sizes.volume, 1, "m^3");
     h5.write(g + "/forces/between_clusters", q.f_inter, 1, "N");
     h5.write(g + "/forces/inside_clusters", q.f_intra, 1, "N");
+    h5.write(g + "/forces/magnitude", q.f_magnitude, 1, "N");
     if (!q.h_all.edges.empty()) {
       h5.write(g + "/histogram/edges", q.h_all.edges, 1, "N");
       h5.write(g + "/histogram/all", q.h_all.counts, 1, "-");
       h5.write(g + "/histogram/between_clusters", q.h_inter.counts, 1, "-");
       h5.write(g + "/histogram/inside_clusters", q.h_intra.counts, 1, "-");
+      if (!q.h_magnitude.counts.empty()) h5.write(g + "/histogram/all_magnitude", q.h_magnitude.counts, 1, "-");
     }
     h5.attribute(g, "load_step", std::to_string(q.step));
   };
@@ -1018,14 +1027,32 @@ void write_displacement_vtp(const Analysis& A, const std::string& dir, std::vect
   files.push_back("displacement.pvd");
 }
 
-// PNG copies when librsvg's converter is installed (Debian: librsvg2-bin).
+// A whole PNG file: the signature first and the IEND chunk last (a cut or empty file is not).
+bool complete_png(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::string head(8, '\0'), tail(12, '\0');
+  if (!f.read(&head[0], 8) || head != "\x89PNG\r\n\x1a\n") return false;
+  f.seekg(-12, std::ios::end);
+  return f.read(&tail[0], 12) && tail.substr(4) == std::string("IEND\xae\x42\x60\x82", 8);
+}
+
+// PNG copies when librsvg's converter is installed (Debian: librsvg2-bin). A converter that
+// refuses an SVG (no PNG) is a warning; a PNG left empty or cut (a full disk) is an OutputError:
+// the report is not written (issue 30: it exited 0 over such files).
 void convert_to_png(const std::string& dir, const std::vector<std::string>& files) {
   if (std::system("command -v rsvg-convert > /dev/null 2>&1") != 0) return;
   for (const auto& f : files)
     if (f.size() > 4 && f.substr(f.size() - 4) == ".svg") {
       const std::string svg = dir + "/" + f, png = svg.substr(0, svg.size() - 4) + ".png";
       const std::string cmd = "rsvg-convert -o '" + png + "' '" + svg + "' > /dev/null 2>&1";
-      if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "warning: rsvg-convert failed on %s (the SVG is kept)\n", svg.c_str());
+      const bool ok = std::system(cmd.c_str()) == 0;
+      if (!ok && !fs::exists(png)) {
+        std::fprintf(stderr, "warning: rsvg-convert failed on %s (the SVG is kept)\n", svg.c_str());
+        continue;
+      }
+      if (!ok || !complete_png(png))
+        throw OutputError(png + ": rsvg-convert left it " + (fs::exists(png) && fs::file_size(png) == 0 ? "empty" : "incomplete") +
+                          " (disk full?)");
     }
 }
 

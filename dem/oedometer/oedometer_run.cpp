@@ -234,6 +234,7 @@ long settle(const OedometerCase& c, State& s, const char* what, const std::strin
     }
     if (o.progress && seconds_since(last_print) > 10) {
       last_print = Clock::now();
+      std::fflush(stdout);  // the header lines (stdout) before the progress (stderr) in one file
       // what is still moving: the fastest body and the kinetic energy (a pile that creeps, a
       // grain still falling or one rattling in a void look alike in the ratios alone)
       double vmax = 0, zmax = 0;
@@ -684,6 +685,7 @@ void compress(const OedometerCase& c, State& s, const std::string& ck, const Oed
     if (c.vtp_every > 0 && k % c.vtp_every == 0) write_vtp(ck + "/" + step_name(k) + ".vtp", s);
     write_checkpoint(ck, s);
     if (o.progress) {
+      std::fflush(stdout);
       const double frac = std::min(1.0, (s.h0 - h) / (s.h0 - h_stop));
       const double el = s.compression_seconds;
       std::fprintf(stderr, "[load step %3ld] h = %.4f mm (%.1f%% of the way), sigma_z = %.4g kPa, e = %.3f, e_core = %.3f, broken %.2f%%, elapsed %s, ETA %s\n",

@@ -24,6 +24,10 @@
 
 namespace crushlab {
 namespace {
+
+// The stop reason (and summary status "incomplete") of a run whose simulation.stop_at_equilibrium
+// was not met by the end of its duration.
+const char* const kEquilibriumNotReached = "duration reached before equilibrium (simulation.stop_at_equilibrium not met)";
 // A run whose energy ledger residual exceeds this fraction of the input is reported (a warning and
 // energy_J.ledger_closes = false), not failed: the state is finite, its accuracy is in question.
 constexpr double kLedgerTolerance = 0.05;
@@ -225,7 +229,7 @@ void write_results(const std::string& dir, const SceneCase& c, const Simulation&
   j.value("case", c.name);
   j.value("case_file", c.file);
   j.value("seed", c.seed);
-  j.value("status", stop_reason.rfind("failed", 0) == 0 ? "failed" : "completed");
+  j.value("status", stop_reason.rfind("failed", 0) == 0 ? "failed" : stop_reason == kEquilibriumNotReached ? "incomplete" : "completed");
   j.value("stop_reason", stop_reason);
   j.value("particles", static_cast<long>(s.particles.size()));
   j.value("steps", s.step_count());
@@ -237,6 +241,7 @@ void write_results(const std::string& dir, const SceneCase& c, const Simulation&
   j.value("contact_model", std::string(to_string(s.settings.model.normal)) + "/" + to_string(s.settings.model.tangential) + "/" + to_string(s.settings.model.damping));
   j.value("friction_limit", to_string(s.settings.model.friction_limit));
   j.value("wall_torque_arm", to_string(s.settings.model.wall_torque_arm));
+  j.value("ball_torque_arm", to_string(s.settings.model.ball_torque_arm));
   j.value("impact_duration_estimate_s", est.impact_duration);
   j.value("steps_per_impact", std::isfinite(est.impact_duration) ? est.impact_duration / s.settings.time_step : -1.0);
   j.begin_object("energy_J");
@@ -436,6 +441,7 @@ std::string run_loop(SceneCase& c, const RunOptions& o, RunState& state, const s
     }
   }
   if (s.step_count() % c.output.interval != 0) sample(c, s, s.settings.time_step, series);
+  if (c.stop_at_equilibrium > 0 && stop_reason == "duration reached") stop_reason = kEquilibriumNotReached;  // say so
   wall_seconds = state.wall_seconds + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return stop_reason;
 }
@@ -482,8 +488,8 @@ std::string run_scene(SceneCase& c, const RunOptions& o) {
     std::printf("resuming %s at step %ld (t = %.6g s)\n", c.name.c_str(), c.sim.step_count(), c.sim.time());
   } else {
     est = set_up(c, threads);
-    fs::create_directories(ck + "/dumps");
-    write_text_file(ck + "/case.toml", c.text);
+    create_checkpoint_folder(ck, c.text);
+    if (c.output.dump_interval > 0) fs::create_directories(ck + "/dumps");
   }
   std::string stop_reason;
   try {
@@ -493,9 +499,11 @@ std::string run_scene(SceneCase& c, const RunOptions& o) {
     write_results_folder(dir, o.overwrite, [&](const std::string& tmp) {
       write_results(tmp, c, c.sim, state.series, est, wall_seconds, stop_reason);
       // dumps and ParaView snapshots of the run, with a PVD time series
-      fs::create_directories(tmp + "/dumps");
-      for (const auto& e : fs::directory_iterator(ck + "/dumps"))
-        if (e.path().extension() == ".h5") fs::copy_file(e.path(), tmp + "/dumps/" + e.path().filename().string());
+      if (c.output.dump_interval > 0) {  // a dumps/ folder only when dumps were asked for
+        fs::create_directories(tmp + "/dumps");
+        for (const auto& e : fs::directory_iterator(ck + "/dumps"))
+          if (e.path().extension() == ".h5") fs::copy_file(e.path(), tmp + "/dumps/" + e.path().filename().string());
+      }
       std::vector<std::string> vtps;
       for (const auto& e : fs::directory_iterator(ck))
         if (e.path().extension() == ".vtp") vtps.push_back(e.path().filename().string());
@@ -517,7 +525,15 @@ std::string run_scene(SceneCase& c, const RunOptions& o) {
     throw;
   }
   fs::remove_all(ck);
-  std::printf("results: %s/{results.h5, summary.json, particles_final.vtp, particles.pvd, dumps/}\n", dir.c_str());
+  std::printf("results: %s/{results.h5, summary.json, particles_final.vtp, particles.pvd%s}\n", dir.c_str(),
+              c.output.dump_interval > 0 ? ", dumps/" : "");
+  if (stop_reason == kEquilibriumNotReached) {
+    const EquilibriumMeasures q = c.sim.equilibrium();
+    std::fprintf(stderr, "warning: %s: simulation.stop_at_equilibrium = %g was not met within simulation.duration = %g s "
+                 "(unbalanced / contact force at the end: max %.3e, mean %.3e; summary.json status \"incomplete\"): the "
+                 "results are of an unsettled state; a longer duration lets it settle\n",
+                 c.file.c_str(), c.stop_at_equilibrium, c.duration, q.max_ratio(), q.mean_ratio());
+  }
   if (const EnergyLedger e = c.sim.energy(); !ledger_closes(e))
     std::fprintf(stderr, "warning: %s: the energy ledger does not close: residual %.3g %% of the input (more than %.0f %%; "
                  "summary.json energy_J.ledger_closes = false): the time step does not resolve the run's velocities or "
