@@ -656,7 +656,8 @@ TEST(Robustness, CrushTestsThatCannotEndAreRefused) {
 
 // Issue 30: the oedometer and the virtual material tests refuse, like crush, what cannot end or
 // whose steps round to nothing, in check and in the command alike, before anything is written,
-// naming the file and the key: a platen at 1e-300 m/s; a load step's loading substep of 1e300 s
+// naming the file and the key: a platen at 1e-300 m/s; 100,000 grains in a column over a 2.6 mm
+// base (24 m of platen travel at least: it placed grains for minutes in silence); a load step's loading substep of 1e300 s
 // or of less than half a time step; a rest substep that rounds to no step; a platen too slow to
 // reach the final height within max_load_steps; a sedimentation allowed 1e300 s or given a fixed
 // step far above the clumps' stable one (it blew up: exit 4 at step 200); a calibration platen
@@ -685,6 +686,7 @@ TEST(Robustness, OedometerAndCalibrationRunsThatCannotEndAreRefused) {
       {"short_load", "oedometer", with(oed, "loading_time = 0.02", "loading_time = 1e-9"), "compression.loading_time = 1e-09 s is shorter than half a time step"},
       {"short_rest", "oedometer", with(oed, "rest_time = 0.002", "rest_time = 1e-8"), "compression.rest_time = 1e-08 s is shorter"},
       {"load_steps", "oedometer", with(oed, "platen_velocity = 0.01", "platen_velocity = 1e-5"), "compression.max_load_steps = 1000"},
+      {"column", "oedometer", with(with(oed, "side = 4.1e-3", "side = 2.6e-3"), "count = 12", "count = 100000"), "24.2 m"},
       {"sed_time", "oedometer", with(oed, "[series]", "[sedimentation]\nmax_time = 1e300\n[series]"), "sedimentation.max_time = 1e+300"},
       {"sed_step", "oedometer", with(oed, "[series]", "[sedimentation]\ntime_step = 1e-3\n[series]"), "sedimentation.time_step = 0.001 s exceeds the stable step"},
       {"cal_creep", "calibrate", with(cal, "platen_velocity = 0.02 ", "platen_velocity = 1e-300 "), "test.platen_velocity = 1e-300"},

@@ -161,6 +161,11 @@ void place_grains_in_cell_grid(const OedometerCase& c, State& s, std::mt19937_64
   std::shuffle(kinds.begin(), kinds.end(), rng);
   const double margin = 0.5 * (c.side - per_row * cell);  // the grid centred on the base
   const long per_layer = per_row * per_row;
+  // said before the placement (a tall column of many grains takes a while to place)
+  const long layers = (static_cast<long>(kinds.size()) + per_layer - 1) / per_layer;
+  std::printf("cell grid: %ld x %ld cells of %.3g mm per layer, %ld layers (%.3g m tall): placing %zu grains ...\n", per_row,
+              per_row, cell * 1e3, layers, layers * cell, kinds.size());
+  std::fflush(stdout);
   for (std::size_t n = 0; n < kinds.size(); ++n) {
     const long layer = static_cast<long>(n) / per_layer, in = static_cast<long>(n) % per_layer;
     const Vec3 x{margin + (in % per_row + 0.5) * cell, margin + (in / per_row + 0.5) * cell, (layer + 0.5) * cell + 1e-6};
@@ -168,10 +173,8 @@ void place_grains_in_cell_grid(const OedometerCase& c, State& s, std::mt19937_64
     const OedometerGrainKind& k = c.grains[kinds[n]];
     add_grain(c, s, k.grain, k.variation, kinds[n], x, q, splitmix64(c.seed ^ (0x5eedULL + n)));
   }
-  const long layers = (static_cast<long>(kinds.size()) + per_layer - 1) / per_layer;
   add_walls(c, s.sim, layers * cell + 10 * cell);
-  std::printf("cell grid: %ld x %ld cells of %.3g mm per layer, %ld layers, %zu grains, %zu micrograins, %zu bonds\n",
-              per_row, per_row, cell * 1e3, layers, kinds.size(), s.sim.particles.size(), s.sim.bonds.size());
+  std::printf("  placed: %zu grains, %zu micrograins, %zu bonds\n", kinds.size(), s.sim.particles.size(), s.sim.bonds.size());
 }
 
 void write_checkpoint(const std::string& ck, State& s);
