@@ -36,10 +36,10 @@ const KeySchema& bridge_case_keys() {
   return schema;
 }
 
-BridgeCase read_bridge_case(const std::string& path) {
+BridgeCase read_bridge_case(const std::string& path, const CaseOverrides& overrides) {
   BridgeCase c;
   c.file = path;
-  toml::table root = parse_case_file(path, &c.text);
+  toml::table root = parse_case_file(path, &c.text, overrides);
   CheckedTable top(root, path, "", &bridge_case_keys());
   c.name = top.string("name", fs::path(path).stem().string());
   auto rel = [&](const std::string& p) { return fs::path(p).is_relative() ? (fs::path(path).parent_path() / p).string() : p; };

@@ -4,6 +4,7 @@
 #pragma once
 #include <string>
 
+#include "io/case_override.hpp"
 #include "io/key_docs.hpp"
 
 namespace crushlab {
@@ -30,6 +31,6 @@ struct BridgeCase {
 };
 
 const KeySchema& bridge_case_keys();
-BridgeCase read_bridge_case(const std::string& path);
+BridgeCase read_bridge_case(const std::string& path, const CaseOverrides& overrides = {});  // overrides: io/case_override.hpp
 
 }  // namespace crushlab

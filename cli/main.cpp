@@ -49,6 +49,7 @@
 #include "io/case_error.hpp"
 #include "io/checked_table.hpp"
 #include "scene/scene_case.hpp"
+#include "study.hpp"
 
 using namespace crushlab;
 
@@ -95,9 +96,18 @@ const char* kUsage =
     "  crushlab bridge <case.toml> [--output DIR] [--overwrite] [--resume] [--quiet]\n"
     "      DEM <-> FEM: every valid test of a crushing series as a FEM sphere under its own platen\n"
     "      contacts: c = sigma / (F/D^2), Weibull of F/D^2 and of c F/D^2, F_pred (docs/bridge.md)\n"
-    "  crushlab keys <scene|generation|crush|oedometer|calibration|bridge|fem>\n"
+    "  crushlab study <study.toml> [--jobs N] [--output DIR] [--resume] [--overwrite] [--quiet]\n"
+    "      a parameter study (docs/studies.md): the variants of a base case (crush or oedometer) as a\n"
+    "      queue of N one-thread runs (default: the core count), each in DIR/variants/<label> with its\n"
+    "      own checkpoint (--resume continues the unfinished, keeps the finished); study.md, study.csv,\n"
+    "      summary.json and plots beside the report's values; crushlab check <study.toml> estimates the cost\n"
+    "  crushlab keys <scene|generation|crush|oedometer|calibration|bridge|fem|study>\n"
     "      print every case key of that case kind (type, default, allowed, meaning) as Markdown\n"
     "  crushlab help\n"
+    "\n"
+    "Every command that reads a case takes --set key.path=value (repeatable): the value replaces\n"
+    "the case file's (or adds the key), checked like the file's own keys; the case text as run, with\n"
+    "the overrides, is what the results and the checkpoint record (--resume needs the same --set).\n"
     "\n"
     "Case-file keys: docs/case_files.md\n";
 
@@ -114,6 +124,8 @@ struct Args {
   long load_steps = 0;
   std::vector<long> points;
   std::vector<double> points_stress;
+  CaseOverrides set;  // --set key.path=value, in the order given
+  int jobs = 0;       // study: runs at a time (0: the core count)
 };
 
 // "2,6,15" -> {2, 6, 15}, every item checked
@@ -162,6 +174,7 @@ Args parse(int argc, char** argv, int from) {
       if (a.output.empty()) throw CaseError("command line: --output needs a non-empty path");
     }
     else if (s == "--tests") a.tests = parse_long(s, next(), 1, 100000);
+    else if (s == "--jobs") a.jobs = static_cast<int>(parse_long(s, next(), 1, 256));
     else if (s == "--workers") a.workers = static_cast<int>(parse_long(s, next(), 1, 256));
     else if (s == "--packing") {
       a.packing = next();
@@ -171,6 +184,7 @@ Args parse(int argc, char** argv, int from) {
       a.study = next();
       if (a.study.empty()) throw CaseError("command line: --study needs a non-empty folder");
     }
+    else if (s == "--set") a.set.push_back(parse_case_override(next()));
     else if (s == "--seeds") a.seeds = parse_long(s, next(), 1, 1000);
     else if (s == "--load-steps") a.load_steps = parse_long(s, next(), 1, 100000);
     else if (s == "--points") {
@@ -197,16 +211,17 @@ Args parse(int argc, char** argv, int from) {
 // The options each command takes; any other is refused (a typo or an option of another command
 // would otherwise be ignored without a word).
 const std::vector<std::pair<std::string, std::vector<std::string>>> kCommandOptions = {
-    {"run", {"--overwrite", "--resume", "--threads", "--output", "--quiet"}},
-    {"check", {}},
-    {"generate", {"--output", "--overwrite", "--quiet", "--study", "--seeds", "--workers"}},
-    {"crush", {"--tests", "--workers", "--output", "--overwrite", "--resume", "--quiet"}},
+    {"run", {"--overwrite", "--resume", "--threads", "--output", "--quiet", "--set"}},
+    {"check", {"--set", "--jobs"}},
+    {"study", {"--jobs", "--output", "--overwrite", "--resume", "--quiet"}},
+    {"generate", {"--output", "--overwrite", "--quiet", "--study", "--seeds", "--workers", "--set"}},
+    {"crush", {"--tests", "--workers", "--output", "--overwrite", "--resume", "--quiet", "--set"}},
     {"size-effect", {"--output", "--overwrite"}},
     {"bench", {"--packing", "--steps", "--warmup", "--threads"}},
-    {"oedometer", {"--output", "--overwrite", "--resume", "--threads", "--load-steps", "--quiet"}},
+    {"oedometer", {"--output", "--overwrite", "--resume", "--threads", "--load-steps", "--quiet", "--set"}},
     {"oedometer-report", {"--points", "--points-stress", "--output", "--overwrite"}},
-    {"calibrate", {"--output", "--overwrite", "--threads", "--quiet"}},
-    {"bridge", {"--output", "--overwrite", "--resume", "--quiet"}},
+    {"calibrate", {"--output", "--overwrite", "--threads", "--quiet", "--set"}},
+    {"bridge", {"--output", "--overwrite", "--resume", "--quiet", "--set"}},
     {"keys", {}},
 };
 
@@ -241,7 +256,7 @@ std::string default_packing() {
 
 int cmd_run(const Args& a, bool check_only) {
   if (a.positional.size() != 1) throw CaseError(std::string("command line: ") + (check_only ? "check" : "run") + " expects exactly one case file");
-  SceneCase c = read_scene_case(a.positional[0]);
+  SceneCase c = read_scene_case(a.positional[0], a.set);
   if (check_only) {
     check_scene(c);
     std::printf("%s: valid — %zu particles, %zu walls, %zu materials, duration %g s, output %s\n", c.file.c_str(),
@@ -259,51 +274,46 @@ int cmd_run(const Args& a, bool check_only) {
   return 0;
 }
 
-// `crushlab check <case>`: the kind of case from its tables, then that kind's own reader (every
-// key, range and referenced file checked as the command itself would), writing nothing.
-std::string case_kind(const std::string& file) {
-  const toml::table t = parse_case_file(file);
-  auto has = [&](const char* k) { return t.contains(k); };
-  if (has("simulation")) return "scene";
-  if (has("specimen") || has("test")) return "calibration";
-  if (has("box") || t["grain"].is_array()) return "oedometer";
-  if (has("dem")) return "bridge";
-  if (has("mesh") || has("load")) return "fem";
-  if (has("compression") || has("series")) return "crush";
-  if (has("grain")) return "generation";
-  throw CaseError(file + ": cannot tell what kind of case this is: a scene case has [simulation]; a grain [grain] and "
-                  "[output]; a crushing series [grain], [compression] and [series]; an oedometer [box] and [[grain]]; "
-                  "a calibration [specimen] and [test]; a bridge [dem]; a FEM case [mesh] or [load] "
-                  "(crushlab keys <kind> lists the keys of each)");
-}
-
+// `crushlab check <case>`: the kind of case from its tables (case_kind, study.hpp), then that
+// kind's own reader (every key, range and referenced file checked as the command itself would),
+// writing nothing.
 int cmd_check(const Args& a) {
   if (a.positional.size() != 1) throw CaseError("command line: check expects exactly one case file");
   const std::string& file = a.positional[0];
   const std::string kind = case_kind(file);
+  if (kind != "study" && a.jobs > 0) throw CaseError("command line: check: --jobs belongs to a study file (crushlab check <study.toml> --jobs N)");
+  if (kind == "study") {
+    if (!a.set.empty()) throw CaseError("command line: check: --set applies to a case file; a study gives its overrides per variant");
+    check_study(file, std::filesystem::read_symlink("/proc/self/exe").string(), a.jobs);
+    return 0;
+  }
   if (kind == "scene") return cmd_run(a, true);
   if (kind == "fem") {  // the FEM reader lives in crushlab-fem (deal.II)
     const std::string fem = (std::filesystem::read_symlink("/proc/self/exe").parent_path() / "crushlab-fem").string();
     char check_flag[] = "--check";
-    std::vector<char*> args{const_cast<char*>(fem.c_str()), check_flag, const_cast<char*>(file.c_str()), nullptr};
+    std::vector<std::string> set;  // the overrides again as arguments of crushlab-fem
+    for (const CaseOverride& o : a.set) set.insert(set.end(), {"--set", o.key + "=" + o.value});
+    std::vector<char*> args{const_cast<char*>(fem.c_str()), check_flag, const_cast<char*>(file.c_str())};
+    for (std::string& s : set) args.push_back(s.data());
+    args.push_back(nullptr);
     execv(fem.c_str(), args.data());
     throw std::runtime_error("cannot start " + fem + " (build the crushlab-fem target)");
   }
   std::string what;
   if (kind == "generation") {
-    const GenerationCase c = read_generation_case(file);
+    const GenerationCase c = read_generation_case(file, a.set);
     what = "grain " + c.spec.name + ", output " + c.output;
   } else if (kind == "crush") {
-    const CrushCase c = read_crush_case(file);
+    const CrushCase c = read_crush_case(file, a.set);
     what = "crushing series " + c.name;
   } else if (kind == "oedometer") {
-    const OedometerCase c = read_oedometer_case(file);
+    const OedometerCase c = read_oedometer_case(file, a.set);
     what = "oedometer " + c.name;
   } else if (kind == "calibration") {
-    const CalibrationCase c = read_calibration_case(file);
+    const CalibrationCase c = read_calibration_case(file, a.set);
     what = std::string(calibration_test_name(c.test)) + " test " + c.name;
   } else {
-    const BridgeCase c = read_bridge_case(file);
+    const BridgeCase c = read_bridge_case(file, a.set);
     what = "bridge " + c.name;
   }
   std::printf("%s: valid %s case — %s\n", file.c_str(), kind.c_str(), what.c_str());
@@ -312,7 +322,7 @@ int cmd_check(const Args& a) {
 
 int cmd_crush(const Args& a) {
   if (a.positional.size() != 1) throw CaseError("command line: crush expects exactly one case file");
-  const CrushCase c = read_crush_case(a.positional[0]);
+  const CrushCase c = read_crush_case(a.positional[0], a.set);
   CrushOptions o;
   o.overwrite = a.overwrite;
   o.workers = a.workers;
@@ -327,7 +337,7 @@ int cmd_crush(const Args& a) {
 int cmd_generate(const Args& a) {
   namespace fs = std::filesystem;
   if (a.positional.size() != 1) throw CaseError("command line: generate expects exactly one case file");
-  GenerationCase c = read_generation_case(a.positional[0]);
+  GenerationCase c = read_generation_case(a.positional[0], a.set);
   if (!a.study.empty()) {
     GenerationStudyOptions o;
     o.seeds = a.seeds;
@@ -351,7 +361,7 @@ int cmd_generate(const Args& a) {
 
 int cmd_oedometer(const Args& a) {
   if (a.positional.size() != 1) throw CaseError("command line: oedometer expects exactly one case file");
-  const OedometerCase c = read_oedometer_case(a.positional[0]);
+  const OedometerCase c = read_oedometer_case(a.positional[0], a.set);
   OedometerOptions o;
   o.overwrite = a.overwrite;
   o.resume = a.resume;
@@ -365,7 +375,7 @@ int cmd_oedometer(const Args& a) {
 
 int cmd_calibrate(const Args& a) {
   if (a.positional.size() != 1) throw CaseError("command line: calibrate expects exactly one case file");
-  const CalibrationCase c = read_calibration_case(a.positional[0]);
+  const CalibrationCase c = read_calibration_case(a.positional[0], a.set);
   CalibrationOptions o;
   o.overwrite = a.overwrite;
   o.progress = !a.quiet;
@@ -377,7 +387,7 @@ int cmd_calibrate(const Args& a) {
 
 int cmd_bridge(const Args& a) {
   if (a.positional.size() != 1) throw CaseError("command line: bridge expects exactly one case file");
-  const BridgeCase c = read_bridge_case(a.positional[0]);
+  const BridgeCase c = read_bridge_case(a.positional[0], a.set);
   BridgeOptions o;
   o.overwrite = a.overwrite;
   o.resume = a.resume;
@@ -400,6 +410,19 @@ int cmd_oedometer_report(const Args& a) {
   return 0;
 }
 
+int cmd_study(const Args& a) {
+  if (a.positional.size() != 1) throw CaseError("command line: study expects exactly one study file");
+  StudyOptions o;
+  o.jobs = a.jobs;
+  o.resume = a.resume;
+  o.overwrite = a.overwrite;
+  o.progress = !a.quiet;
+  o.output = a.output;
+  o.self = std::filesystem::read_symlink("/proc/self/exe").string();
+  run_study(a.positional[0], o);
+  return 0;
+}
+
 int cmd_keys(const Args& a) {
   const std::string kind = a.positional.size() == 1 ? a.positional[0] : "";
   if (kind == "scene") std::fputs(scene_case_keys().markdown_all().c_str(), stdout);
@@ -408,7 +431,8 @@ int cmd_keys(const Args& a) {
   else if (kind == "oedometer") std::fputs(oedometer_case_keys().markdown_all().c_str(), stdout);
   else if (kind == "calibration") std::fputs(calibration_case_keys().markdown_all().c_str(), stdout);
   else if (kind == "bridge") std::fputs(bridge_case_keys().markdown_all().c_str(), stdout);
-  else throw CaseError("command line: keys expects one case kind: scene, generation, crush, oedometer, calibration, bridge, fem");
+  else if (kind == "study") std::fputs(study_keys().markdown_all().c_str(), stdout);
+  else throw CaseError("command line: keys expects one case kind: scene, generation, crush, oedometer, calibration, bridge, fem, study");
   return 0;
 }
 
@@ -494,11 +518,12 @@ int main(int argc, char** argv) {
     if (cmd == "oedometer-report") return cmd_oedometer_report(a);
     if (cmd == "calibrate") return cmd_calibrate(a);
     if (cmd == "bridge") return cmd_bridge(a);
+    if (cmd == "study") return cmd_study(a);
     if (cmd == "size-effect") {
       run_size_effect(a.positional, a.output, a.overwrite);
       return 0;
     }
-    throw CaseError("command line: unknown command '" + cmd + "' (commands: run, check, generate, crush, oedometer, oedometer-report, calibrate, bridge, size-effect, fem, bench, keys, help)");
+    throw CaseError("command line: unknown command '" + cmd + "' (commands: run, check, generate, crush, oedometer, oedometer-report, calibrate, bridge, size-effect, fem, bench, study, keys, help)");
   } catch (const QuietExit& q) {
     return q.code;
   } catch (const CaseError& e) {

@@ -183,8 +183,8 @@ void check_size(const Case& c, const std::string& file) {
                         dofs, 2 * 12.0 * dim * std::pow(2.0 * q + 1, dim), "unknowns (estimated)");
 }
 
-Case read_case(const std::string& file) {
-  toml::table root = parse_case_file(file);
+Case read_case(const std::string& file, const CaseOverrides& overrides = {}) {
+  toml::table root = parse_case_file(file, nullptr, overrides);
   CheckedTable top(root, file, "", &fem_case_keys());
   Case c;
   c.name = top.string("name", fs::path(file).stem().string());
@@ -394,7 +394,7 @@ void write_run(JsonWriter& j, const RunSpec& run, const GrainResults& r, const R
 }
 
 void usage(std::ostream& o) {
-  o << "usage: crushlab fem <case.toml> [--output DIR] [--overwrite]\n"
+  o << "usage: crushlab fem <case.toml> [--output DIR] [--overwrite] [--set key.path=value ...]\n"
        "       crushlab fem --keys      (list every case key)\n";
 }
 
@@ -405,6 +405,7 @@ void check_fem_case(const std::string& file) { read_case(file); }
 int run_fem_command(const std::vector<std::string>& args) {
   const bool root = MpiSession::rank() == 0;
   std::string case_file, output;
+  CaseOverrides overrides;  // --set key.path=value
   bool overwrite = false, check_only = false;  // --check: read and validate the case, write nothing (crushlab check)
   for (size_t i = 0; i < args.size(); ++i) {
     if (args[i] == "--keys") {
@@ -412,6 +413,14 @@ int run_fem_command(const std::vector<std::string>& args) {
       return 0;
     } else if (args[i] == "--overwrite") {
       overwrite = true;
+    } else if (args[i] == "--set") {
+      if (i + 1 >= args.size()) { if (root) usage(std::cerr); return 1; }
+      try {
+        overrides.push_back(parse_case_override(args[++i]));
+      } catch (const CaseError& e) {
+        if (root) std::cerr << "error: " << e.what() << "\n";
+        return 1;
+      }
     } else if (args[i] == "--check") {
       check_only = true;
     } else if (args[i] == "--output") {
@@ -436,7 +445,7 @@ int run_fem_command(const std::vector<std::string>& args) {
   Case c;
   try {
     if (!fs::exists(case_file)) throw CaseError(case_file + ": no such file");
-    c = read_case(case_file);
+    c = read_case(case_file, overrides);
   } catch (const CaseError& e) {
     if (root) std::cerr << e.what() << "\n";
     return 1;
@@ -515,6 +524,7 @@ int run_fem_command(const std::vector<std::string>& args) {
   JsonWriter j;
   j.begin_object().value("case", fs::absolute(case_file).string()).value("name", c.name).value("tool", "crushlab fem (deal.II + PETSc)");
   write_build_json(j, "n/a (FEM verifier, no DEM kernels)");
+  if (!overrides.empty()) j.value("overrides", override_list(overrides));
   j.value("mode", runs.size() > 1 ? "study" : "single").begin_array("runs");
   try {
     for (size_t k = 0; k < runs.size(); ++k) {

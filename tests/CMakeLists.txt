@@ -63,6 +63,10 @@ target_compile_definitions(test_bridge PRIVATE CRUSHLAB_BINARY="$<TARGET_FILE:cr
 add_dependencies(test_bridge crushlab crushlab-fem)
 target_compile_definitions(test_oedometer PRIVATE CRUSHLAB_BINARY="$<TARGET_FILE:crushlab>")
 add_dependencies(test_oedometer crushlab)
+# --- studies (issue 27): --set through the readers; crushlab study / check on tiny studies ---
+crushlab_test(test_studies)
+target_compile_definitions(test_studies PRIVATE CRUSHLAB_BINARY="$<TARGET_FILE:crushlab>")
+add_dependencies(test_studies crushlab)
 # --- a crushing series over MPI ranks (issue 12): same tests.csv as one process; kill + resume ---
 add_test(NAME series.MpiRanksGiveTheSameSeries
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_series.sh $<TARGET_FILE:crushlab>

@@ -45,10 +45,10 @@ const char* calibration_test_name(CalibrationTest t) {
   return t == CalibrationTest::kUniaxial ? "uniaxial" : t == CalibrationTest::kBrazilian ? "brazilian" : "tension";
 }
 
-CalibrationCase read_calibration_case(const std::string& path) {
+CalibrationCase read_calibration_case(const std::string& path, const CaseOverrides& overrides) {
   CalibrationCase c;
   c.file = path;
-  toml::table root = parse_case_file(path, &c.text);
+  toml::table root = parse_case_file(path, &c.text, overrides);
   CheckedTable top(root, path, "", &calibration_case_keys());
   c.name = top.string("name", fs::path(path).stem().string());
 

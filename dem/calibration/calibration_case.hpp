@@ -9,6 +9,7 @@
 #include "core/material.hpp"
 #include "engine/time_step_policy.hpp"
 #include "io/grain_file.hpp"
+#include "io/case_override.hpp"
 #include "io/key_docs.hpp"
 #include "contact/contact_model.hpp"
 
@@ -49,6 +50,6 @@ struct CalibrationCase {
 
 const KeySchema& calibration_case_keys();
 // Throws CaseError naming the file, key and allowed range.
-CalibrationCase read_calibration_case(const std::string& path);
+CalibrationCase read_calibration_case(const std::string& path, const CaseOverrides& overrides = {});  // overrides: io/case_override.hpp
 
 }  // namespace crushlab

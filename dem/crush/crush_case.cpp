@@ -44,10 +44,10 @@ const KeySchema& crush_case_keys() {
   return schema;
 }
 
-CrushCase read_crush_case(const std::string& path) {
+CrushCase read_crush_case(const std::string& path, const CaseOverrides& overrides) {
   CrushCase c;
   c.file = path;
-  toml::table root = parse_case_file(path, &c.text);
+  toml::table root = parse_case_file(path, &c.text, overrides);
   CheckedTable top(root, path, "", &crush_case_keys());
   c.name = top.string("name", std::filesystem::path(path).stem().string());
   CrushTestSpec& t = c.test;

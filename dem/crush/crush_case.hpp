@@ -11,6 +11,7 @@
 #include "core/material.hpp"
 #include "engine/time_step_policy.hpp"
 #include "io/grain_file.hpp"
+#include "io/case_override.hpp"
 #include "io/key_docs.hpp"
 #include "setup/bond_variation.hpp"
 
@@ -59,7 +60,7 @@ struct CrushCase {
 };
 
 // Throws CaseError naming file, key and allowed range.
-CrushCase read_crush_case(const std::string& path);
+CrushCase read_crush_case(const std::string& path, const CaseOverrides& overrides = {});  // overrides: io/case_override.hpp
 // The key table the reader reads from (docs/crush_case.md shows it).
 const KeySchema& crush_case_keys();
 

@@ -33,10 +33,11 @@ const KeySchema& generation_case_keys() {
   return schema;
 }
 
-GenerationCase read_generation_case(const std::string& path) {
+GenerationCase read_generation_case(const std::string& path, const CaseOverrides& overrides) {
   GenerationCase c;
   c.file = path;
-  toml::table root = parse_case_file(path);
+  c.overrides = overrides;
+  toml::table root = parse_case_file(path, nullptr, overrides);
   CheckedTable top(root, path, "", &generation_case_keys());
   GenerationSpec& g = c.spec;
   g.name = top.string("name", std::filesystem::path(path).stem().string());

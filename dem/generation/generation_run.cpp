@@ -23,6 +23,7 @@ std::string properties_json(const GenerationCase& c, const GenerationReport& r, 
   JsonWriter j;
   j.begin_object().value("name", c.spec.name).value("case_file", c.file).value("seed", static_cast<long>(c.spec.seed));
   write_build(j);
+  if (!c.overrides.empty()) j.value("overrides", override_list(c.overrides));
   j.value("diameter_m", c.spec.diameter).value("d_min_m", c.spec.d_min).value("d_max_m", c.spec.d_max);
   j.value("micrograins", r.micrograins).value("micrograin_volume_m3", r.micrograin_volume);
   j.value("contacts", r.contacts).value("bonds", r.bonds).value("core_void_ratio", r.core_void_ratio);

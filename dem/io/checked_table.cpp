@@ -2,6 +2,8 @@
 
 #include "io/results_folder.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -38,7 +40,152 @@ namespace {
 std::string exact(double v) { return exact_number(v); }
 }  // namespace
 
-toml::table parse_case_file(const std::string& path, std::string* text) {
+CaseOverride parse_case_override(const std::string& arg) {
+  const std::size_t eq = arg.find('=');
+  if (eq == std::string::npos)
+    throw CaseError("command line: --set expects key.path=value (e.g. --set bond.tensile_strength=930e6), got '" + arg + "'");
+  CaseOverride o{arg.substr(0, eq), arg.substr(eq + 1)};
+  bool ok = !o.key.empty() && o.key.front() != '.' && o.key.back() != '.' && o.key.find("..") == std::string::npos;
+  for (unsigned char ch : o.key) ok = ok && (std::isalnum(ch) || ch == '_' || ch == '-' || ch == '.' || ch == '[' || ch == ']');
+  for (unsigned char ch : o.value) ok = ok && ch >= 0x20 && ch != 0x7f;
+  if (!ok)
+    throw CaseError("command line: " + o.origin() + ": not a key path and a one-line value (allowed: bare keys of letters, "
+                    "digits, _ and - joined by '.', an element of an array of tables as name[i])");
+  return o;
+}
+
+std::vector<std::string> override_list(const CaseOverrides& overrides) {
+  std::vector<std::string> out;
+  for (const CaseOverride& o : overrides) out.push_back(o.key + "=" + o.value);
+  return out;
+}
+
+namespace {
+// One step of a key path: "grain[1]" -> {"grain", 1}; "count" -> {"count", -1}.
+struct KeyStep {
+  std::string key;
+  long index = -1;
+};
+
+std::vector<KeyStep> key_steps(const CaseOverride& o) {
+  std::vector<KeyStep> out;
+  std::size_t at = 0;
+  while (at <= o.key.size()) {
+    const std::size_t dot = std::min(o.key.find('.', at), o.key.size());
+    std::string part = o.key.substr(at, dot - at);
+    KeyStep s;
+    if (const std::size_t b = part.find('['); b != std::string::npos) {
+      const std::string digits = part.substr(b + 1, part.size() - b - 2);
+      if (part.back() != ']' || digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos || digits.size() > 6)
+        throw CaseError("command line: " + o.origin() + ": '" + part + "': an array element is written name[i] (i = 0, 1, ...)");
+      s.index = std::stol(digits);
+      part = part.substr(0, b);
+    }
+    if (part.empty() || part.find_first_of("[]") != std::string::npos)
+      throw CaseError("command line: " + o.origin() + ": '" + o.key + "' is not a key path");
+    s.key = part;
+    out.push_back(s);
+    at = dot + 1;
+  }
+  return out;
+}
+
+// The override's value as a one-key TOML table {v = value} whose node carries the override as
+// its source; `toml_text` receives the value as TOML text (a bare string quoted).
+toml::table override_value(const CaseOverride& o, std::string& toml_text) {
+  toml_text = o.value;
+  try {
+    toml::table t = toml::parse("v = " + o.value, o.origin());
+    if (t.size() == 1 && t.contains("v")) return t;
+  } catch (const toml::parse_error&) {
+  }
+  std::ostringstream quoted;
+  quoted << toml::value<std::string>(o.value);
+  toml_text = quoted.str();
+  return toml::parse("v = " + toml_text, o.origin());
+}
+
+// Byte offset of a (1-based line, 1-based column in code points) position of `text`.
+std::size_t text_offset(const std::string& text, const toml::source_position& p) {
+  std::size_t at = 0;
+  for (toml::source_index line = 1; line < p.line && at < text.size(); ++line) at = text.find('\n', at) + 1;
+  for (toml::source_index col = 1; col < p.column && at < text.size(); ++col)
+    do ++at;
+    while (at < text.size() && (static_cast<unsigned char>(text[at]) & 0xC0) == 0x80);
+  return at;
+}
+
+struct TextEdit {
+  std::size_t from, to;
+  std::string with;
+};
+
+// Applies one override to `root` (read from `text`), and notes the edit of the text that does the same.
+TextEdit apply_override(toml::table& root, const std::string& file, const std::string& text, const CaseOverride& o) {
+  const std::vector<KeyStep> steps = key_steps(o);
+  std::string value_text;
+  toml::table value = override_value(o, value_text);
+  const std::string where = o.origin() + ": ";
+  toml::table* t = &root;
+  std::size_t existing = 0;  // the steps that name tables of the file
+  std::string path;
+  for (std::size_t i = 0; i + 1 < steps.size(); ++i) {
+    const KeyStep& s = steps[i];
+    path += (path.empty() ? "" : ".") + s.key;
+    toml::node* n = t->get(s.key);
+    if (!n) {
+      if (s.index >= 0) throw CaseError(where + file + " has no [[" + path + "]] tables");
+      toml::table empty = std::move(*toml::parse("v = {}", o.origin()).get_as<toml::table>("v"));
+      n = t->insert(s.key, std::move(empty)).first->second.as_table();
+    } else if (existing == i) {
+      ++existing;
+    }
+    if (s.index >= 0) {
+      toml::array* a = n->as_array();
+      if (!a || !a->is_array_of_tables()) throw CaseError(where + path + " is not an array of tables [[" + path + "]] in " + file);
+      if (s.index >= static_cast<long>(a->size()))
+        throw CaseError(where + file + " has " + std::to_string(a->size()) + " [[" + path + "]] tables (index 0 to " +
+                        std::to_string(a->size() - 1) + ")");
+      n = a->get(static_cast<std::size_t>(s.index));
+      path += "[" + std::to_string(s.index) + "]";
+    }
+    if (!n->is_table()) throw CaseError(where + path + " is not a table in " + file + ": it holds a value");
+    t = n->as_table();
+  }
+  const KeyStep& leaf = steps.back();
+  if (leaf.index >= 0) throw CaseError(where + "an index names an element of an array of tables; a value is set whole (key = [...])");
+  TextEdit e;
+  if (const toml::node* n = t->get(leaf.key); n && existing + 1 == steps.size()) {
+    if (n->is_table() || n->is_array_of_tables())
+      throw CaseError(where + o.key + " is a table in " + file + "; --set sets one value (key.path=value)");
+    e = {text_offset(text, n->source().begin), text_offset(text, n->source().end), value_text};
+  } else {
+    // A key the file does not give: added under the header of the deepest table it has.
+    const toml::table* anchor = &root;
+    for (std::size_t i = 0; i < existing; ++i) {
+      const toml::node* n = anchor->get(steps[i].key);
+      anchor = (steps[i].index >= 0 ? n->as_array()->get(static_cast<std::size_t>(steps[i].index)) : n)->as_table();
+    }
+    std::string rest;
+    for (std::size_t i = existing; i < steps.size(); ++i) rest += (rest.empty() ? "" : ".") + steps[i].key;
+    std::size_t at = 0;
+    if (anchor != &root) {
+      at = text_offset(text, {anchor->source().begin.line, 1});
+      if (text.compare(text.find_first_not_of(" \t", at), 1, "[") != 0)
+        throw CaseError(where + "cannot add the key to " + file + "'s text (its table is not written as a [header]); write it in the case file");
+      at = std::min(text.find('\n', at), text.size());
+      e = {at, at, "\n" + rest + " = " + value_text};
+    } else {
+      e = {0, 0, rest + " = " + value_text + "\n"};
+    }
+  }
+  toml::node& v = *value.get("v");
+  v.visit([&](auto& x) { t->insert_or_assign(leaf.key, std::move(x)); });
+  return e;
+}
+}  // namespace
+
+toml::table parse_case_file(const std::string& path, std::string* text, const CaseOverrides& overrides) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw CaseError(path + ": is a folder, not a case file");
   if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
@@ -50,13 +197,37 @@ toml::table parse_case_file(const std::string& path, std::string* text) {
   ss << in.rdbuf();
   const std::string contents = ss.str();
   if (text) *text = contents;
+  toml::table root;
   try {
-    return toml::parse(contents, path);
+    root = toml::parse(contents, path);
   } catch (const toml::parse_error& e) {
     std::ostringstream s;
     s << path << ":" << e.source().begin.line << ": TOML syntax error: " << e.description();
     throw CaseError(s.str());
   }
+  if (overrides.empty()) return root;
+  std::vector<TextEdit> edits;
+  std::string listed;
+  for (std::size_t i = 0; i < overrides.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j)
+      if (overrides[j].key == overrides[i].key) throw CaseError("command line: " + overrides[i].origin() + ": " + overrides[i].key + " is set twice");
+    edits.push_back(apply_override(root, path, contents, overrides[i]));
+    listed += " " + overrides[i].origin();
+  }
+  std::string as_run = contents;
+  std::stable_sort(edits.begin(), edits.end(), [](const TextEdit& a, const TextEdit& b) { return a.from > b.from; });
+  for (const TextEdit& e : edits) as_run.replace(e.from, e.to - e.from, e.with);
+  as_run = "# crushlab: " + path + " as run with" + listed + "\n" + as_run;
+  bool same = false;
+  try {
+    same = toml::parse(as_run, path) == root;
+  } catch (const toml::parse_error&) {
+  }
+  if (!same)
+    throw CaseError("command line:" + listed + ": cannot write the override into " + path +
+                    "'s text (a key defined by an inline table or a dotted key?); write it in the case file");
+  if (text) *text = as_run;
+  return root;
 }
 
 std::string Range::describe() const {
@@ -117,6 +288,7 @@ std::string CheckedTable::key_path(const std::string& key) const {
 std::string CheckedTable::where(const toml::node* n) const {
   std::string s = file_;
   const auto& src = n ? n->source() : table_->source();
+  if (src.path && src.path->rfind("--set ", 0) == 0) return *src.path;  // a value of a command-line override
   if (src.begin.line > 0) s += ":" + std::to_string(src.begin.line);
   return s;
 }

@@ -13,6 +13,7 @@
 
 #include "core/vec3.hpp"
 #include "io/case_error.hpp"
+#include "io/case_override.hpp"
 #include "io/key_docs.hpp"
 
 namespace crushlab {
@@ -35,7 +36,12 @@ inline Range right_closed(double a, double b) { return {a, b, true, false}; }
 std::string exact_number(double v);
 // Reads and parses a TOML case file; `text` receives its contents. Throws CaseError naming the
 // file (and line) when it cannot be read (a folder, a device, no such file) or is not valid TOML.
-toml::table parse_case_file(const std::string& path, std::string* text = nullptr);
+// With overrides, each is applied to the table (its nodes carry the override as their source,
+// so that the checked reader's type, range and unknown-key errors name it: "--set k=v: k: ..."),
+// and `text` receives the case text as run: the file with each value replaced in place (or the
+// key added under its table's header) and a first comment line listing the overrides; that text
+// parses to the very table the reader reads (checked), and is what results and checkpoints record.
+toml::table parse_case_file(const std::string& path, std::string* text = nullptr, const CaseOverrides& overrides = {});
 
 class CheckedTable {
  public:

@@ -57,6 +57,11 @@ JsonWriter& JsonWriter::end_array() {
   out_ << "\n" << std::string(2 * first_.size(), ' ') << "]";
   return *this;
 }
+JsonWriter& JsonWriter::value(const std::string& k, const std::vector<std::string>& v) {
+  begin_array(k);
+  for (const std::string& s : v) value("", s);
+  return end_array();
+}
 JsonWriter& JsonWriter::value(const std::string& k, double v) {
   key(k);
   if (std::isfinite(v)) {

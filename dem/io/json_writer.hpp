@@ -21,6 +21,7 @@ class JsonWriter {
   JsonWriter& value(const std::string& key, const std::string& v);
   JsonWriter& value(const std::string& key, const char* v) { return value(key, std::string(v)); }
   JsonWriter& value(const std::string& key, const std::vector<double>& v);
+  JsonWriter& value(const std::string& key, const std::vector<std::string>& v);
   std::string str() const { return out_.str() + "\n"; }
 
   static std::string escape(const std::string& s);

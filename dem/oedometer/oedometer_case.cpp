@@ -96,10 +96,10 @@ void check_fits_the_box(CheckedTable& t, const GrainGeometry& g, double side) {
 
 }  // namespace
 
-OedometerCase read_oedometer_case(const std::string& path) {
+OedometerCase read_oedometer_case(const std::string& path, const CaseOverrides& overrides) {
   OedometerCase c;
   c.file = path;
-  toml::table root = parse_case_file(path, &c.text);
+  toml::table root = parse_case_file(path, &c.text, overrides);
   CheckedTable top(root, path, "", &oedometer_case_keys());
   c.name = top.string("name", fs::path(path).stem().string());
   toml::table empty;

@@ -10,6 +10,7 @@
 #include "contact/contact_model.hpp"
 #include "core/material.hpp"
 #include "io/grain_file.hpp"
+#include "io/case_override.hpp"
 #include "io/key_docs.hpp"
 #include "setup/bond_variation.hpp"
 
@@ -70,7 +71,7 @@ struct OedometerCase {
 };
 
 // Throws CaseError naming file, key and allowed range.
-OedometerCase read_oedometer_case(const std::string& path);
+OedometerCase read_oedometer_case(const std::string& path, const CaseOverrides& overrides = {});  // overrides: io/case_override.hpp
 const KeySchema& oedometer_case_keys();
 
 }  // namespace crushlab

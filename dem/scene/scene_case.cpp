@@ -377,10 +377,10 @@ void read_output(CheckedTable& top, SceneCase& c) {
 
 }  // namespace
 
-SceneCase read_scene_case(const std::string& path) {
+SceneCase read_scene_case(const std::string& path, const CaseOverrides& overrides) {
   SceneCase c;
   c.file = path;
-  toml::table root = parse_case_file(path, &c.text);
+  toml::table root = parse_case_file(path, &c.text, overrides);
   CheckedTable top(root, path, "", &scene_case_keys());
   c.name = top.string("name", std::filesystem::path(path).stem().string());
   read_contact_model(top, c.sim.settings.model);

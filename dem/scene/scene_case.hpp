@@ -8,6 +8,7 @@
 
 #include "engine/simulation.hpp"
 #include "engine/time_step_policy.hpp"
+#include "io/case_override.hpp"
 #include "io/key_docs.hpp"
 
 namespace crushlab {
@@ -39,7 +40,7 @@ struct SceneCase {
 };
 
 // Reads and validates a case file; throws CaseError naming file, key and allowed range.
-SceneCase read_scene_case(const std::string& path);
+SceneCase read_scene_case(const std::string& path, const CaseOverrides& overrides = {});  // overrides: io/case_override.hpp
 // The key table the reader reads from (docs/case_files.md shows it).
 const KeySchema& scene_case_keys();
 

@@ -1,0 +1,634 @@
+#include "study.hpp"
+
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <thread>
+
+#include "crush/crush_case.hpp"
+#include "io/case_error.hpp"
+#include "io/checked_table.hpp"
+#include "io/json_reader.hpp"
+#include "io/json_writer.hpp"
+#include "io/results_folder.hpp"
+#include "io/svg_plot.hpp"
+#include "oedometer/oedometer_case.hpp"
+
+namespace crushlab {
+namespace fs = std::filesystem;
+namespace {
+// ---------------------------------------------------------------- protocols a study runs
+
+// The few figures of a finished run that a study table shows, from its results folder.
+struct StudyProtocol {
+  std::string name;                    // the command
+  std::vector<std::string> headlines;  // column names (also the keys of reference values)
+  std::string one_thread;              // the option that makes a run use one thread
+};
+const std::vector<StudyProtocol>& study_protocols() {
+  static const std::vector<StudyProtocol> p = {
+      {"crush", {"n_valid", "m", "sigma0_MPa", "sigma_mean_MPa"}, "--workers"},
+      {"oedometer", {"h0_mm", "e_core", "K0", "final_sigma_z_MPa", "final_e"}, "--threads"},
+  };
+  return p;
+}
+
+}  // namespace
+
+const KeySchema& study_keys() {
+  static const KeySchema schema = [] {
+    std::vector<KeyDoc> keys = {
+        {"name", "string", "file stem", "", "study name; default output folder results/studies/<name>"},
+        {"base", "string", "required", "a crush or oedometer case", "the base case (relative to the study file)"},
+        {"protocol", "string", "the base's kind", "\"crush\", \"oedometer\"", "the kind of case the base must be"},
+        {"output", "string", "results/studies/<name>", "not empty", "study folder (relative to the current folder; --output overrides)"},
+        {"set", "table", "{}", "case keys", "overrides of every variant (a variant's own win): { \"series.tests\" = 24 }"},
+        {"variant[].label", "string", "required", "unique, printable", "the variant's name (its results folder variants/<label>)"},
+        {"variant[].set", "table", "{}", "case keys", "overrides: { \"bond.tensile_strength\" = 930e6 } or nested tables"},
+        {"sweep.mode", "string", "\"factorial\"", "\"factorial\", \"zip\"", "every combination of the value lists, or their i-th values together"},
+        {"sweep.values", "table", "required", "case keys = non-empty arrays", "the swept keys and their values: { \"bond_variation.cov\" = [0.1, 0.25] }"},
+    };
+    // reference values: report = { m = 3.78, sigma0_MPa = 21.42, source = "Table 9" } per
+    // [[variant]], and [[sweep.report]] tables, one per sweep variant in sweep order
+    for (const char* at : {"variant[].report.", "sweep.report[]."}) {
+      keys.push_back({std::string(at) + "source", "string", "\"\"", "", "where the reference values come from (\"Table 9\")"});
+      for (const StudyProtocol& p : study_protocols())
+        for (const std::string& h : p.headlines)
+          keys.push_back({at + h, "number", "none", "finite", "reference " + h + " (" + p.name + ")"});
+    }
+    return KeySchema("study", keys);
+  }();
+  return schema;
+}
+
+bool is_study_table(const toml::table& t) { return t.contains("base"); }
+
+std::string case_kind(const std::string& file) {
+  const toml::table t = parse_case_file(file);
+  if (is_study_table(t)) return "study";
+  auto has = [&](const char* k) { return t.contains(k); };
+  if (has("simulation")) return "scene";
+  if (has("specimen") || has("test")) return "calibration";
+  if (has("box") || t["grain"].is_array()) return "oedometer";
+  if (has("dem")) return "bridge";
+  if (has("mesh") || has("load")) return "fem";
+  if (has("compression") || has("series")) return "crush";
+  if (has("grain")) return "generation";
+  throw CaseError(file + ": cannot tell what kind of case this is: a scene case has [simulation]; a grain [grain] and "
+                  "[output]; a crushing series [grain], [compression] and [series]; an oedometer [box] and [[grain]]; "
+                  "a calibration [specimen] and [test]; a bridge [dem]; a FEM case [mesh] or [load] "
+                  "(crushlab keys <kind> lists the keys of each)");
+}
+
+namespace {
+
+double member(const JsonValue& j, const std::string& key, double scale = 1) {
+  return j.has(key) && j[key].kind == JsonValue::Kind::kNumber ? j[key].number * scale : NAN;
+}
+
+// Headline numbers of a finished variant, in the order of its protocol's headlines.
+std::vector<double> read_headlines(const StudyProtocol& p, const std::string& dir) {
+  const JsonValue s = read_json_file(dir + "/summary.json");
+  if (p.name == "crush") {
+    const JsonValue none;
+    const JsonValue& w = s.has("weibull") ? s["weibull"] : none;
+    return {member(s, "valid"), member(w, "m"), member(w, "sigma0_Pa", 1e-6), member(w, "sigma_mean_Pa", 1e-6)};
+  }
+  double k0 = NAN;
+  if (fs::exists(dir + "/report/summary.json")) {
+    const JsonValue r = read_json_file(dir + "/report/summary.json");
+    if (r.has("lateral_stresses")) k0 = member(r["lateral_stresses"], "K0");
+  }
+  return {member(s, "h0_m", 1e3), member(s, "initial_core_void_ratio"), k0, member(s, "final_sigma_z_Pa", 1e-6),
+          member(s, "final_void_ratio")};
+}
+
+// ---------------------------------------------------------------- the study file
+struct Variant {
+  std::string label, folder;  // folder: the label as a file name
+  CaseOverrides set;
+  std::map<std::string, double> reference;
+  std::string source;         // of the reference values
+  std::string where;          // "<study file>:<line>: variant '<label>'"
+  double sweep_x = NAN;       // the first swept key's value (plots)
+};
+
+struct Study {
+  std::string file, text, name, base, output;
+  const StudyProtocol* protocol = nullptr;
+  std::string sweep_key;      // the first swept key (plots against it); empty without a sweep
+  std::vector<Variant> variants;
+};
+
+std::string line_of(const std::string& file, const toml::node* n) {
+  return n && n->source().begin.line > 0 ? file + ":" + std::to_string(n->source().begin.line) : file;
+}
+
+// A TOML value as the text --set takes (strings quoted: they read back as strings).
+std::string toml_text(const toml::node& n) {
+  if (n.is_floating_point()) {  // the shortest text that reads back as the same float: 4.65e+08, 0.1, 2.0
+    const double v = *n.value<double>();
+    std::string t = exact_number(v);
+    if (std::isfinite(v) && t.find_first_of(".e") == std::string::npos) t += ".0";
+    if (!std::isfinite(v)) t = v != v ? "nan" : v > 0 ? "inf" : "-inf";
+    return t;
+  }
+  std::ostringstream s;
+  n.visit([&](const auto& v) { s << v; });
+  return s.str();
+}
+
+// {a = {b = 1}, "c.d" = 2} -> ("a.b", 1), ("c.d", 2)
+void flatten(const toml::table& t, const std::string& prefix, std::vector<std::pair<std::string, const toml::node*>>& out) {
+  for (const auto& [k, v] : t) {
+    const std::string key = prefix + std::string(k.str());
+    if (const toml::table* sub = v.as_table()) flatten(*sub, key + ".", out);
+    else out.push_back({key, &v});
+  }
+}
+
+std::string folder_name(const std::string& label) {
+  std::string f;
+  for (unsigned char ch : label) f += std::isalnum(ch) || ch == '-' || ch == '_' || ch == '.' || ch == '=' ? char(ch) : '_';
+  return f;
+}
+
+// The overrides of a `set` table (flattened to dotted keys).
+CaseOverrides read_set(CheckedTable& t) {
+  CaseOverrides out;
+  const toml::node* set = t.raw("set");
+  if (!set) return out;
+  if (!set->is_table()) t.fail("set", "expected a table of overrides: set = { \"bond.tensile_strength\" = 930e6 }");
+  std::vector<std::pair<std::string, const toml::node*>> leaves;
+  flatten(*set->as_table(), "", leaves);
+  for (const auto& [k, n] : leaves) out.push_back({k, toml_text(*n)});
+  return out;
+}
+
+// The study's common overrides first, those of the variant replacing any of the same key.
+CaseOverrides with_common(const CaseOverrides& common, const CaseOverrides& own) {
+  CaseOverrides out;
+  for (const CaseOverride& c : common) {
+    bool replaced = false;
+    for (const CaseOverride& o : own) replaced = replaced || o.key == c.key;
+    if (!replaced) out.push_back(c);
+  }
+  out.insert(out.end(), own.begin(), own.end());
+  return out;
+}
+
+void read_reference(CheckedTable& r, const StudyProtocol& p, Variant& v) {
+  v.source = r.string("source", "");
+  for (const std::string& h : p.headlines)
+    if (r.has(h)) v.reference[h] = r.number(h, {-1e300, 1e300, false, false});
+  r.finish();
+}
+
+std::string article(const std::string& kind) { return (kind == "oedometer" ? "an " : "a ") + kind; }
+
+Study read_study(const std::string& file, const std::string& output_option) {
+  Study s;
+  s.file = file;
+  toml::table root = parse_case_file(file, &s.text);
+  if (!is_study_table(root)) throw CaseError(file + ": not a study file (a study names its base case: base = \"<case.toml>\")");
+  CheckedTable top(root, file, "", &study_keys());
+  s.name = top.string("name", fs::path(file).stem().string());
+  fs::path base = top.string("base");
+  if (base.is_relative()) base = fs::path(file).parent_path() / base;
+  s.base = base.lexically_normal().string();
+  s.output = top.string("output", "results/studies/" + s.name);
+  if (s.output.empty()) top.fail("output", "expected a non-empty folder");
+  if (!output_option.empty()) s.output = output_option;
+  std::string kind;  // the base case's kind, from its tables (as crushlab check tells it)
+  try {
+    kind = case_kind(s.base);
+  } catch (const CaseError& e) {
+    top.fail("base", e.what());
+  }
+  std::string names;
+  for (const StudyProtocol& p : study_protocols()) names += (names.empty() ? "\"" : ", \"") + p.name + "\"";
+  const bool runnable = kind == "crush" || kind == "oedometer";
+  const std::string want = top.string("protocol", runnable ? kind : "crush", {"crush", "oedometer"});
+  for (const StudyProtocol& p : study_protocols())
+    if (p.name == want) s.protocol = &p;
+  if (kind != want)
+    top.fail("base", s.base + " is " + article(kind) + " case, not " + article(want) + " case (a study runs " + names + " cases)");
+
+  const CaseOverrides common = read_set(top);
+  for (CheckedTable& vt : top.array_of_tables("variant")) {
+    Variant v;
+    v.label = vt.string("label");
+    if (v.label.empty()) vt.fail("label", "expected a non-empty label");
+    v.where = line_of(file, vt.raw("label")) + ": variant '" + v.label + "'";
+    v.set = with_common(common, read_set(vt));
+    if (auto r = vt.table("report")) read_reference(*r, *s.protocol, v);
+    vt.finish();
+    s.variants.push_back(v);
+  }
+
+  if (auto sw = top.table("sweep")) {
+    const bool zip = sw->string("mode", "factorial", {"factorial", "zip"}) == "zip";
+    const toml::node* values = sw->raw("values");
+    if (!values) sw->fail("", "missing required key 'sweep.values' (a table of key = [values])");
+    if (!values->is_table()) sw->fail("values", "expected a table of key = [values]: values = { \"bond_variation.cov\" = [0.1, 0.25] }");
+    std::vector<std::pair<std::string, const toml::node*>> keys;
+    flatten(*values->as_table(), "", keys);
+    if (keys.empty()) sw->fail("values", "the sweep names no key (expected key = [values])");
+    std::size_t count = zip ? 0 : 1;
+    for (const auto& [k, n] : keys) {
+      const toml::array* a = n->as_array();
+      if (!a || a->empty())
+        throw CaseError(line_of(file, n) + ": sweep.values." + k + ": expected a non-empty array of values (an empty sweep runs nothing)");
+      if (zip && count && a->size() != count)
+        throw CaseError(line_of(file, n) + ": sweep.values." + k + ": " + std::to_string(a->size()) +
+                        " values, but the zipped lists before have " + std::to_string(count) + " (mode = \"zip\" needs equal lengths)");
+      count = zip ? a->size() : count * a->size();
+    }
+    s.sweep_key = keys[0].first;
+    std::vector<CheckedTable> reports = sw->array_of_tables("report");
+    if (!reports.empty() && reports.size() != count)
+      sw->fail("report", std::to_string(reports.size()) + " reference tables for " + std::to_string(count) + " sweep variants (one per variant, in sweep order)");
+    for (std::size_t i = 0; i < count; ++i) {
+      Variant v;
+      std::size_t rest = i;
+      for (std::size_t k = keys.size(); k-- > 0;) {  // the last key varies fastest
+        const toml::array& a = *keys[k].second->as_array();
+        const std::size_t j = zip ? i : rest % a.size();
+        rest = zip ? rest : rest / a.size();
+        v.set.insert(v.set.begin(), {keys[k].first, toml_text(*a.get(j))});
+        if (k == 0) v.sweep_x = a.get(j)->value<double>().value_or(NAN);
+      }
+      for (const CaseOverride& o : v.set) {
+        std::string shown = o.value;
+        if (shown.size() > 1 && (shown.front() == '"' || shown.front() == '\'')) shown = shown.substr(1, shown.size() - 2);
+        v.label += (v.label.empty() ? "" : ",") + o.key + "=" + shown;
+      }
+      v.where = line_of(file, keys[0].second) + ": sweep variant '" + v.label + "'";
+      if (!reports.empty()) read_reference(reports[i], *s.protocol, v);
+      v.set = with_common(common, v.set);
+      s.variants.push_back(v);
+    }
+    sw->finish();
+  }
+  top.finish();
+  if (s.variants.empty()) top.fail("", "the study has no variants (give [[variant]] tables or a [sweep])");
+  for (std::size_t i = 0; i < s.variants.size(); ++i) {
+    Variant& v = s.variants[i];
+    v.folder = folder_name(v.label);
+    for (std::size_t j = 0; j < i; ++j)
+      if (s.variants[j].label == v.label || s.variants[j].folder == v.folder)
+        throw CaseError(v.where + ": the label is given twice (first at " + s.variants[j].where +
+                        "); every variant needs its own label (its results folder)");
+  }
+  return s;
+}
+
+// ---------------------------------------------------------------- validation and cost
+// Particle-steps of one variant, and the measured one-thread rate used to turn them into time.
+struct Cost {
+  double particle_steps = NAN, rate = NAN;  // rate: particle-steps per second on one thread
+  std::string from;                         // the committed run the estimate scales
+};
+
+std::string repo_root(const std::string& self) {
+  for (fs::path p = fs::path(self).parent_path(); !p.empty() && p != p.parent_path(); p = p.parent_path())
+    if (fs::exists(p / "docs/crush_runs") && fs::exists(p / "cases")) return p.string();
+  return "";
+}
+
+// Committed runs (docs/<folder>/*/summary.json) of a protocol.
+std::vector<std::pair<std::string, JsonValue>> committed_runs(const std::string& root, const std::string& folder) {
+  std::vector<std::pair<std::string, JsonValue>> out;
+  std::error_code ec;
+  if (root.empty() || !fs::is_directory(root + "/" + folder, ec)) return out;
+  std::vector<fs::path> dirs;
+  for (const auto& e : fs::directory_iterator(root + "/" + folder)) dirs.push_back(e.path());
+  std::sort(dirs.begin(), dirs.end());
+  for (const fs::path& d : dirs)
+    if (fs::exists(d / "summary.json")) {
+      try {
+        out.push_back({d.lexically_relative(root).string(), read_json_file((d / "summary.json").string())});
+      } catch (const CaseError&) {
+      }
+    }
+  return out;
+}
+
+std::string same_file(const std::string& root, const std::string& a) {
+  std::error_code ec;
+  const fs::path p = fs::path(a).is_relative() ? fs::path(root) / a : fs::path(a);
+  return fs::weakly_canonical(p, ec).string();
+}
+
+// Crushing series: particle-steps ~ tests x micrograins x simulated compression time (max strain
+// x D / platen velocity), per simulated second as in the committed run of the same grain file
+// (else of the nearest grain diameter); stiffness and time-step changes are not taken into account.
+Cost crush_cost(const CrushCase& c, const std::string& root) {
+  Cost k;
+  double best = 1e300;
+  for (const auto& [dir, s] : committed_runs(root, "docs/crush_runs")) {
+    if (!s.has("performance") || !s.has("case_file") || !s.has("grain_diameter_m")) continue;
+    const double d = std::fabs(member(s, "grain_diameter_m") - c.test.grain_diameter) +
+                     (same_file(root, s["grain_file"].str()) == same_file("", c.test.grain_file) ? 0 : 1);
+    if (!(d < best)) continue;
+    try {
+      const CrushCase ref = read_crush_case(root + "/" + s["case_file"].str());
+      const JsonValue& perf = s["performance"];
+      const double t_ref = ref.test.max_strain * ref.test.grain_diameter / ref.test.platen_velocity;
+      const double per = member(perf, "particle_steps") / (member(s, "tests") * member(s, "micrograins") * t_ref);
+      const double t = c.test.max_strain * c.test.grain_diameter / c.test.platen_velocity;
+      k.particle_steps = per * double(c.tests) * double(c.test.grain.centres.size()) * t;
+      k.rate = member(perf, "particle_steps_per_s") / std::max(1.0, member(perf, "workers"));
+      k.from = dir;
+      best = d;
+    } catch (const CaseError&) {
+    }
+  }
+  return k;
+}
+
+// Oedometer: the committed run of the same case file (else the first) scaled by the micrograins
+// and the time step.
+Cost oedometer_cost(const OedometerCase& c, const std::string& root) {
+  Cost k;
+  double micro = 0;
+  for (const OedometerGrainKind& g : c.grains) micro += double(g.count) * double(g.grain.centres.size());
+  for (const auto& [dir, s] : committed_runs(root, "docs/oedometer_runs")) {
+    if (!s.has("performance") || !s.has("case_file")) continue;
+    const bool same = same_file(root, s["case_file"].str()) == same_file("", c.file);
+    if (!k.from.empty() && !same) continue;
+    const JsonValue& perf = s["performance"];
+    const double dt = c.time_step > 0 ? c.time_step : member(s, "time_step_s");
+    k.particle_steps = member(perf, "particle_steps") * micro / member(s, "micrograins") * member(s, "time_step_s") / dt;
+    k.rate = member(perf, "particle_steps_per_s") / std::max(1.0, member(perf, "threads"));
+    k.from = dir;
+    if (same) break;
+  }
+  return k;
+}
+
+// Reads every variant through its protocol's reader (errors name the study line and the
+// variant); returns the cost estimates.
+std::vector<Cost> validate(const Study& s, const std::string& root) {
+  std::vector<Cost> costs;
+  for (const Variant& v : s.variants) {
+    try {
+      if (s.protocol->name == "crush") costs.push_back(crush_cost(read_crush_case(s.base, v.set), root));
+      else costs.push_back(oedometer_cost(read_oedometer_case(s.base, v.set), root));
+    } catch (const CaseError& e) {
+      throw CaseError(v.where + ": " + e.what());
+    }
+  }
+  return costs;
+}
+
+int default_jobs(int jobs) { return jobs > 0 ? jobs : std::max(1u, std::thread::hardware_concurrency()); }
+
+// ---------------------------------------------------------------- the study table
+std::string number_text(double v) { return std::isfinite(v) ? exact_number(std::round(v * 1e4) / 1e4) : ""; }
+
+struct Row {
+  const Variant* v;
+  std::string status;  // done, failed: <why>, not run
+  std::vector<double> values;
+};
+
+void write_tables(const Study& s, const std::vector<Row>& rows, const std::string& dir) {
+  const std::vector<std::string>& h = s.protocol->headlines;
+  // study.csv
+  std::string csv = "label,overrides,status";
+  for (const std::string& c : h) csv += "," + c + ",report_" + c + ",diff_" + c;
+  csv += ",report_source\n";
+  auto quoted = [](std::string t) {
+    std::string q = "\"";
+    for (char ch : t) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+    return q + "\"";
+  };
+  std::string md = "# Study " + s.name + "\n\nBase case `" + s.base + "` (" + s.protocol->name + "), " +
+                   std::to_string(rows.size()) + " variants; study file `" + s.file + "`.\n\n| variant | overrides | status |";
+  for (const std::string& c : h) md += " " + c + " | report | diff |";
+  md += " source |\n|---|---|---|";
+  for (std::size_t i = 0; i < h.size(); ++i) md += "---:|---:|---:|";
+  md += "---|\n";
+  JsonWriter j;
+  j.begin_object().value("crushlab_version", "0.1.0").value("study", s.name).value("study_file", s.file);
+  j.value("base", s.base).value("protocol", s.protocol->name).begin_array("variants");
+  for (const Row& r : rows) {
+    std::string set;
+    for (const CaseOverride& o : r.v->set) set += (set.empty() ? "" : " ") + o.key + "=" + o.value;
+    csv += quoted(r.v->label) + "," + quoted(set) + "," + quoted(r.status);
+    md += "| " + r.v->label + " | `" + (set.empty() ? "-" : set) + "` | " + r.status + " |";
+    j.begin_object().value("label", r.v->label).value("overrides", override_list(r.v->set)).value("status", r.status);
+    j.value("folder", "variants/" + r.v->folder).begin_object("results");
+    for (std::size_t c = 0; c < h.size(); ++c)
+      if (std::isfinite(r.values[c])) j.value(h[c], r.values[c]);
+    j.end_object().begin_object("report");
+    for (const auto& [k, x] : r.v->reference) j.value(k, x);
+    if (!r.v->source.empty()) j.value("source", r.v->source);
+    j.end_object().begin_object("difference");
+    for (std::size_t c = 0; c < h.size(); ++c) {
+      const auto ref = r.v->reference.find(h[c]);
+      const double x = ref == r.v->reference.end() ? NAN : ref->second, d = r.values[c] - x;
+      csv += "," + number_text(r.values[c]) + "," + number_text(x) + "," + number_text(d);
+      md += " " + number_text(r.values[c]) + " | " + number_text(x) + " | " + number_text(d) + " |";
+      if (std::isfinite(d)) j.value(h[c], d);
+    }
+    j.end_object().end_object();
+    csv += "," + quoted(r.v->source) + "\n";
+    md += " " + r.v->source + " |\n";
+  }
+  j.end_array().end_object();
+  write_text_file(dir + "/study.csv.tmp", csv);
+  write_text_file(dir + "/study.md.tmp", md);
+  write_text_file(dir + "/summary.json.tmp", j.str());
+  for (const char* f : {"study.csv", "study.md", "summary.json"}) fs::rename(dir + "/" + f + ".tmp", dir + "/" + f);
+
+  // the headline numbers against the first swept key, with the report's points
+  if (s.sweep_key.empty()) return;
+  for (std::size_t c = 0; c < h.size(); ++c) {
+    std::vector<double> x, y, rx, ry;
+    for (const Row& r : rows) {
+      if (!std::isfinite(r.v->sweep_x)) continue;
+      if (std::isfinite(r.values[c])) x.push_back(r.v->sweep_x), y.push_back(r.values[c]);
+      if (auto f = r.v->reference.find(h[c]); f != r.v->reference.end()) rx.push_back(r.v->sweep_x), ry.push_back(f->second);
+    }
+    if (x.empty() && rx.empty()) continue;
+    SvgPlot p(s.name + ": " + h[c] + " against " + s.sweep_key, {s.sweep_key}, {h[c]});
+    if (!x.empty()) p.scatter(x, y, "crushlab", "#1f77b4");
+    if (!rx.empty()) p.scatter(rx, ry, "report", "#d62728");
+    p.write(dir + "/" + h[c] + ".svg");
+  }
+}
+
+// ---------------------------------------------------------------- the queue
+struct Child {
+  std::size_t variant;
+  int step;  // 0: the run, 1: its report (oedometer)
+};
+
+pid_t start_child(const std::vector<std::string>& args, const std::string& log) {
+  const pid_t parent = getpid();
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error("study: cannot start a child process (fork)");
+  if (pid == 0) {
+    prctl(PR_SET_PDEATHSIG, SIGKILL);    // dies with the study
+    if (getppid() != parent) _exit(127);  // the study died before prctl
+    std::FILE* f = std::freopen(log.c_str(), "a", stdout);
+    if (!f || dup2(fileno(stdout), 2) < 0) _exit(126);
+    std::vector<char*> argv;
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+std::string last_error(const std::string& log) {
+  std::ifstream in(log);
+  std::string line, err;
+  while (std::getline(in, line))
+    if (line.rfind("error: ", 0) == 0 || line.rfind("internal error: ", 0) == 0) err = line;
+  return err.empty() ? "see " + log : err;
+}
+
+}  // namespace
+
+void check_study(const std::string& file, const std::string& self, int jobs) {
+  const Study s = read_study(file, "");
+  const std::vector<Cost> costs = validate(s, repo_root(self));
+  std::printf("%s: valid study %s — %zu %s variants of %s, output %s\n", file.c_str(), s.name.c_str(), s.variants.size(),
+              s.protocol->name.c_str(), s.base.c_str(), s.output.c_str());
+  double total_h = 0;
+  bool all = true;
+  for (std::size_t i = 0; i < s.variants.size(); ++i) {
+    const Cost& k = costs[i];
+    const double h = k.particle_steps / k.rate / 3600;
+    all = all && std::isfinite(h);
+    if (std::isfinite(h)) total_h += h;
+    std::printf("  %-40s %.3g particle-steps, %s on one thread%s\n", s.variants[i].label.c_str(), k.particle_steps,
+                std::isfinite(h) ? format_duration(h * 3600).c_str() : "(no committed run to scale)",
+                k.from.empty() ? "" : (" (scaled from " + k.from + ")").c_str());
+  }
+  const int n = default_jobs(jobs);
+  std::printf("  total %s of one-thread runs%s: about %s with %d at a time\n", format_duration(total_h * 3600).c_str(),
+              all ? "" : " (without the variants not estimated)", format_duration(total_h * 3600 / n).c_str(), n);
+}
+
+void run_study(const std::string& file, const StudyOptions& o) {
+  const Study s = read_study(file, o.output);
+  validate(s, "");
+  const std::string dir = results_folder_path(s.output);
+  // The study folder: ours (its study.toml is this study's text), or new.
+  std::error_code ec;
+  if (fs::exists(dir, ec)) {
+    if (!fs::is_directory(dir, ec)) throw CaseError(dir + ": is a file, not a study folder");
+    if (!fs::exists(dir + "/study.toml")) {
+      if (!fs::is_empty(dir, ec))
+        throw CaseError(dir + ": exists and holds no study (no study.toml): not a study folder of crushlab; choose another output");
+    } else {
+      std::ifstream in(dir + "/study.toml");
+      const std::string theirs((std::istreambuf_iterator<char>(in)), {});
+      if (theirs != s.text && !o.overwrite)
+        throw CaseError(dir + ": holds the results of another study (its study.toml differs from " + file +
+                        "); choose another output, or --overwrite to replace them");
+      if (theirs == s.text && !o.resume && !o.overwrite)
+        throw CaseError(dir + ": holds the results of this study; pass --resume to continue it (finished variants are kept), "
+                              "or --overwrite to run every variant afresh");
+    }
+  }
+  check_output_location(dir, "study folder");
+  fs::create_directories(dir + "/variants");
+  write_text_file(dir + "/" + kResultsMarker, "");
+  write_text_file(dir + "/study.toml.tmp", s.text);
+  fs::rename(dir + "/study.toml.tmp", dir + "/study.toml");
+
+  const StudyProtocol& p = *s.protocol;
+  const int jobs = default_jobs(o.jobs);
+  std::vector<Row> rows;
+  for (const Variant& v : s.variants) rows.push_back({&v, "not run", std::vector<double>(p.headlines.size(), NAN)});
+  auto folder = [&](std::size_t i) { return dir + "/variants/" + s.variants[i].folder; };
+  auto finished = [&](std::size_t i, int step) {
+    return step == 0 ? fs::exists(folder(i) + "/summary.json") : fs::exists(folder(i) + "/report/summary.json");
+  };
+  const int steps = p.name == "oedometer" ? 2 : 1;  // an oedometer test, then its report (K0)
+  std::vector<std::pair<std::size_t, int>> queue;
+  std::vector<int> queue_first;  // per variant: the step it starts from
+  for (std::size_t i = 0; i < s.variants.size(); ++i) {
+    int first = 0;
+    while (first < steps && !o.overwrite && finished(i, first)) ++first;
+    if (first < steps) queue.push_back({i, first});
+    queue_first.push_back(first);
+  }
+  if (o.progress)
+    std::printf("study %s: %zu variants of %s (%zu to run, %d at a time) in %s\n", s.name.c_str(), s.variants.size(),
+                s.base.c_str(), queue.size(), jobs, dir.c_str());
+  std::fflush(stdout);
+
+  std::map<pid_t, Child> running;
+  std::vector<std::chrono::steady_clock::time_point> started(s.variants.size());
+  std::size_t next = 0, done = 0, failed = 0;
+  const std::size_t to_run = queue.size();
+  const auto t0 = std::chrono::steady_clock::now();
+  while (next < queue.size() || !running.empty()) {
+    while (next < queue.size() && static_cast<int>(running.size()) < jobs) {
+      const auto [i, step] = queue[next++];
+      std::vector<std::string> args{o.self};
+      if (step == 0) {
+        args.insert(args.end(), {p.name, s.base, "--output", folder(i), "--quiet", p.one_thread, "1"});
+        for (const CaseOverride& c : s.variants[i].set) args.insert(args.end(), {"--set", c.key + "=" + c.value});
+        args.push_back(o.overwrite ? "--overwrite" : "--resume");
+      } else {
+        args.insert(args.end(), {"oedometer-report", folder(i)});
+        if (o.overwrite) args.push_back("--overwrite");
+      }
+      if (step == queue_first[i]) started[i] = std::chrono::steady_clock::now();
+      running[start_child(args, folder(i) + (step == 0 ? ".log" : ".report.log"))] = {i, step};
+    }
+    int status = 0;
+    const pid_t pid = waitpid(-1, &status, 0);
+    if (pid < 0) break;
+    const auto it = running.find(pid);
+    if (it == running.end()) continue;
+    const Child c = it->second;
+    running.erase(it);
+    const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+    if (ok && c.step + 1 < steps) {  // the report of an oedometer test: queued next
+      queue.insert(queue.begin() + static_cast<long>(next), {c.variant, c.step + 1});
+      continue;
+    }
+    ++done;
+    const std::string why = ok ? "" : last_error(folder(c.variant) + (c.step == 0 ? ".log" : ".report.log"));
+    failed += ok ? 0 : 1;
+    if (o.progress) {
+      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double eta = el / double(done) * double(to_run - done);
+      std::printf("  [%zu/%zu] %s: %s in %s; study ETA %s\n", done, to_run, s.variants[c.variant].label.c_str(),
+                  ok ? "done" : ("FAILED (" + why + ")").c_str(),
+                  format_duration(std::chrono::duration<double>(std::chrono::steady_clock::now() - started[c.variant]).count()).c_str(),
+                  done == to_run ? "0 s" : format_duration(eta).c_str());
+      std::fflush(stdout);
+    }
+    if (!ok) rows[c.variant].status = "failed: " + why;
+  }
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    if (rows[i].status.rfind("failed", 0) == 0) continue;
+    if (!finished(i, 0)) continue;
+    rows[i].status = "done";
+    rows[i].values = read_headlines(p, folder(i));
+  }
+  write_tables(s, rows, dir);
+  if (o.progress) std::printf("  written: %s/{study.md, study.csv, summary.json}\n", dir.c_str());
+  if (failed) throw RunFailed("study " + s.name + ": " + std::to_string(failed) + " of " + std::to_string(to_run) + " variants failed (see study.md)");
+}
+
+}  // namespace crushlab

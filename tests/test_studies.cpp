@@ -1,0 +1,293 @@
+// Issue 27: `--set key.path=value` through the checked case readers, and `crushlab study` /
+// `crushlab check <study.toml>` on tiny studies of the CI cases (tests/cases_crush/short_2mm.toml,
+// tests/cases_oedometer/tiny.toml): the table against each variant's own results, a study killed
+// with SIGKILL and resumed gives the table of a straight run, bad studies are refused before
+// anything runs, naming the study file's line and the variant.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <thread>
+
+#include "cli_test_helpers.hpp"
+#include "crush/crush_case.hpp"
+#include "io/case_error.hpp"
+#include "oedometer/oedometer_case.hpp"
+
+namespace fs = std::filesystem;
+using crushlab_test::json_number;
+using crushlab_test::run_crushlab;
+using crushlab_test::slurp;
+
+namespace {
+
+const std::string kSrc = CRUSHLAB_SOURCE_DIR;
+const std::string kCrush = kSrc + "/tests/cases_crush/short_2mm.toml";
+const std::string kOedometer = kSrc + "/tests/cases_oedometer/tiny.toml";
+
+fs::path scratch(const std::string& name) {
+  fs::path d = fs::temp_directory_path() / ("crushlab_study_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+// The CSV field `column` of the row whose first field is "label".
+std::string csv_field(const std::string& csv, const std::string& label, const std::string& column) {
+  auto fields = [](const std::string& line) {
+    std::vector<std::string> out(1);
+    bool quoted = false;
+    for (char ch : line) {
+      if (ch == '"') quoted = !quoted;
+      else if (ch == ',' && !quoted) out.emplace_back();
+      else out.back() += ch;
+    }
+    return out;
+  };
+  std::istringstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  const std::vector<std::string> head = fields(line);
+  const auto col = std::find(head.begin(), head.end(), column);
+  if (col == head.end()) return "no column " + column;
+  while (std::getline(in, line)) {
+    const std::vector<std::string> f = fields(line);
+    if (f[0] == label) return f[static_cast<std::size_t>(col - head.begin())];
+  }
+  return "no row " + label;
+}
+
+}  // namespace
+
+// --- --set through the readers ---------------------------------------------------------------
+
+TEST(CaseOverrides, ReplaceAndAddKeysAndTheTextAsRunReadsBackToTheSameCase) {
+  const crushlab::CrushCase plain = crushlab::read_crush_case(kCrush);
+  const crushlab::CrushCase c = crushlab::read_crush_case(
+      kCrush, {{"bond.tensile_strength", "930e6"}, {"drop.gap", "2e-6"}, {"compression.platen_contact", "pfc3d_3_1"},
+               {"series.tests", "5"}});
+  EXPECT_EQ(plain.test.bond.tensile_strength, 465e6);  // the file's value
+  EXPECT_EQ(c.test.bond.tensile_strength, 930e6);      // replaced
+  EXPECT_EQ(c.test.drop_gap, 2e-6);                    // added: the file does not give it
+  EXPECT_EQ(plain.test.drop_gap, 1e-6);                // (its default)
+  EXPECT_EQ(c.test.platen_contact, crushlab::WallLaw::kPfc31);  // a bare string
+  EXPECT_EQ(c.tests, 5);
+  EXPECT_EQ(c.test.bond.normal_stiffness, plain.test.bond.normal_stiffness);
+  // the case text as run, read back as a case file of its own (beside the original, for the grain path)
+  const fs::path as_run = fs::path(kCrush).parent_path() / ("as_run_" + std::to_string(::getpid()) + ".toml");
+  std::ofstream(as_run) << c.text;
+  const crushlab::CrushCase back = crushlab::read_crush_case(as_run.string());
+  fs::remove(as_run);
+  EXPECT_EQ(back.test.bond.tensile_strength, 930e6);
+  EXPECT_EQ(back.test.drop_gap, 2e-6);
+  EXPECT_EQ(back.test.platen_contact, crushlab::WallLaw::kPfc31);
+  EXPECT_EQ(back.tests, 5);
+  EXPECT_EQ(c.text.rfind("# crushlab: ", 0), 0u) << c.text;
+  EXPECT_NE(c.text.find("--set bond.tensile_strength=930e6"), std::string::npos);
+  EXPECT_EQ(plain.text, slurp(kCrush));  // without overrides: the file itself
+
+  // an element of an array of tables
+  const crushlab::OedometerCase o = crushlab::read_oedometer_case(kOedometer, {{"grain[0].count", "10"}});
+  EXPECT_EQ(o.grains.at(0).count, 10);
+  EXPECT_EQ(crushlab::read_oedometer_case(kOedometer).grains.at(0).count, 12);
+}
+
+TEST(CaseOverrides, ErrorsNameTheOverride) {
+  auto error = [](const crushlab::CaseOverrides& set) {
+    try {
+      crushlab::read_crush_case(kCrush, set);
+    } catch (const crushlab::CaseError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(error({{"bond.tensile_strrength", "3e6"}}).rfind("--set bond.tensile_strrength=3e6: bond.tensile_strrength: unknown key", 0), 0u)
+      << error({{"bond.tensile_strrength", "3e6"}});
+  EXPECT_EQ(error({{"bond.tensile_strength", "abc"}}), "--set bond.tensile_strength=abc: bond.tensile_strength: expected a number, got a string (allowed: (0, inf))");
+  EXPECT_EQ(error({{"bond.tensile_strength", "-1"}}), "--set bond.tensile_strength=-1: bond.tensile_strength: value -1 is out of range (allowed: (0, inf))");
+  EXPECT_EQ(error({{"series.tests", "2.5"}}).rfind("--set series.tests=2.5: series.tests: expected an integer", 0), 0u);
+  EXPECT_EQ(error({{"bondx.y", "1"}}).rfind("--set bondx.y=1: bondx: unknown key", 0), 0u) << error({{"bondx.y", "1"}});
+  EXPECT_NE(error({{"bond", "1"}}).find("is a table"), std::string::npos) << error({{"bond", "1"}});
+  EXPECT_NE(error({{"series.tests", "2"}, {"series.tests", "3"}}).find("set twice"), std::string::npos);
+
+  // through the command line: exit 1 before anything is written
+  const fs::path d = scratch("set");
+  EXPECT_EQ(run_crushlab("crush " + kCrush + " --output " + (d / "out").string() + " --set bond.tensile_strrength=3e6", d / "log"), 1);
+  EXPECT_NE(slurp(d / "log").find("error: --set bond.tensile_strrength=3e6: bond.tensile_strrength: unknown key"), std::string::npos)
+      << slurp(d / "log");
+  EXPECT_EQ(run_crushlab("crush " + kCrush + " --output " + (d / "out").string() + " --set novalue", d / "log"), 1);
+  EXPECT_NE(slurp(d / "log").find("--set expects key.path=value"), std::string::npos) << slurp(d / "log");
+  EXPECT_EQ(run_crushlab("oedometer " + kOedometer + " --output " + (d / "out").string() + " --set grain[3].count=1", d / "log"), 1);
+  EXPECT_NE(slurp(d / "log").find("has 1 [[grain]] tables"), std::string::npos) << slurp(d / "log");
+  EXPECT_EQ(run_crushlab("check " + kCrush + " --set compression.max_strain=0.01", d / "log"), 0) << slurp(d / "log");
+  EXPECT_FALSE(fs::exists(d / "out"));
+  fs::remove_all(d);
+}
+
+// --- crushlab study ---------------------------------------------------------------------------
+
+namespace {
+
+// Two crushing variants at 1 % strain: a (1 test, a reference value) and b (2 tests, stronger bonds).
+void write_crush_study(const fs::path& f) {
+  std::ofstream(f) << "name = \"tiny\"\nbase = \"" << kCrush << "\"\n"
+                   << "set = { \"compression.max_strain\" = 0.01, \"series.tests\" = 1 }\n"
+                   << "[[variant]]\nlabel = \"a\"\nreport = { n_valid = 3, source = \"made up\" }\n"
+                   << "[[variant]]\nlabel = \"b\"\nset = { \"series.tests\" = 2, bond = { tensile_strength = 930e6 } }\n";
+}
+
+bool process_with_argument(const std::string& text) {
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    std::ifstream in(e.path() / "cmdline");
+    std::string cmd((std::istreambuf_iterator<char>(in)), {});
+    if (cmd.find("crushlab") != std::string::npos && cmd.find(text) != std::string::npos) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+TEST(Study, CrushingStudyTabulatesEachVariantAndAKilledStudyResumesToTheSameTable) {
+  const fs::path d = scratch("crush");
+  const fs::path study = d / "tiny.toml";
+  write_crush_study(study);
+  ASSERT_EQ(run_crushlab("check " + study.string(), d / "log"), 0) << slurp(d / "log");
+  EXPECT_NE(slurp(d / "log").find("valid study tiny — 2 crush variants"), std::string::npos) << slurp(d / "log");
+  EXPECT_NE(slurp(d / "log").find("  a "), std::string::npos);
+  EXPECT_NE(slurp(d / "log").find("particle-steps"), std::string::npos);
+
+  const fs::path straight = d / "straight";
+  ASSERT_EQ(run_crushlab("study " + study.string() + " --output " + straight.string() + " --jobs 2", d / "log"), 0) << slurp(d / "log");
+  const std::string log = slurp(d / "log");
+  EXPECT_NE(log.find("[1/2]"), std::string::npos) << log;
+  EXPECT_NE(log.find("[2/2]"), std::string::npos) << log;
+  EXPECT_NE(log.find("study ETA"), std::string::npos) << log;
+  const std::string csv = slurp(straight / "study.csv");
+  for (const char* v : {"a", "b"}) {
+    const std::string s = slurp(straight / "variants" / v / "summary.json");
+    EXPECT_EQ(csv_field(csv, v, "status"), "done") << csv;
+    EXPECT_EQ(std::stod(csv_field(csv, v, "n_valid")), json_number(s, "valid")) << v;
+    EXPECT_EQ(json_number(s, "tests"), v == std::string("a") ? 1 : 2);
+  }
+  // the reference value and the difference (the column is the variant's own result minus it)
+  EXPECT_EQ(csv_field(csv, "a", "report_n_valid"), "3");
+  EXPECT_EQ(std::stod(csv_field(csv, "a", "diff_n_valid")), std::stod(csv_field(csv, "a", "n_valid")) - 3);
+  EXPECT_EQ(csv_field(csv, "a", "report_source"), "made up");
+  EXPECT_EQ(csv_field(csv, "b", "overrides"), "compression.max_strain=0.01 bond.tensile_strength=9.3e+08 series.tests=2");
+  EXPECT_TRUE(fs::exists(straight / "study.md"));
+  EXPECT_TRUE(fs::exists(straight / "summary.json"));
+  // the case text as run, with the overrides, is in the variant's results
+  EXPECT_NE(slurp(straight / "variants" / "b" / "results.h5").find("tensile_strength = 9.3e+08"), std::string::npos);
+
+  // again without --resume: refused; with --resume: nothing to run, same table
+  EXPECT_EQ(run_crushlab("study " + study.string() + " --output " + straight.string(), d / "log"), 1);
+  EXPECT_NE(slurp(d / "log").find("pass --resume"), std::string::npos) << slurp(d / "log");
+  ASSERT_EQ(run_crushlab("study " + study.string() + " --output " + straight.string() + " --resume", d / "log"), 0) << slurp(d / "log");
+  EXPECT_NE(slurp(d / "log").find("(0 to run"), std::string::npos) << slurp(d / "log");
+  EXPECT_EQ(slurp(straight / "study.csv"), csv);
+
+  // SIGKILL while variant b runs (a done, b's first test checkpointed), then --resume
+  const fs::path out = d / "killed";
+  std::fflush(stdout);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    freopen("/dev/null", "w", stdout);
+    freopen("/dev/null", "w", stderr);
+    const std::string bin = CRUSHLAB_BINARY, s = study.string(), o = out.string();
+    execl(bin.c_str(), bin.c_str(), "study", s.c_str(), "--output", o.c_str(), "--jobs", "1", (char*)nullptr);
+    _exit(127);
+  }
+  const fs::path marker = out / "variants" / "b.checkpoint" / "test_0000.bin";
+  for (int i = 0; i < 6000 && !fs::exists(marker); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ::kill(pid, SIGKILL);
+  ::waitpid(pid, nullptr, 0);
+  ASSERT_TRUE(fs::exists(marker));
+  // the running variant dies with the study (PR_SET_PDEATHSIG)
+  for (int i = 0; i < 500 && process_with_argument(out.string()); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  EXPECT_FALSE(process_with_argument(out.string()));
+  EXPECT_FALSE(fs::exists(out / "study.csv"));
+  ASSERT_EQ(run_crushlab("study " + study.string() + " --output " + out.string() + " --resume", d / "log"), 0) << slurp(d / "log");
+  EXPECT_NE(slurp(d / "log").find("(1 to run"), std::string::npos) << slurp(d / "log");
+  EXPECT_EQ(slurp(out / "study.csv"), csv);
+  EXPECT_EQ(slurp(out / "study.md"), slurp(straight / "study.md"));
+  EXPECT_EQ(slurp(out / "summary.json"), slurp(straight / "summary.json"));
+  fs::remove_all(d);
+}
+
+TEST(Study, OedometerStudyTabulatesHeightVoidRatioAndK0) {
+  const fs::path d = scratch("oedometer");
+  const fs::path study = d / "oed.toml";
+  std::ofstream(study) << "base = \"" << kOedometer << "\"\nprotocol = \"oedometer\"\n"
+                       << "set = { compression = { final_height_ratio = 0.95 } }\n"
+                       << "[sweep]\nvalues = { \"series.seed\" = [3, 4] }\n"
+                       << "[[sweep.report]]\nK0 = 0.42\nsource = \"Table 13\"\n[[sweep.report]]\n";
+  ASSERT_EQ(run_crushlab("study " + study.string() + " --output " + (d / "out").string() + " --jobs 2 --quiet", d / "log"), 0)
+      << slurp(d / "log");
+  const std::string csv = slurp(d / "out" / "study.csv");
+  for (const char* v : {"series.seed=3", "series.seed=4"}) {
+    const std::string s = slurp(d / "out" / "variants" / v / "summary.json");
+    const std::string r = slurp(d / "out" / "variants" / v / "report" / "summary.json");
+    EXPECT_EQ(csv_field(csv, v, "status"), "done") << csv;
+    EXPECT_NEAR(std::stod(csv_field(csv, v, "h0_mm")), json_number(s, "h0_m") * 1e3, 1e-4);  // 4 decimals in the table
+    EXPECT_NEAR(std::stod(csv_field(csv, v, "e_core")), json_number(s, "initial_core_void_ratio"), 1e-4);
+    EXPECT_NEAR(std::stod(csv_field(csv, v, "final_e")), json_number(s, "final_void_ratio"), 1e-4);
+    EXPECT_NEAR(std::stod(csv_field(csv, v, "final_sigma_z_MPa")), json_number(s, "final_sigma_z_Pa") * 1e-6, 1e-4);
+    EXPECT_NEAR(std::stod(csv_field(csv, v, "K0")), json_number(r, "K0"), 1e-4);
+    EXPECT_LT(json_number(s, "final_height_m"), 0.951 * json_number(s, "h0_m"));  // the common override was applied
+  }
+  EXPECT_NEAR(std::stod(csv_field(csv, "series.seed=3", "diff_K0")), std::stod(csv_field(csv, "series.seed=3", "K0")) - 0.42, 1e-4);
+  EXPECT_EQ(csv_field(csv, "series.seed=4", "report_K0"), "");
+  EXPECT_TRUE(fs::exists(d / "out" / "K0.svg"));
+  fs::remove_all(d);
+}
+
+TEST(Study, BadStudiesAreRefusedBeforeAnythingRuns) {
+  const fs::path d = scratch("bad");
+  const std::string head = "base = \"" + kCrush + "\"\n";
+  struct Bad {
+    std::string text, message;
+  };
+  const std::vector<Bad> bad = {
+      {head + "[[variant]]\nlabel = \"a\"\n[[variant]]\nlabel = \"typo\"\nset = { \"bond.tensile_strrength\" = 3e6 }\n",
+       ":5: variant 'typo': --set bond.tensile_strrength=3e+06: bond.tensile_strrength: unknown key"},
+      {head + "[sweep]\nvalues = { \"series.tests\" = [\"a\", \"b\"] }\n",
+       ":3: sweep variant 'series.tests=a': --set series.tests='a': series.tests: expected an integer"},
+      {head + "[[variant]]\nlabel = \"a\"\n[[variant]]\nlabel = \"a\"\n", ":5: variant 'a': the label is given twice (first at "},
+      {"base = \"" + kOedometer + "\"\nprotocol = \"crush\"\n[[variant]]\nlabel = \"a\"\n", "is an oedometer case, not a crush case"},
+      {"base = \"" + kSrc + "/cases/grain_compression_demo.toml\"\n[[variant]]\nlabel = \"a\"\n", "grain_compression_demo.toml is a scene case, not a crush case"},
+      {head + "[sweep]\nvalues = { \"series.tests\" = [] }\n", ":3: sweep.values.series.tests: expected a non-empty array"},
+      {head + "[sweep]\nmode = \"zip\"\nvalues = { \"series.tests\" = [1, 2], \"series.seed\" = [1] }\n", "zipped lists"},
+      {head, "the study has no variants"},
+      {head + "[[variant]]\nlabel = \"a\"\nreport = { m = 3.78, sigma_0 = 21.4 }\n", "variant[0].report.sigma_0: unknown key"},
+  };
+  for (std::size_t i = 0; i < bad.size(); ++i) {
+    const fs::path f = d / ("bad" + std::to_string(i) + ".toml");
+    std::ofstream(f) << bad[i].text;
+    EXPECT_EQ(run_crushlab("study " + f.string() + " --output " + (d / "out").string(), d / "log"), 1) << i << slurp(d / "log");
+    EXPECT_NE(slurp(d / "log").find(bad[i].message), std::string::npos) << i << ": " << slurp(d / "log");
+    EXPECT_EQ(slurp(d / "log").find("error: " + f.string()), 0u) << slurp(d / "log");  // the study file first
+    EXPECT_EQ(run_crushlab("check " + f.string(), d / "log"), 1) << i;
+    EXPECT_NE(slurp(d / "log").find(bad[i].message), std::string::npos) << i << ": " << slurp(d / "log");
+    EXPECT_FALSE(fs::exists(d / "out")) << i;
+  }
+  // an output folder that holds another study's results, or is not a study folder
+  const fs::path good = d / "good.toml";
+  write_crush_study(good);
+  fs::create_directories(d / "other");
+  std::ofstream(d / "other" / "study.toml") << "base = \"x.toml\"\n";
+  EXPECT_EQ(run_crushlab("study " + good.string() + " --output " + (d / "other").string(), d / "log"), 1);
+  EXPECT_NE(slurp(d / "log").find("holds the results of another study"), std::string::npos) << slurp(d / "log");
+  EXPECT_EQ(slurp(d / "other" / "study.toml"), "base = \"x.toml\"\n");
+  fs::create_directories(d / "mine");
+  std::ofstream(d / "mine" / "notes.txt") << "mine";
+  EXPECT_EQ(run_crushlab("study " + good.string() + " --output " + (d / "mine").string(), d / "log"), 1);
+  EXPECT_NE(slurp(d / "log").find("not a study folder"), std::string::npos) << slurp(d / "log");
+  EXPECT_FALSE(fs::exists(d / "mine" / "variants"));
+  fs::remove_all(d);
+}
