@@ -331,14 +331,16 @@ std::string same_file(const std::string& root, const std::string& a) {
 
 // Crushing series: particle-steps ~ tests x micrograins x simulated compression time (max strain
 // x D / platen velocity), per simulated second as in the committed run of the same grain file
-// (else of the nearest grain diameter); stiffness and time-step changes are not taken into account.
+// and preferably of the same case file (else of the nearest grain diameter); stiffness and time-step
+// changes are not taken into account.
 Cost crush_cost(const CrushCase& c, const std::string& root) {
   Cost k;
   double best = 1e300;
   for (const auto& [dir, s] : committed_runs(root, "docs/crush_runs")) {
     if (!s.has("performance") || !s.has("case_file") || !s.has("grain_diameter_m")) continue;
     const double d = std::fabs(member(s, "grain_diameter_m") - c.test.grain_diameter) +
-                     (same_file(root, s["grain_file"].str()) == same_file("", c.test.grain_file) ? 0 : 1);
+                     (same_file(root, s["grain_file"].str()) == same_file("", c.test.grain_file) ? 0 : 1) +
+                     (same_file(root, s["case_file"].str()) == same_file("", c.file) ? 0 : 0.5);
     if (!(d < best)) continue;
     try {
       const CrushCase ref = read_crush_case(root + "/" + s["case_file"].str());

@@ -14,7 +14,7 @@ from pathlib import Path
 root = Path(__file__).resolve().parent.parent
 binary = sys.argv[1] if len(sys.argv) > 1 else str(root / "build/bin/crushlab")
 blocks = {}
-for kind in ("scene", "generation", "crush", "oedometer", "calibration", "bridge", "fem"):
+for kind in ("scene", "generation", "crush", "oedometer", "calibration", "bridge", "fem", "study"):
     text = subprocess.run([binary, "keys", kind], check=True, capture_output=True, text=True).stdout
     for m in re.finditer(r"<!-- BEGIN keys (\S+) (\S+) -->\n.*?<!-- END keys -->\n", text, re.S):
         blocks[(m.group(1), m.group(2))] = m.group(0)

@@ -206,7 +206,7 @@ TEST(CrushCase, EveryCommittedSeriesCaseIsValid) {
     EXPECT_GT(c.test.grain_diameter, 1e-3);
     ++n;
   }
-  EXPECT_GE(n, 30);
+  EXPECT_GE(n, 10);  // the report's other series are variants of cases/studies/ (test_studies checks them)
 }
 
 // Report §3.2 (Figs. 7-9): the contact and bond laws are rate independent, so a 5x slower

@@ -291,3 +291,36 @@ TEST(Study, BadStudiesAreRefusedBeforeAnythingRuns) {
   EXPECT_FALSE(fs::exists(d / "mine" / "variants"));
   fs::remove_all(d);
 }
+
+// The report's parameter studies (cases/studies/): every variant valid through its reader, and
+// the report's values sit in them as references (docs/studies.md).
+TEST(Study, EveryReportStudyIsValid) {
+  const fs::path d = scratch("report");
+  int studies = 0, variants = 0;
+  for (const auto& e : fs::directory_iterator(kSrc + "/cases/studies")) {
+    if (e.path().extension() != ".toml") continue;
+    ASSERT_EQ(run_crushlab("check " + e.path().string(), d / "log"), 0) << e.path() << slurp(d / "log");
+    const std::string log = slurp(d / "log");
+    ++studies;
+    for (std::size_t at = log.find("particle-steps"); at != std::string::npos; at = log.find("particle-steps", at + 1)) ++variants;
+  }
+  EXPECT_GE(studies, 15);
+  EXPECT_GE(variants, 60);
+  fs::remove_all(d);
+}
+
+// docs/studies.md shows the study keys as `crushlab keys study` prints them (each section's block).
+TEST(Study, DocsShowTheStudyKeys) {
+  const fs::path d = scratch("keys");
+  ASSERT_EQ(run_crushlab("keys study", d / "keys"), 0);
+  const std::string keys = slurp(d / "keys"), doc = slurp(kSrc + "/docs/studies.md");
+  int blocks = 0;
+  for (std::size_t at = keys.find("<!-- BEGIN"); at != std::string::npos; at = keys.find("<!-- BEGIN", at + 1)) {
+    const std::size_t end = keys.find("<!-- END keys -->", at);
+    ASSERT_NE(end, std::string::npos);
+    EXPECT_NE(doc.find(keys.substr(at, end - at)), std::string::npos) << keys.substr(at, end - at);
+    ++blocks;
+  }
+  EXPECT_EQ(blocks, 5);
+  fs::remove_all(d);
+}

@@ -1,6 +1,6 @@
 // CrushCase: a single-grain crushing test series read from a TOML case file
-// (`crushlab crush <case.toml>`; report §3). One file per series of the report under
-// cases/crush/. Every key is documented in docs/crush_case.md; reading validates all of them
+// (`crushlab crush <case.toml>`; report §3). The reference series under cases/crush/, the
+// report's parameter series as studies of them under cases/studies/ (docs/studies.md). Every key is documented in docs/crush_case.md; reading validates all of them
 // before anything is computed or written.
 #pragma once
 #include <cstdint>

@@ -137,8 +137,8 @@ TextEdit apply_override(toml::table& root, const std::string& file, const std::s
       if (s.index >= 0) throw CaseError(where + file + " has no [[" + path + "]] tables");
       toml::table empty = std::move(*toml::parse("v = {}", o.origin()).get_as<toml::table>("v"));
       n = t->insert(s.key, std::move(empty)).first->second.as_table();
-    } else if (existing == i) {
-      ++existing;
+    } else if (existing == i && !(n->source().path && n->source().path->rfind("--set ", 0) == 0)) {
+      ++existing;  // a table of the file (not one an earlier override added)
     }
     if (s.index >= 0) {
       toml::array* a = n->as_array();

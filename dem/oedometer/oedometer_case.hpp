@@ -1,6 +1,6 @@
 // OedometerCase: a high-pressure oedometer test of bonded macrograins (report §4) read from a
-// TOML case file (`crushlab oedometer <case.toml>`). One file per specimen of the report under
-// cases/oedometer/. Every key is documented in docs/oedometer.md (from oedometer_case_keys()).
+// TOML case file (`crushlab oedometer <case.toml>`). The reference specimens under
+// cases/oedometer/, their variants as studies under cases/studies/ (docs/studies.md). Every key is documented in docs/oedometer.md (from oedometer_case_keys()).
 #pragma once
 #include <cstdint>
 #include <string>
