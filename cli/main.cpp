@@ -7,453 +7,29 @@
 //   crushlab size-effect <series dir> <series dir>... --output DIR [--overwrite]
 //   crushlab fem <case.toml> [--output DIR] [--overwrite]   FEM grain stress verifier (runs crushlab-fem)
 //   crushlab bench contacts [--packing FILE] [--steps N] [--warmup N] [--threads N]
-//   crushlab help | --help | version
+//   crushlab study <study.toml> [--jobs N] [--output DIR] [--resume] [--overwrite] [--quiet]
+//   crushlab help | --help | version;  crushlab <command> --help
+// The commands, their options and usage: the registry in commands.hpp.
 //
 // Exit codes: 0 success; 1 bad input (case, packing or grain file, CLI arguments) or an output
 // that cannot be written; 3 internal error; 4 the run failed (non-finite state; results up to
 // then written and marked failed).
-#include <omp.h>
 #include <unistd.h>
 
-#include <algorithm>
-#include <chrono>
 #include <csignal>
-#include <cctype>
-#include <cerrno>
-#include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <cstdlib>
 #include <filesystem>
+#include <new>
 #include <string>
 #include <vector>
 
-#include "bench/contact_bench.hpp"
+#include "commands.hpp"
 #include "setup/provenance.hpp"
-#include "crush/crush_series.hpp"
-#include "io/mpi_ranks.hpp"
-#include "generation/generation_run.hpp"
-#include "generation/generation_study.hpp"
-#include "generation/macrograin_generation.hpp"
-#include "crush/size_effect_report.hpp"
-#include "bridge_run.hpp"
-#include "calibration/calibration_run.hpp"
-#include "oedometer/oedometer_report.hpp"
-#include "oedometer/oedometer_run.hpp"
-#include "crush/crush_case.hpp"
-#include "generation/generation_case.hpp"
-#include "io/grain_file.hpp"
-#include "io/json_writer.hpp"
-#include "io/vtk_writer.hpp"
-#include "scene/scene_run.hpp"
 #include "io/case_error.hpp"
-#include "io/checked_table.hpp"
-#include "scene/scene_case.hpp"
-#include "study.hpp"
+#include "io/mpi_ranks.hpp"
 
 using namespace crushlab;
-
-namespace {
-
-const char* kUsage =
-    "crushlab 0.1.0 — a laboratory for crushable granular materials\n"
-    "\n"
-    "usage:\n"
-    "  crushlab run <case.toml> [--overwrite] [--resume] [--threads N] [--output DIR] [--quiet]\n"
-    "      run a scene case; results go to [output] directory (default results/<case name>)\n"
-    "  crushlab check <case.toml>\n"
-    "      validate a case file of any kind (scene, grain, crush, oedometer, calibration, bridge,\n"
-    "      fem: told by its tables) as its command would, and print what it sets up; writes nothing\n"
-    "  crushlab generate <grain.toml> [--output FILE] [--overwrite]\n"
-    "      generate a bonded macrograin (report §2 steps 1-6); writes FILE (grain file),\n"
-    "      FILE.json (its properties) and FILE.vtp (ParaView: balls and bonds)\n"
-    "  crushlab generate <grain.toml> --study DIR [--seeds N] [--workers N] [--overwrite]\n"
-    "      the grain with seeds 1..N (default 5), both isotropic-stress methods and both trims:\n"
-    "      DIR/grains.csv and DIR/summary.json (means and spreads against report Table 2)\n"
-    "  crushlab crush <series.toml> [--tests N] [--workers N] [--output DIR] [--overwrite] [--resume] [--quiet]\n"
-    "      single-grain crushing test series (report §3): per-test curves, tests.csv, Weibull fit\n"
-    "      in summary.json, plots (SVG); results go to [output] directory (default results/<name>);\n"
-    "      finished tests are checkpointed in <dir>.checkpoint, --resume continues an interrupted series\n"
-    "  crushlab size-effect <series dir> <series dir>... --output DIR [--overwrite]\n"
-    "      Weibull fit per crushing series and the size effect sigma0 ~ D^b across them\n"
-    "      (report §3.4.6) against Weibull's -3/m; writes summary.json and SVG plots\n"
-    "  crushlab fem <case.toml> [--output DIR] [--overwrite]\n"
-    "      FEM grain stress verifier (deal.II): runs build/bin/crushlab-fem; keys docs/fem_check.md\n"
-    "  crushlab bench contacts|bonds [--packing FILE] [--steps N] [--warmup N] [--threads N]\n"
-    "      Hertz-Mindlin benchmark on the 25,000-sphere packing (default bench/packing_25k.txt),\n"
-    "      or the same packing with every contact bonded (report Table 3 parallel bonds);\n"
-    "      prints particle-steps per second, time and memory per particle\n"
-    "  crushlab oedometer <case.toml> [--output DIR] [--overwrite] [--resume] [--threads N] [--load-steps N] [--quiet]\n"
-    "      high-pressure oedometer test (report §4): specimen from the cell grid, sedimentation,\n"
-    "      load steps to 0.375 h0; records, snapshots, checkpoint after every load step (--resume)\n"
-    "  crushlab oedometer-report <results dir> [--points 2,6,15,41,62,69 | --points-stress 27e3,112e3,...]\n"
-    "                            [--output DIR] [--overwrite]\n"
-    "      analysis of an oedometer test (report §5): phases, K0, Bauer fit, GSD of the clusters,\n"
-    "      grading entropy, inter/intra-cluster force histograms, displacements; default <dir>/report\n"
-    "  crushlab calibrate <case.toml> [--output DIR] [--overwrite] [--threads N] [--quiet]\n"
-    "      virtual material test on the bonded micrograin material (uniaxial or Brazilian):\n"
-    "      E, nu, strength, sigma_t = 2P/(pi D t), stress on the loaded diameter vs Hondros\n"
-    "  crushlab bridge <case.toml> [--output DIR] [--overwrite] [--resume] [--quiet]\n"
-    "      DEM <-> FEM: every valid test of a crushing series as a FEM sphere under its own platen\n"
-    "      contacts: c = sigma / (F/D^2), Weibull of F/D^2 and of c F/D^2, F_pred (docs/bridge.md)\n"
-    "  crushlab study <study.toml> [--jobs N] [--output DIR] [--resume] [--overwrite] [--quiet]\n"
-    "      a parameter study (docs/studies.md): the variants of a base case (crush or oedometer) as a\n"
-    "      queue of N one-thread runs (default: the core count), each in DIR/variants/<label> with its\n"
-    "      own checkpoint (--resume continues the unfinished, keeps the finished); study.md, study.csv,\n"
-    "      summary.json and plots beside the report's values; crushlab check <study.toml> estimates the cost\n"
-    "  crushlab keys <scene|generation|crush|oedometer|calibration|bridge|fem|study>\n"
-    "      print every case key of that case kind (type, default, allowed, meaning) as Markdown\n"
-    "  crushlab help\n"
-    "\n"
-    "Every command that reads a case takes --set key.path=value (repeatable): the value replaces\n"
-    "the case file's (or adds the key), checked like the file's own keys; the case text as run, with\n"
-    "the overrides, is what the results and the checkpoint record (--resume needs the same --set).\n"
-    "\n"
-    "Case-file keys: docs/case_files.md\n";
-
-struct Args {
-  std::vector<std::string> positional;
-  std::vector<std::string> given;  // the options given, as typed ("--threads")
-  bool overwrite = false, quiet = false, resume = false;
-  int threads = -1;
-  long steps = 2000, warmup = 200;
-  long tests = 0;
-  int workers = 0;
-  std::string output, packing, study;
-  long seeds = 5;
-  long load_steps = 0;
-  std::vector<long> points;
-  std::vector<double> points_stress;
-  CaseOverrides set;  // --set key.path=value, in the order given
-  int jobs = 0;       // study: runs at a time (0: the core count)
-};
-
-// "2,6,15" -> {2, 6, 15}, every item checked
-std::vector<std::string> split_list(const std::string& opt, const std::string& v) {
-  std::vector<std::string> out;
-  std::size_t at = 0;
-  while (at <= v.size()) {
-    const std::size_t comma = v.find(',', at);
-    out.push_back(v.substr(at, comma == std::string::npos ? std::string::npos : comma - at));
-    if (comma == std::string::npos) break;
-    at = comma + 1;
-  }
-  for (const auto& s : out)
-    if (s.empty()) throw CaseError("command line: " + opt + " expects a comma-separated list without empty items, got '" + v + "'");
-  return out;
-}
-
-long parse_long(const std::string& opt, const std::string& v, long lo, long hi) {
-  char* end = nullptr;
-  errno = 0;
-  const long x = std::strtol(v.c_str(), &end, 10);
-  const bool digits = !v.empty() && (std::isdigit(static_cast<unsigned char>(v[0])) || v[0] == '-' || v[0] == '+');  // no blanks
-  if (!digits || *end != '\0' || errno == ERANGE || x < lo || x > hi)
-    throw CaseError("command line: " + opt + " expects an integer in [" + std::to_string(lo) + ", " +
-                    std::to_string(hi) + "], got '" + v + "'");
-  return x;
-}
-
-Args parse(int argc, char** argv, int from) {
-  Args a;
-  for (int i = from; i < argc; ++i) {
-    const std::string s = argv[i];
-    auto next = [&]() -> std::string {
-      if (i + 1 >= argc) throw CaseError("command line: " + s + " needs a value");
-      return argv[++i];
-    };
-    if (!s.empty() && s[0] == '-') a.given.push_back(s);
-    if (s == "--overwrite") a.overwrite = true;
-    else if (s == "--quiet") a.quiet = true;
-    else if (s == "--resume") a.resume = true;
-    else if (s == "--threads") a.threads = static_cast<int>(parse_long(s, next(), 1, 256));
-    else if (s == "--steps") a.steps = parse_long(s, next(), 1, 1'000'000'000);
-    else if (s == "--warmup") a.warmup = parse_long(s, next(), 0, 1'000'000'000);
-    else if (s == "--output") {
-      a.output = next();
-      if (a.output.empty()) throw CaseError("command line: --output needs a non-empty path");
-    }
-    else if (s == "--tests") a.tests = parse_long(s, next(), 1, 100000);
-    else if (s == "--jobs") a.jobs = static_cast<int>(parse_long(s, next(), 1, 256));
-    else if (s == "--workers") a.workers = static_cast<int>(parse_long(s, next(), 1, 256));
-    else if (s == "--packing") {
-      a.packing = next();
-      if (a.packing.empty()) throw CaseError("command line: --packing needs a non-empty path");
-    }
-    else if (s == "--study") {
-      a.study = next();
-      if (a.study.empty()) throw CaseError("command line: --study needs a non-empty folder");
-    }
-    else if (s == "--set") a.set.push_back(parse_case_override(next()));
-    else if (s == "--seeds") a.seeds = parse_long(s, next(), 1, 1000);
-    else if (s == "--load-steps") a.load_steps = parse_long(s, next(), 1, 100000);
-    else if (s == "--points") {
-      if (!a.points.empty()) throw CaseError("command line: --points given twice (give all points in one list: --points 2,6,15)");
-      for (const auto& v : split_list(s, next())) a.points.push_back(parse_long(s, v, 0, 100000));
-    }
-    else if (s == "--points-stress") {
-      if (!a.points_stress.empty())
-        throw CaseError("command line: --points-stress given twice (give all stresses in one list: --points-stress 27e3,112e3)");
-      for (const auto& v : split_list(s, next())) {
-        char* end = nullptr;
-        const double x = std::strtod(v.c_str(), &end);
-        if (*end != '\0' || !(x > 0) || !std::isfinite(x))
-          throw CaseError("command line: --points-stress expects positive stresses in Pa (e.g. 27e3,112e3), got '" + v + "'");
-        a.points_stress.push_back(x);
-      }
-    }
-    else if (!s.empty() && s[0] == '-') throw CaseError("command line: unknown option '" + s + "' (see crushlab help)");
-    else a.positional.push_back(s);
-  }
-  return a;
-}
-
-// The options each command takes; any other is refused (a typo or an option of another command
-// would otherwise be ignored without a word).
-const std::vector<std::pair<std::string, std::vector<std::string>>> kCommandOptions = {
-    {"run", {"--overwrite", "--resume", "--threads", "--output", "--quiet", "--set"}},
-    {"check", {"--set", "--jobs"}},
-    {"study", {"--jobs", "--output", "--overwrite", "--resume", "--quiet"}},
-    {"generate", {"--output", "--overwrite", "--quiet", "--study", "--seeds", "--workers", "--set"}},
-    {"crush", {"--tests", "--workers", "--output", "--overwrite", "--resume", "--quiet", "--set"}},
-    {"size-effect", {"--output", "--overwrite"}},
-    {"bench", {"--packing", "--steps", "--warmup", "--threads"}},
-    {"oedometer", {"--output", "--overwrite", "--resume", "--threads", "--load-steps", "--quiet", "--set"}},
-    {"oedometer-report", {"--points", "--points-stress", "--output", "--overwrite"}},
-    {"calibrate", {"--output", "--overwrite", "--threads", "--quiet", "--set"}},
-    {"bridge", {"--output", "--overwrite", "--resume", "--quiet", "--set"}},
-    {"keys", {}},
-};
-
-void check_options(const std::string& cmd, const Args& a) {
-  for (const auto& [name, allowed] : kCommandOptions) {
-    if (name != cmd) continue;
-    for (const std::string& g : a.given)
-      if (std::find(allowed.begin(), allowed.end(), g) == allowed.end()) {
-        std::string list;
-        for (const std::string& o : allowed) list += (list.empty() ? "" : ", ") + o;
-        throw CaseError("command line: " + g + " is not an option of crushlab " + cmd + " (" +
-                        (list.empty() ? "it takes none" : "its options: " + list) + ")");
-      }
-    if (cmd == "generate" && a.study.empty())
-      for (const char* o : {"--seeds", "--workers"})
-        if (std::find(a.given.begin(), a.given.end(), o) != a.given.end())
-          throw CaseError(std::string("command line: generate: ") + o + " belongs to a generation study (--study DIR)");
-    if (cmd == "generate" && !a.study.empty() && !a.output.empty())
-      throw CaseError("command line: generate: --output names a grain file; a study writes into --study DIR");
-  }
-}
-
-// The 25,000-sphere fixture committed in bench/ (found from the executable: <repo>/build/bin/).
-std::string default_packing() {
-  namespace fs = std::filesystem;
-  if (const char* env = std::getenv("CRUSHLAB_BENCH_PACKING")) return env;
-  const fs::path self = fs::read_symlink("/proc/self/exe");
-  for (const fs::path& c : {self.parent_path() / "../../bench/packing_25k.txt", fs::path("bench/packing_25k.txt")})
-    if (fs::exists(c)) return fs::weakly_canonical(c).string();
-  return "bench/packing_25k.txt";
-}
-
-int cmd_run(const Args& a, bool check_only) {
-  if (a.positional.size() != 1) throw CaseError(std::string("command line: ") + (check_only ? "check" : "run") + " expects exactly one case file");
-  SceneCase c = read_scene_case(a.positional[0], a.set);
-  if (check_only) {
-    check_scene(c);
-    std::printf("%s: valid — %zu particles, %zu walls, %zu materials, duration %g s, output %s\n", c.file.c_str(),
-                c.sim.particles.size(), c.sim.walls.size(), c.sim.materials.size(), c.duration,
-                c.output.directory.c_str());
-    return 0;
-  }
-  RunOptions o;
-  o.overwrite = a.overwrite;
-  o.threads = a.threads;
-  o.output_dir = a.output;
-  o.progress = !a.quiet;
-  o.resume = a.resume;
-  run_scene(c, o);
-  return 0;
-}
-
-// `crushlab check <case>`: the kind of case from its tables (case_kind, study.hpp), then that
-// kind's own reader (every key, range and referenced file checked as the command itself would),
-// writing nothing.
-int cmd_check(const Args& a) {
-  if (a.positional.size() != 1) throw CaseError("command line: check expects exactly one case file");
-  const std::string& file = a.positional[0];
-  const std::string kind = case_kind(file);
-  if (kind != "study" && a.jobs > 0) throw CaseError("command line: check: --jobs belongs to a study file (crushlab check <study.toml> --jobs N)");
-  if (kind == "study") {
-    if (!a.set.empty()) throw CaseError("command line: check: --set applies to a case file; a study gives its overrides per variant");
-    check_study(file, std::filesystem::read_symlink("/proc/self/exe").string(), a.jobs);
-    return 0;
-  }
-  if (kind == "scene") return cmd_run(a, true);
-  if (kind == "fem") {  // the FEM reader lives in crushlab-fem (deal.II)
-    const std::string fem = (std::filesystem::read_symlink("/proc/self/exe").parent_path() / "crushlab-fem").string();
-    char check_flag[] = "--check";
-    std::vector<std::string> set;  // the overrides again as arguments of crushlab-fem
-    for (const CaseOverride& o : a.set) set.insert(set.end(), {"--set", o.key + "=" + o.value});
-    std::vector<char*> args{const_cast<char*>(fem.c_str()), check_flag, const_cast<char*>(file.c_str())};
-    for (std::string& s : set) args.push_back(s.data());
-    args.push_back(nullptr);
-    execv(fem.c_str(), args.data());
-    throw std::runtime_error("cannot start " + fem + " (build the crushlab-fem target)");
-  }
-  std::string what;
-  if (kind == "generation") {
-    const GenerationCase c = read_generation_case(file, a.set);
-    what = "grain " + c.spec.name + ", output " + c.output;
-  } else if (kind == "crush") {
-    const CrushCase c = read_crush_case(file, a.set);
-    what = "crushing series " + c.name;
-  } else if (kind == "oedometer") {
-    const OedometerCase c = read_oedometer_case(file, a.set);
-    what = "oedometer " + c.name;
-  } else if (kind == "calibration") {
-    const CalibrationCase c = read_calibration_case(file, a.set);
-    what = std::string(calibration_test_name(c.test)) + " test " + c.name;
-  } else {
-    const BridgeCase c = read_bridge_case(file, a.set);
-    what = "bridge " + c.name;
-  }
-  std::printf("%s: valid %s case — %s\n", file.c_str(), kind.c_str(), what.c_str());
-  return 0;
-}
-
-int cmd_crush(const Args& a) {
-  if (a.positional.size() != 1) throw CaseError("command line: crush expects exactly one case file");
-  const CrushCase c = read_crush_case(a.positional[0], a.set);
-  CrushOptions o;
-  o.overwrite = a.overwrite;
-  o.workers = a.workers;
-  o.tests = a.tests;
-  o.resume = a.resume;
-  o.output_dir = a.output;
-  o.progress = !a.quiet;
-  run_crush_series(c, o);
-  return 0;
-}
-
-int cmd_generate(const Args& a) {
-  namespace fs = std::filesystem;
-  if (a.positional.size() != 1) throw CaseError("command line: generate expects exactly one case file");
-  GenerationCase c = read_generation_case(a.positional[0], a.set);
-  if (!a.study.empty()) {
-    GenerationStudyOptions o;
-    o.seeds = a.seeds;
-    o.workers = a.workers;
-    o.output = a.study;
-    o.overwrite = a.overwrite;
-    o.progress = !a.quiet;
-    std::printf("generation study %s: seeds 1-%ld, walls and radius scaling, trims inside and centre\n",
-                c.spec.name.c_str(), o.seeds);
-    run_generation_study(c.spec, c.file, o);
-    std::printf("  written: %s/{grains.csv, summary.json}\n", o.output.c_str());
-    return 0;
-  }
-  GenerationRunOptions o;
-  o.output = a.output;
-  o.overwrite = a.overwrite;
-  o.progress = !a.quiet;
-  run_generation(c, o);
-  return 0;
-}
-
-int cmd_oedometer(const Args& a) {
-  if (a.positional.size() != 1) throw CaseError("command line: oedometer expects exactly one case file");
-  const OedometerCase c = read_oedometer_case(a.positional[0], a.set);
-  OedometerOptions o;
-  o.overwrite = a.overwrite;
-  o.resume = a.resume;
-  o.progress = !a.quiet;
-  o.threads = a.threads > 0 ? a.threads : 0;
-  o.output_dir = a.output;
-  o.max_load_steps = a.load_steps;
-  run_oedometer(c, o);
-  return 0;
-}
-
-int cmd_calibrate(const Args& a) {
-  if (a.positional.size() != 1) throw CaseError("command line: calibrate expects exactly one case file");
-  const CalibrationCase c = read_calibration_case(a.positional[0], a.set);
-  CalibrationOptions o;
-  o.overwrite = a.overwrite;
-  o.progress = !a.quiet;
-  o.threads = a.threads > 0 ? a.threads : 0;
-  o.output_dir = a.output;
-  run_calibration(c, o);
-  return 0;
-}
-
-int cmd_bridge(const Args& a) {
-  if (a.positional.size() != 1) throw CaseError("command line: bridge expects exactly one case file");
-  const BridgeCase c = read_bridge_case(a.positional[0], a.set);
-  BridgeOptions o;
-  o.overwrite = a.overwrite;
-  o.resume = a.resume;
-  o.progress = !a.quiet;
-  o.output_dir = a.output;
-  o.fem_executable = (std::filesystem::read_symlink("/proc/self/exe").parent_path() / "crushlab-fem").string();
-  run_bridge(c, o);
-  return 0;
-}
-
-int cmd_oedometer_report(const Args& a) {
-  if (a.positional.size() != 1) throw CaseError("command line: oedometer-report expects exactly one results folder");
-  OedometerReportOptions o;
-  o.results_dir = a.positional[0];
-  o.output_dir = a.output;
-  o.overwrite = a.overwrite;
-  o.steps = a.points;
-  o.stresses = a.points_stress;
-  run_oedometer_report(o);
-  return 0;
-}
-
-int cmd_study(const Args& a) {
-  if (a.positional.size() != 1) throw CaseError("command line: study expects exactly one study file");
-  StudyOptions o;
-  o.jobs = a.jobs;
-  o.resume = a.resume;
-  o.overwrite = a.overwrite;
-  o.progress = !a.quiet;
-  o.output = a.output;
-  o.self = std::filesystem::read_symlink("/proc/self/exe").string();
-  run_study(a.positional[0], o);
-  return 0;
-}
-
-int cmd_keys(const Args& a) {
-  const std::string kind = a.positional.size() == 1 ? a.positional[0] : "";
-  if (kind == "scene") std::fputs(scene_case_keys().markdown_all().c_str(), stdout);
-  else if (kind == "generation") std::fputs(generation_case_keys().markdown_all().c_str(), stdout);
-  else if (kind == "crush") std::fputs(crush_case_keys().markdown_all().c_str(), stdout);
-  else if (kind == "oedometer") std::fputs(oedometer_case_keys().markdown_all().c_str(), stdout);
-  else if (kind == "calibration") std::fputs(calibration_case_keys().markdown_all().c_str(), stdout);
-  else if (kind == "bridge") std::fputs(bridge_case_keys().markdown_all().c_str(), stdout);
-  else if (kind == "study") std::fputs(study_keys().markdown_all().c_str(), stdout);
-  else throw CaseError("command line: keys expects one case kind: scene, generation, crush, oedometer, calibration, bridge, fem, study");
-  return 0;
-}
-
-int cmd_bench(const Args& a) {
-  if (a.positional.size() != 1 || (a.positional[0] != "contacts" && a.positional[0] != "bonds"))
-    throw CaseError("command line: bench expects a benchmark name: contacts or bonds");
-  ContactBenchOptions o;
-  o.packing = a.packing.empty() ? default_packing() : a.packing;
-  o.steps = a.steps;
-  o.warmup = a.warmup;
-  o.threads = a.threads > 0 ? a.threads : 1;
-  try {
-    if (a.positional[0] == "contacts") run_contact_bench(o);
-    else run_bond_bench(o);
-  } catch (const std::runtime_error& e) {
-    throw CaseError(e.what());
-  }
-  return 0;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   // OpenMP threads that wait for work spin by default (libgomp's OMP_WAIT_POLICY=active): on a
@@ -479,19 +55,27 @@ int main(int argc, char** argv) {
     return 1;
   }
   if (argc < 2) {
-    std::fputs(kUsage, stderr);
+    std::fputs(usage_text().c_str(), stderr);
     return 1;
   }
   const std::string cmd = argv[1];
   try {
     if (cmd == "help" || cmd == "--help" || cmd == "-h") {
-      std::fputs(kUsage, stdout);
+      std::fputs(usage_text().c_str(), stdout);
       return 0;
     }
     if (cmd == "version" || cmd == "--version") {
       std::puts(build_description().c_str());
       return 0;
     }
+    const Command* c = find_command(cmd);
+    if (!c)
+      throw CaseError("command line: unknown command '" + cmd + "' (commands: run, check, generate, crush, oedometer, oedometer-report, calibrate, bridge, size-effect, fem, bench, study, keys, help)");
+    for (int i = 2; i < argc && cmd != "fem"; ++i)  // `crushlab <command> --help` (crushlab-fem prints its own)
+      if (std::string(argv[i]) == "--help" || std::string(argv[i]) == "-h") {
+        std::fputs(command_help(*c).c_str(), stdout);
+        return 0;
+      }
     const bool fem_keys = cmd == "keys" && argc == 3 && std::string(argv[2]) == "fem";
     if (cmd == "fem" || fem_keys) {
       // The FEM verifier is its own executable next to this one (it links deal.II, PETSc and
@@ -507,23 +91,9 @@ int main(int argc, char** argv) {
       throw std::runtime_error("cannot start " + fem + " (build the crushlab-fem target)");
     }
     const Args a = parse(argc, argv, 2);
-    check_options(cmd, a);
-    if (cmd == "run") return cmd_run(a, false);
-    if (cmd == "check") return cmd_check(a);
-    if (cmd == "bench") return cmd_bench(a);
-    if (cmd == "keys") return cmd_keys(a);
-    if (cmd == "generate") return cmd_generate(a);
-    if (cmd == "crush") return cmd_crush(a);
-    if (cmd == "oedometer") return cmd_oedometer(a);
-    if (cmd == "oedometer-report") return cmd_oedometer_report(a);
-    if (cmd == "calibrate") return cmd_calibrate(a);
-    if (cmd == "bridge") return cmd_bridge(a);
-    if (cmd == "study") return cmd_study(a);
-    if (cmd == "size-effect") {
-      run_size_effect(a.positional, a.output, a.overwrite);
-      return 0;
-    }
-    throw CaseError("command line: unknown command '" + cmd + "' (commands: run, check, generate, crush, oedometer, oedometer-report, calibrate, bridge, size-effect, fem, bench, study, keys, help)");
+    check_options(*c, a);
+    if (!c->run) throw CaseError("command line: " + cmd + " takes no arguments");
+    return c->run(a);
   } catch (const QuietExit& q) {
     return q.code;
   } catch (const CaseError& e) {

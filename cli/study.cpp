@@ -14,6 +14,7 @@
 #include <sstream>
 #include <thread>
 
+#include "commands.hpp"
 #include "crush/crush_case.hpp"
 #include "io/case_error.hpp"
 #include "io/checked_table.hpp"
@@ -28,18 +29,13 @@ namespace fs = std::filesystem;
 namespace {
 // ---------------------------------------------------------------- protocols a study runs
 
-// The few figures of a finished run that a study table shows, from its results folder.
-struct StudyProtocol {
-  std::string name;                    // the command
-  std::vector<std::string> headlines;  // column names (also the keys of reference values)
-  std::string one_thread;              // the option that makes a run use one thread
-};
-const std::vector<StudyProtocol>& study_protocols() {
-  static const std::vector<StudyProtocol> p = {
-      {"crush", {"n_valid", "m", "sigma0_MPa", "sigma_mean_MPa"}, "--workers"},
-      {"oedometer", {"h0_mm", "e_core", "K0", "final_sigma_z_MPa", "final_e"}, "--threads"},
-  };
-  return p;
+// The protocols a study runs: the commands of the registry with headline numbers (commands.hpp).
+using StudyProtocol = Command;
+std::vector<const StudyProtocol*> study_protocols() {
+  std::vector<const StudyProtocol*> out;
+  for (const Command& c : commands())
+    if (!c.headlines.empty()) out.push_back(&c);
+  return out;
 }
 
 }  // namespace
@@ -61,9 +57,9 @@ const KeySchema& study_keys() {
     // [[variant]], and [[sweep.report]] tables, one per sweep variant in sweep order
     for (const char* at : {"variant[].report.", "sweep.report[]."}) {
       keys.push_back({std::string(at) + "source", "string", "\"\"", "", "where the reference values come from (\"Table 9\")"});
-      for (const StudyProtocol& p : study_protocols())
-        for (const std::string& h : p.headlines)
-          keys.push_back({at + h, "number", "none", "finite", "reference " + h + " (" + p.name + ")"});
+      for (const StudyProtocol* p : study_protocols())
+        for (const std::string& h : p->headlines)
+          keys.push_back({at + h, "number", "none", "finite", "reference " + h + " (" + p->name + ")"});
     }
     return KeySchema("study", keys);
   }();
@@ -215,11 +211,11 @@ Study read_study(const std::string& file, const std::string& output_option) {
     top.fail("base", e.what());
   }
   std::string names;
-  for (const StudyProtocol& p : study_protocols()) names += (names.empty() ? "\"" : ", \"") + p.name + "\"";
+  for (const StudyProtocol* p : study_protocols()) names += (names.empty() ? "\"" : ", \"") + p->name + "\"";
   const bool runnable = kind == "crush" || kind == "oedometer";
   const std::string want = top.string("protocol", runnable ? kind : "crush", {"crush", "oedometer"});
-  for (const StudyProtocol& p : study_protocols())
-    if (p.name == want) s.protocol = &p;
+  for (const StudyProtocol* p : study_protocols())
+    if (p->name == want) s.protocol = p;
   if (kind != want)
     top.fail("base", s.base + " is " + article(kind) + " case, not " + article(want) + " case (a study runs " + names + " cases)");
 
@@ -549,10 +545,17 @@ void run_study(const std::string& file, const StudyOptions& o) {
     }
   }
   check_output_location(dir, "study folder");
-  fs::create_directories(dir + "/variants");
-  write_text_file(dir + "/" + kResultsMarker, "");
-  write_text_file(dir + "/study.toml.tmp", s.text);
-  fs::rename(dir + "/study.toml.tmp", dir + "/study.toml");
+  if (fs::exists(dir, ec) && fs::is_empty(dir, ec)) fs::remove(dir);
+  if (!fs::exists(dir, ec)) {  // a new study folder appears whole: its study.toml, marker and variants/
+    StagedFolder staged(dir, false);
+    write_text_file(staged.path() + "/study.toml", s.text);
+    fs::create_directories(staged.path() + "/variants");
+    staged.commit();
+  } else {  // ours (--resume), or another study's (--overwrite)
+    write_text_file(dir + "/study.toml.tmp", s.text);
+    fs::rename(dir + "/study.toml.tmp", dir + "/study.toml");
+    fs::create_directories(dir + "/variants");
+  }
 
   const StudyProtocol& p = *s.protocol;
   const int jobs = default_jobs(o.jobs);

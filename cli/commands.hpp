@@ -1,0 +1,58 @@
+// The command registry of the crushlab executable: one row per command — its name, the case kind
+// it reads with that kind's key table and reader (what `crushlab check` and `crushlab keys` use),
+// its runner, the headline numbers a study table shows of its results, and its usage text (what
+// `crushlab help` and `crushlab <command> --help` print). main() dispatches through it; the study
+// runner (study.hpp) takes the headline numbers of its protocols from it.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "io/case_override.hpp"
+#include "io/key_docs.hpp"
+
+namespace crushlab {
+
+// The parsed command line of one command.
+struct Args {
+  std::vector<std::string> positional;
+  std::vector<std::string> given;  // the options given, as typed ("--threads")
+  bool overwrite = false, quiet = false, resume = false;
+  int threads = -1;
+  long steps = 2000, warmup = 200;
+  long tests = 0;
+  int workers = 0;
+  std::string output, packing, study;
+  long seeds = 5;
+  long load_steps = 0;
+  std::vector<long> points;
+  std::vector<double> points_stress;
+  CaseOverrides set;  // --set key.path=value, in the order given
+  int jobs = 0;       // study: runs at a time (0: the core count)
+};
+
+struct Command {
+  std::string name;
+  std::string usage;                 // its lines of `crushlab help`
+  std::vector<std::string> options;  // every other option is refused
+  int (*run)(const Args&) = nullptr;  // nullptr: main() handles it (fem, help)
+  std::string kind;                   // the case kind it reads ("" = none)
+  const KeySchema& (*keys)() = nullptr;  // that kind's key table (`crushlab keys <kind>`)
+  // Reads and checks a case of that kind (the command's own reader); returns what `crushlab
+  // check` prints after "valid <kind> case — ". nullptr: check has its own way (scene, fem, study).
+  std::string (*check)(const std::string& file, const CaseOverrides& set) = nullptr;
+  std::vector<std::string> headlines;  // study table columns of a finished run (study.hpp)
+  std::string one_thread;              // the option that makes a run use one thread ("--workers 1")
+};
+
+const std::vector<Command>& commands();
+const Command* find_command(const std::string& name);  // nullptr when there is none
+// `crushlab help`: the usage of every command.
+std::string usage_text();
+// `crushlab <command> --help`: its usage and options.
+std::string command_help(const Command& c);
+// Parses argv[from..]; CaseError for a malformed option.
+Args parse(int argc, char** argv, int from);
+// Refuses an option the command does not take (and combinations it cannot use).
+void check_options(const Command& c, const Args& a);
+
+}  // namespace crushlab
