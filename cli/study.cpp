@@ -155,6 +155,7 @@ void flatten(const toml::table& t, const std::string& prefix, std::vector<std::p
 std::string folder_name(const std::string& label) {
   std::string f;
   for (unsigned char ch : label) f += std::isalnum(ch) || ch == '-' || ch == '_' || ch == '.' || ch == '=' ? char(ch) : '_';
+  if (f.find_first_not_of('.') == std::string::npos) f = std::string(f.size(), '_');  // not "." or ".."
   return f;
 }
 
@@ -400,6 +401,56 @@ struct Row {
   std::vector<double> values;
 };
 
+// The columns `names` of a records.csv that an oedometer test wrote (rows with every value finite).
+std::vector<std::vector<double>> csv_columns(const std::string& path, const std::vector<std::string>& names) {
+  std::ifstream in(path);
+  std::string line;
+  std::vector<std::vector<double>> out(names.size());
+  if (!std::getline(in, line)) return out;
+  std::vector<long> at(names.size(), -1);
+  long col = 0;
+  for (std::size_t b = 0; b <= line.size(); ++col) {
+    const std::size_t e = std::min(line.find(',', b), line.size());
+    for (std::size_t k = 0; k < names.size(); ++k)
+      if (line.compare(b, e - b, names[k]) == 0) at[k] = col;
+    b = e + 1;
+  }
+  for (long a : at)
+    if (a < 0) return out;
+  while (std::getline(in, line)) {
+    std::vector<double> v;
+    col = 0;
+    for (std::size_t b = 0; b <= line.size(); ++col) {
+      const std::size_t e = std::min(line.find(',', b), line.size());
+      for (std::size_t k = 0; k < names.size(); ++k)
+        if (at[k] == col) v.resize(names.size()), v[k] = std::strtod(line.substr(b, e - b).c_str(), nullptr);
+      b = e + 1;
+    }
+    bool ok = v.size() == names.size();
+    for (double x : v) ok = ok && std::isfinite(x);
+    if (ok)
+      for (std::size_t k = 0; k < names.size(); ++k) out[k].push_back(v[k]);
+  }
+  return out;
+}
+
+// All compression curves of an oedometer study on one e - lg sigma_z plot (report Fig. 41 style).
+void write_compression_curves(const std::vector<Row>& rows, const std::string& dir) {
+  SvgPlot p("compression curves", {"vertical stress σz [kPa]", true}, {"void ratio e [-]"});
+  bool any = false;
+  for (const Row& r : rows) {
+    if (r.status != "done") continue;
+    const auto c = csv_columns(dir + "/variants/" + r.v->folder + "/records.csv", {"sigma_z [Pa]", "void_ratio [-]"});
+    std::vector<double> x, y;
+    for (std::size_t i = 0; i < c[0].size(); ++i)
+      if (c[0][i] > 0) x.push_back(c[0][i] * 1e-3), y.push_back(c[1][i]);
+    if (x.size() < 2) continue;
+    p.line(x, y, r.v->label);
+    any = true;
+  }
+  if (any) p.write(dir + "/compression_curves.svg");
+}
+
 void write_tables(const Study& s, const std::vector<Row>& rows, const std::string& dir) {
   const std::vector<std::string>& h = s.protocol->headlines;
   // study.csv
@@ -450,6 +501,7 @@ void write_tables(const Study& s, const std::vector<Row>& rows, const std::strin
   write_text_file(dir + "/summary.json.tmp", j.str());
   for (const char* f : {"study.csv", "study.md", "summary.json"}) fs::rename(dir + "/" + f + ".tmp", dir + "/" + f);
 
+  if (s.protocol->name == "oedometer") write_compression_curves(rows, dir);
   // the headline numbers against the first swept key, with the report's points
   if (s.sweep_key.empty()) return;
   for (std::size_t c = 0; c < h.size(); ++c) {

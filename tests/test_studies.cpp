@@ -130,6 +130,39 @@ TEST(CaseOverrides, ErrorsNameTheOverride) {
   fs::remove_all(d);
 }
 
+// The checkpoint records the case text as run: --resume with other overrides is refused.
+TEST(CaseOverrides, ResumeNeedsTheSameOverrides) {
+  const fs::path d = scratch("resume");
+  const fs::path ck = d / "out.checkpoint";
+  fs::create_directories(ck);
+  std::ofstream(ck / "case.toml") << crushlab::read_crush_case(kCrush, {{"series.seed", "8"}}).text;
+  std::ofstream(ck / "test_0000.bin") << "state";
+  EXPECT_EQ(run_crushlab("crush " + kCrush + " --output " + (d / "out").string() + " --resume --set series.seed=9", d / "log"), 1);
+  EXPECT_NE(slurp(d / "log").find("was started from a different case text"), std::string::npos) << slurp(d / "log");
+  EXPECT_EQ(run_crushlab("crush " + kCrush + " --output " + (d / "out").string() + " --resume", d / "log"), 1);  // none
+  EXPECT_NE(slurp(d / "log").find("was started from a different case text"), std::string::npos) << slurp(d / "log");
+  EXPECT_EQ(slurp(ck / "test_0000.bin"), "state");  // untouched
+  fs::remove_all(d);
+}
+
+// `crushlab <command> --help`: the command's usage and options from the registry.
+TEST(Commands, HelpOfACommand) {
+  const fs::path d = scratch("help");
+  ASSERT_EQ(run_crushlab("crush --help", d / "log"), 0);
+  const std::string crush = slurp(d / "log");
+  EXPECT_EQ(crush.rfind("usage:\n  crushlab crush <series.toml>", 0), 0u) << crush;
+  EXPECT_NE(crush.find("options: --tests, --workers, --output, --overwrite, --resume, --quiet, --set\n"), std::string::npos) << crush;
+  ASSERT_EQ(run_crushlab("study cases/none.toml --help", d / "log"), 0);
+  EXPECT_NE(slurp(d / "log").find("options: --jobs, --output, --overwrite, --resume, --quiet\n"), std::string::npos);
+  ASSERT_EQ(run_crushlab("help", d / "log"), 0);
+  const std::string all = slurp(d / "log");
+  for (const char* c : {"run", "check", "generate", "crush", "size-effect", "fem", "bench", "oedometer", "oedometer-report",
+                        "calibrate", "bridge", "study", "keys", "help"})
+    EXPECT_TRUE(all.find(std::string("\n  crushlab ") + c + " ") != std::string::npos ||
+                all.find(std::string("\n  crushlab ") + c + "\n") != std::string::npos) << c;
+  fs::remove_all(d);
+}
+
 // --- crushlab study ---------------------------------------------------------------------------
 
 namespace {
@@ -224,7 +257,7 @@ TEST(Study, OedometerStudyTabulatesHeightVoidRatioAndK0) {
   const fs::path d = scratch("oedometer");
   const fs::path study = d / "oed.toml";
   std::ofstream(study) << "base = \"" << kOedometer << "\"\nprotocol = \"oedometer\"\n"
-                       << "set = { compression = { final_height_ratio = 0.95 } }\n"
+                       << "set = { compression = { final_height_ratio = 0.95 }, \"grain[0].count\" = 6 }\n"
                        << "[sweep]\nvalues = { \"series.seed\" = [3, 4] }\n"
                        << "[[sweep.report]]\nK0 = 0.42\nsource = \"Table 13\"\n[[sweep.report]]\n";
   ASSERT_EQ(run_crushlab("study " + study.string() + " --output " + (d / "out").string() + " --jobs 2 --quiet", d / "log"), 0)
@@ -238,12 +271,17 @@ TEST(Study, OedometerStudyTabulatesHeightVoidRatioAndK0) {
     EXPECT_NEAR(std::stod(csv_field(csv, v, "e_core")), json_number(s, "initial_core_void_ratio"), 1e-4);
     EXPECT_NEAR(std::stod(csv_field(csv, v, "final_e")), json_number(s, "final_void_ratio"), 1e-4);
     EXPECT_NEAR(std::stod(csv_field(csv, v, "final_sigma_z_MPa")), json_number(s, "final_sigma_z_Pa") * 1e-6, 1e-4);
-    EXPECT_NEAR(std::stod(csv_field(csv, v, "K0")), json_number(r, "K0"), 1e-4);
-    EXPECT_LT(json_number(s, "final_height_m"), 0.951 * json_number(s, "h0_m"));  // the common override was applied
+    if (std::isfinite(json_number(r, "K0")))  // (blank when the report has no K0: 6 grains may not press the walls)
+      EXPECT_NEAR(std::stod(csv_field(csv, v, "K0")), json_number(r, "K0"), 1e-4);
+    else
+      EXPECT_EQ(csv_field(csv, v, "K0"), "");
+    EXPECT_LT(json_number(s, "final_height_m"), 0.951 * json_number(s, "h0_m"));  // the common overrides were applied
+    EXPECT_NE(s.find("\"count\": 6"), std::string::npos) << s;
   }
   EXPECT_NEAR(std::stod(csv_field(csv, "series.seed=3", "diff_K0")), std::stod(csv_field(csv, "series.seed=3", "K0")) - 0.42, 1e-4);
   EXPECT_EQ(csv_field(csv, "series.seed=4", "report_K0"), "");
   EXPECT_TRUE(fs::exists(d / "out" / "K0.svg"));
+  EXPECT_NE(slurp(d / "out" / "compression_curves.svg").find("series.seed=4"), std::string::npos);  // one curve per variant
   fs::remove_all(d);
 }
 
