@@ -23,6 +23,7 @@
 #include "io/results_folder.hpp"
 #include "io/svg_plot.hpp"
 #include "oedometer/oedometer_case.hpp"
+#include "setup/provenance.hpp"
 
 namespace crushlab {
 namespace fs = std::filesystem;
@@ -469,7 +470,8 @@ void write_tables(const Study& s, const std::vector<Row>& rows, const std::strin
   for (std::size_t i = 0; i < h.size(); ++i) md += "---:|---:|---:|";
   md += "---|\n";
   JsonWriter j;
-  j.begin_object().value("crushlab_version", "0.1.0").value("study", s.name).value("study_file", s.file);
+  j.begin_object().value("crushlab_version", build_info().version).value("study", s.name).value("study_file", s.file);
+  write_build(j);
   j.value("base", s.base).value("protocol", s.protocol->name).begin_array("variants");
   for (const Row& r : rows) {
     std::string set;
