@@ -1,6 +1,6 @@
 // CrushCase: a single-grain crushing test series read from a TOML case file
-// (`crushlab crush <case.toml>`; report §3). One file per series of the report under
-// cases/crush/. Every key is documented in docs/crush_case.md; reading validates all of them
+// (`crushlab crush <case.toml>`; report §3). The reference series under cases/crush/, the
+// report's parameter series as studies of them under cases/studies/ (docs/studies.md). Every key is documented in docs/crush_case.md; reading validates all of them
 // before anything is computed or written.
 #pragma once
 #include <cstdint>
@@ -11,6 +11,7 @@
 #include "core/material.hpp"
 #include "engine/time_step_policy.hpp"
 #include "io/grain_file.hpp"
+#include "io/case_override.hpp"
 #include "io/key_docs.hpp"
 #include "setup/bond_variation.hpp"
 
@@ -59,7 +60,7 @@ struct CrushCase {
 };
 
 // Throws CaseError naming file, key and allowed range.
-CrushCase read_crush_case(const std::string& path);
+CrushCase read_crush_case(const std::string& path, const CaseOverrides& overrides = {});  // overrides: io/case_override.hpp
 // The key table the reader reads from (docs/crush_case.md shows it).
 const KeySchema& crush_case_keys();
 

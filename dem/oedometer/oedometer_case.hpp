@@ -1,6 +1,6 @@
 // OedometerCase: a high-pressure oedometer test of bonded macrograins (report §4) read from a
-// TOML case file (`crushlab oedometer <case.toml>`). One file per specimen of the report under
-// cases/oedometer/. Every key is documented in docs/oedometer.md (from oedometer_case_keys()).
+// TOML case file (`crushlab oedometer <case.toml>`). The reference specimens under
+// cases/oedometer/, their variants as studies under cases/studies/ (docs/studies.md). Every key is documented in docs/oedometer.md (from oedometer_case_keys()).
 #pragma once
 #include <cstdint>
 #include <string>
@@ -10,6 +10,7 @@
 #include "contact/contact_model.hpp"
 #include "core/material.hpp"
 #include "io/grain_file.hpp"
+#include "io/case_override.hpp"
 #include "io/key_docs.hpp"
 #include "setup/bond_variation.hpp"
 
@@ -70,7 +71,7 @@ struct OedometerCase {
 };
 
 // Throws CaseError naming file, key and allowed range.
-OedometerCase read_oedometer_case(const std::string& path);
+OedometerCase read_oedometer_case(const std::string& path, const CaseOverrides& overrides = {});  // overrides: io/case_override.hpp
 const KeySchema& oedometer_case_keys();
 
 }  // namespace crushlab
