@@ -225,7 +225,8 @@ TEST(Cli, ResultsNameTheBuildThatMadeThem) {
   const std::string run = "run " + (d / "c.toml").string() + " --output " + (d / "out").string() + " --quiet";
   ASSERT_EQ(run_cli(run, (d / "log").string()), 0) << slurp((d / "log").string());
   const std::string summary = slurp((d / "out" / "summary.json").string());
-  EXPECT_NE(summary.find("\"commit\": \"" + head + "\""), std::string::npos) << summary;
+  EXPECT_NE(summary.find("\"commit\": \"" + head + "\""), std::string::npos)
+      << "the binary does not name HEAD " << head << " (built before the last commit? rebuild):\n" << summary;
   EXPECT_NE(summary.find("\"simd_target\""), std::string::npos);
   EXPECT_NE(summary.find("\"compiler\""), std::string::npos);
   Hdf5Reader h5((d / "out" / "results.h5").string());
