@@ -567,9 +567,12 @@ void check_study(const std::string& file, const std::string& self, int jobs) {
     const double h = k.particle_steps / k.rate / 3600;
     all = all && std::isfinite(h);
     if (std::isfinite(h)) total_h += h;
-    std::printf("  %-40s %.3g particle-steps, %s on one thread%s\n", s.variants[i].label.c_str(), k.particle_steps,
-                std::isfinite(h) ? format_duration(h * 3600).c_str() : "(no committed run to scale)",
-                k.from.empty() ? "" : (" (scaled from " + k.from + ")").c_str());
+    if (!std::isfinite(h)) {  // no committed run of the protocol found beside this binary
+      std::printf("  %-40s cost not estimated (no committed run to scale)\n", s.variants[i].label.c_str());
+      continue;
+    }
+    std::printf("  %-40s %.3g particle-steps, %s on one thread (scaled from %s)\n", s.variants[i].label.c_str(),
+                k.particle_steps, format_duration(h * 3600).c_str(), k.from.c_str());
   }
   const int n = default_jobs(jobs);
   std::printf("  total %s of one-thread runs%s: about %s with %d at a time\n", format_duration(total_h * 3600).c_str(),
