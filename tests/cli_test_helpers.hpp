@@ -2,6 +2,7 @@
 // or an array from a JSON text by key (the first occurrence), and a command's exit code with its output in a log.
 #pragma once
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
@@ -43,6 +44,22 @@ inline std::vector<double> json_array(const std::string& json, const std::string
 inline int run_crushlab(const std::string& args, const std::filesystem::path& log) {
   const int st = std::system((std::string(CRUSHLAB_BINARY) + " " + args + " > " + log.string() + " 2>&1").c_str());
   return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+// Starts `binary args...` in the background with its output discarded; returns its pid (to kill
+// and wait for).
+inline pid_t spawn_silently(const std::string& binary, const std::vector<std::string>& args) {
+  std::vector<char*> argv{const_cast<char*>(binary.c_str())};
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  std::fflush(stdout);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    if (!std::freopen("/dev/null", "w", stdout) || !std::freopen("/dev/null", "w", stderr)) _exit(126);
+    execv(binary.c_str(), argv.data());
+    _exit(127);
+  }
+  return pid;
 }
 
 }  // namespace crushlab_test

@@ -62,6 +62,7 @@ std::vector<double> column(const std::string& csv, const std::string& name) {
 int run(const std::string& args, const fs::path& log) { return crushlab_test::run_crushlab(args, log); }
 using crushlab_test::json_number;
 using crushlab_test::slurp;
+using crushlab_test::spawn_silently;
 
 // least-squares slope of y on x
 double slope(const std::vector<double>& x, const std::vector<double>& y) {
@@ -167,8 +168,11 @@ TEST(Oedometer, TinySpecimenSettlesCompressesAndResumesBitIdentically) {
   // the headers come first
   const std::string log1 = slurp(d / "log1");
   ASSERT_NE(log1.find("cell grid:"), std::string::npos) << log1;
-  for (const char* progress : {"  sedimentation: t =", "[load step"})
-    if (log1.find(progress) != std::string::npos) EXPECT_LT(log1.find("cell grid:"), log1.find(progress)) << log1;
+  for (const char* progress : {"  sedimentation: t =", "[load step"}) {
+    if (log1.find(progress) != std::string::npos) {
+      EXPECT_LT(log1.find("cell grid:"), log1.find(progress)) << log1;
+    }
+  }
   EXPECT_LT(log1.find("compression: "), log1.find("[load step")) << log1;
   const std::string summary = slurp(d / "straight" / "summary.json");
   const double weight = json_number(summary, "weight_N"), base = json_number(summary, "base_force_N");
@@ -191,16 +195,7 @@ TEST(Oedometer, TinySpecimenSettlesCompressesAndResumesBitIdentically) {
 
   // killed after a load step, resumed
   const fs::path out = d / "killed";
-  std::fflush(stdout);
-  const pid_t pid = fork();
-  if (pid == 0) {
-    freopen("/dev/null", "w", stdout);
-    freopen("/dev/null", "w", stderr);
-    const std::string o = out.string();
-    execl(kBin.c_str(), kBin.c_str(), "oedometer", kCase.c_str(), "--output", o.c_str(), "--load-steps", "3", "--threads",
-          "1", (char*)nullptr);
-    _exit(127);
-  }
+  const pid_t pid = spawn_silently(kBin, {"oedometer", kCase, "--output", out.string(), "--load-steps", "3", "--threads", "1"});
   const auto t0 = std::chrono::steady_clock::now();
   while (!fs::exists(out.string() + ".checkpoint/step_0002.h5") && std::chrono::steady_clock::now() - t0 < std::chrono::minutes(5))
     std::this_thread::sleep_for(std::chrono::milliseconds(20));

@@ -24,6 +24,7 @@
 #include <thread>
 #include <vector>
 
+#include "cli_test_helpers.hpp"
 #include "io/case_error.hpp"
 #include "io/checkpoint_file.hpp"
 
@@ -344,15 +345,7 @@ TEST(Robustness, KilledSceneRunResumesToTheSameSummary) {
   EXPECT_TRUE(fs::exists(d / "straight" / "particles.pvd"));
   EXPECT_FALSE(fs::is_empty(d / "straight" / "dumps"));
   const fs::path out = d / "killed";
-  std::fflush(stdout);
-  const pid_t pid = fork();
-  if (pid == 0) {
-    freopen("/dev/null", "w", stdout);
-    freopen("/dev/null", "w", stderr);
-    const std::string o = out.string();
-    execl(kBin.c_str(), kBin.c_str(), "run", c.c_str(), "--output", o.c_str(), "--quiet", "--threads", "1", (char*)nullptr);
-    _exit(127);
-  }
+  const pid_t pid = crushlab_test::spawn_silently(kBin, {"run", c, "--output", out.string(), "--quiet", "--threads", "1"});
   const auto t0 = std::chrono::steady_clock::now();
   while (!fs::exists(out.string() + ".checkpoint/state.bin") && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60))
     std::this_thread::sleep_for(std::chrono::milliseconds(5));

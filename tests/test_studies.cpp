@@ -24,6 +24,7 @@ namespace fs = std::filesystem;
 using crushlab_test::json_number;
 using crushlab_test::run_crushlab;
 using crushlab_test::slurp;
+using crushlab_test::spawn_silently;
 
 namespace {
 
@@ -227,15 +228,7 @@ TEST(Study, CrushingStudyTabulatesEachVariantAndAKilledStudyResumesToTheSameTabl
 
   // SIGKILL while variant b runs (a done, b's first test checkpointed), then --resume
   const fs::path out = d / "killed";
-  std::fflush(stdout);
-  const pid_t pid = fork();
-  if (pid == 0) {
-    freopen("/dev/null", "w", stdout);
-    freopen("/dev/null", "w", stderr);
-    const std::string bin = CRUSHLAB_BINARY, s = study.string(), o = out.string();
-    execl(bin.c_str(), bin.c_str(), "study", s.c_str(), "--output", o.c_str(), "--jobs", "1", (char*)nullptr);
-    _exit(127);
-  }
+  const pid_t pid = spawn_silently(CRUSHLAB_BINARY, {"study", study.string(), "--output", out.string(), "--jobs", "1"});
   const fs::path marker = out / "variants" / "b.checkpoint" / "test_0000.bin";
   for (int i = 0; i < 6000 && !fs::exists(marker); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   ::kill(pid, SIGKILL);
