@@ -398,7 +398,6 @@ double KickSimd(const KickData& K, std::size_t begin, std::size_t end) {
   const V h = hn::Set(d, K.h), alpha = hn::Set(d, K.alpha), zero = hn::Zero(d);
   // the per-ball factor of lane q of the twelve degrees of freedom of four balls
   alignas(32) static constexpr std::int64_t kSpread[3][4] = {{0, 0, 0, 1}, {1, 1, 2, 2}, {2, 3, 3, 3}};
-  const hn::RebindToSigned<D> di;
   const auto s0 = hn::SetTableIndices(d, kSpread[0]), s1 = hn::SetTableIndices(d, kSpread[1]),
              s2 = hn::SetTableIndices(d, kSpread[2]);
   V acc_t[3] = {zero, zero, zero}, acc_r[3] = {zero, zero, zero};
@@ -417,7 +416,6 @@ double KickSimd(const KickData& K, std::size_t begin, std::size_t end) {
                  d, K.angular_velocity + k);
     }
   }
-  (void)di;
   // the remaining balls (fewer than four) into the same lanes, then the lanes in order (as the reference)
   alignas(32) double dis_t[12], dis_r[12];
   for (std::size_t q = 0; q < 3; ++q) hn::Store(acc_t[q], d, dis_t + 4 * q), hn::Store(acc_r[q], d, dis_r + 4 * q);
