@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -327,18 +328,33 @@ std::string same_file(const std::string& root, const std::string& a) {
   return fs::weakly_canonical(p, ec).string();
 }
 
+// The text of a file ("" if it cannot be read).
+std::string file_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream t;
+  t << in.rdbuf();
+  return in ? t.str() : "";
+}
+
 // Crushing series: particle-steps ~ tests x micrograins x simulated compression time (max strain
-// x D / platen velocity), per simulated second as in the committed run of the same grain file
-// and preferably of the same case file (else of the nearest grain diameter); stiffness and time-step
-// changes are not taken into account.
+// x D / platen velocity), per simulated second as in the committed run that resembles the variant
+// most. In order: a run that names its build (its rate is today's kernels'; runs before issue 26's
+// provenance are slower per particle-step), the same number of micrograins (grain files were
+// regenerated under the same names), the same case text as run (its case.toml; a case file edited
+// since — e.g. its time step — makes the old run's steps per simulated second wrong), then the
+// nearest grain diameter. Stiffness and time-step changes of the variant itself are not taken into
+// account.
 Cost crush_cost(const CrushCase& c, const std::string& root) {
   Cost k;
-  double best = 1e300;
+  const std::string case_text = file_text(c.file);
+  std::array<double, 4> best{1e300, 1e300, 1e300, 1e300};
   for (const auto& [dir, s] : committed_runs(root, "docs/crush_runs")) {
     if (!s.has("performance") || !s.has("case_file") || !s.has("grain_diameter_m")) continue;
-    const double d = std::fabs(member(s, "grain_diameter_m") - c.test.grain_diameter) +
-                     (same_file(root, s["grain_file"].str()) == same_file("", c.test.grain_file) ? 0 : 1) +
-                     (same_file(root, s["case_file"].str()) == same_file("", c.file) ? 0 : 0.5);
+    const std::string run_case = file_text(root + "/" + dir + "/case.toml");
+    const std::array<double, 4> d{s.has("build") ? 0.0 : 1.0,
+                                  member(s, "micrograins") == double(c.test.grain.centres.size()) ? 0.0 : 1.0,
+                                  !run_case.empty() && run_case == case_text ? 0.0 : 1.0,
+                                  std::fabs(member(s, "grain_diameter_m") - c.test.grain_diameter)};
     if (!(d < best)) continue;
     try {
       const CrushCase ref = read_crush_case(root + "/" + s["case_file"].str());
