@@ -44,13 +44,14 @@ int main(int argc, char** argv) {
   // A file-size limit (ulimit -f) makes a write fail with EFBIG instead of killing the process,
   // so that it is reported like a full disk.
   std::signal(SIGXFSZ, SIG_IGN);
-  // Under mpirun/srun with several tasks: the crushing series spreads its tests over the ranks;
-  // the other ranks stay silent (rank 0 prints and writes).
+  // Under mpirun/srun with several tasks: the crushing series spreads its tests over the ranks, a
+  // study its variants; the other ranks stay silent (rank 0 prints and writes).
   ranks::start_if_launched(&argc, &argv);
   if (ranks::rank() > 0) std::freopen("/dev/null", "w", stdout);
-  if (ranks::size() > 1 && (argc < 2 || std::string(argv[1]) != "crush")) {
+  if (ranks::size() > 1 && (argc < 2 || (std::string(argv[1]) != "crush" && std::string(argv[1]) != "study"))) {
     if (ranks::rank() == 0)
-      std::fprintf(stderr, "error: command line: only 'crush' runs over MPI ranks (started with %d); run the others without mpirun\n",
+      std::fprintf(stderr,
+                   "error: command line: only 'crush' and 'study' run over MPI ranks (started with %d); run the others without mpirun\n",
                    ranks::size());
     return 1;
   }

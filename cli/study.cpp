@@ -21,6 +21,7 @@
 #include "io/checked_table.hpp"
 #include "io/json_reader.hpp"
 #include "io/json_writer.hpp"
+#include "io/mpi_ranks.hpp"
 #include "io/results_folder.hpp"
 #include "io/svg_plot.hpp"
 #include "oedometer/oedometer_case.hpp"
@@ -543,7 +544,26 @@ struct Child {
   int step;  // 0: the run, 1: its report (oedometer)
 };
 
+// The environment of a variant's process: this one's without the MPI launcher's variables, so
+// that a study spread over ranks starts plain one-process runs (a child that found its parent's
+// rank variables would try to join the parent's MPI job).
+std::vector<std::string> child_environment() {
+  std::vector<std::string> env;
+  for (char** e = environ; *e; ++e) {
+    const std::string v = *e;
+    bool launcher = false;
+    for (const char* p : {"OMPI_", "PMI_", "PMIX_", "SLURM_STEP_NUM_TASKS=", "MPI_LOCALNRANKS="})
+      launcher = launcher || v.rfind(p, 0) == 0;
+    if (!launcher) env.push_back(v);
+  }
+  return env;
+}
+
 pid_t start_child(const std::vector<std::string>& args, const std::string& log) {
+  const std::vector<std::string> env = child_environment();
+  std::vector<char*> envp;
+  for (const std::string& e : env) envp.push_back(const_cast<char*>(e.c_str()));
+  envp.push_back(nullptr);
   const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid < 0) throw std::runtime_error("study: cannot start a child process (fork)");
@@ -555,7 +575,7 @@ pid_t start_child(const std::vector<std::string>& args, const std::string& log) 
     std::vector<char*> argv;
     for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
-    execv(argv[0], argv.data());
+    execve(argv[0], argv.data(), envp.data());
     _exit(127);
   }
   return pid;
@@ -595,11 +615,9 @@ void check_study(const std::string& file, const std::string& self, int jobs) {
               all ? "" : " (without the variants not estimated)", format_duration(total_h * 3600 / n).c_str(), n);
 }
 
-void run_study(const std::string& file, const StudyOptions& o) {
-  const Study s = read_study(file, o.output);
-  validate(s, "");
-  const std::string dir = results_folder_path(s.output);
-  // The study folder: ours (its study.toml is this study's text), or new.
+// The study folder, checked and made ready: ours (its study.toml is this study's text: --resume),
+// another study's (--overwrite), or new (it appears whole: its study.toml and variants/).
+void prepare_study_folder(const Study& s, const std::string& file, const std::string& dir, const StudyOptions& o) {
   std::error_code ec;
   if (fs::exists(dir, ec)) {
     if (!fs::is_directory(dir, ec)) throw CaseError(dir + ": is a file, not a study folder");
@@ -619,16 +637,35 @@ void run_study(const std::string& file, const StudyOptions& o) {
   }
   check_output_location(dir, "study folder");
   if (fs::exists(dir, ec) && fs::is_empty(dir, ec)) fs::remove(dir);
-  if (!fs::exists(dir, ec)) {  // a new study folder appears whole: its study.toml, marker and variants/
+  if (!fs::exists(dir, ec)) {
     StagedFolder staged(dir, false);
     write_text_file(staged.path() + "/study.toml", s.text);
     fs::create_directories(staged.path() + "/variants");
     staged.commit();
-  } else {  // ours (--resume), or another study's (--overwrite)
+  } else {
     write_text_file(dir + "/study.toml.tmp", s.text);
     fs::rename(dir + "/study.toml.tmp", dir + "/study.toml");
     fs::create_directories(dir + "/variants");
   }
+}
+
+void run_study(const std::string& file, const StudyOptions& o) {
+  const Study s = read_study(file, o.output);
+  validate(s, "");
+  const std::string dir = results_folder_path(s.output);
+  // Under mpirun / srun the variants are spread over the ranks (variant i on rank i % size): rank 0
+  // makes the folder (its refusal is every rank's), each rank runs its share, rank 0 tabulates.
+  const int rank = ranks::rank(), size = ranks::size();
+  std::string refused;
+  if (rank == 0) {
+    try {
+      prepare_study_folder(s, file, dir, o);
+    } catch (const CaseError& e) {
+      refused = e.what();
+    }
+  }
+  refused = ranks::broadcast(refused);
+  if (!refused.empty()) throw CaseError(refused);
 
   const StudyProtocol& p = *s.protocol;
   const int jobs = default_jobs(o.jobs);
@@ -644,12 +681,13 @@ void run_study(const std::string& file, const StudyOptions& o) {
   for (std::size_t i = 0; i < s.variants.size(); ++i) {
     int first = 0;
     while (first < steps && !o.overwrite && finished(i, first)) ++first;
-    if (first < steps) queue.push_back({i, first});
+    if (first < steps && static_cast<int>(i % static_cast<std::size_t>(size)) == rank) queue.push_back({i, first});
     queue_first.push_back(first);
   }
+  const std::string who = size > 1 ? " (rank " + std::to_string(rank) + " of " + std::to_string(size) + ")" : "";
   if (o.progress)
-    std::printf("study %s: %zu variants of %s (%zu to run, %d at a time) in %s\n", s.name.c_str(), s.variants.size(),
-                s.base.c_str(), queue.size(), jobs, dir.c_str());
+    std::printf("study %s%s: %zu variants of %s (%zu to run, %d at a time) in %s\n", s.name.c_str(), who.c_str(),
+                s.variants.size(), s.base.c_str(), queue.size(), jobs, dir.c_str());
   std::fflush(stdout);
 
   std::map<pid_t, Child> running;
@@ -698,15 +736,22 @@ void run_study(const std::string& file, const StudyOptions& o) {
     }
     if (!ok) rows[c.variant].status = "failed: " + why;
   }
+  // several ranks: every rank's share done (a collective), then rank 0 tabulates them all
+  failed = static_cast<std::size_t>(ranks::sum_all(static_cast<double>(failed)));
+  const std::size_t ran = static_cast<std::size_t>(ranks::sum_all(static_cast<double>(to_run)));
+  if (rank > 0) return;
   for (std::size_t i = 0; i < rows.size(); ++i) {
     if (rows[i].status.rfind("failed", 0) == 0) continue;
-    if (!finished(i, 0)) continue;
+    if (!finished(i, steps - 1)) {  // another rank's variant that failed
+      if (fs::exists(folder(i) + ".log")) rows[i].status = "failed: " + last_error(folder(i) + ".log");
+      continue;
+    }
     rows[i].status = "done";
     rows[i].values = read_headlines(p, folder(i));
   }
   write_tables(s, rows, dir);
   if (o.progress) std::printf("  written: %s/{study.md, study.csv, summary.json}\n", dir.c_str());
-  if (failed) throw RunFailed("study " + s.name + ": " + std::to_string(failed) + " of " + std::to_string(to_run) + " variants failed (see study.md)");
+  if (failed) throw RunFailed("study " + s.name + ": " + std::to_string(failed) + " of " + std::to_string(ran) + " variants failed (see study.md)");
 }
 
 }  // namespace crushlab

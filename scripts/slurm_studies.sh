@@ -3,6 +3,8 @@
 # variants as --jobs one-thread runs). Submit from the repository root:
 #   sbatch --array=0-$(( $(ls cases/studies/*.toml | wc -l) - 1 )) scripts/slurm_studies.sh
 # or one study: STUDY=cases/studies/normal_strength_4mm.toml sbatch scripts/slurm_studies.sh
+# or one study's variants spread over tasks on several nodes (variant i on task i mod N; docs/studies.md):
+#   srun -n 8 --cpus-per-task=1 build/bin/crushlab study cases/studies/normal_strength_4mm.toml --jobs 1 --resume
 # The study folders (results/studies/<name>) must be on a shared file system. A task that hits its
 # time limit keeps its finished variants and the checkpoints of the others: resubmit (--resume is
 # always given; a study that has not started yet starts afresh).

@@ -73,3 +73,8 @@ add_test(NAME series.MpiRanksGiveTheSameSeries
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_series.sh $<TARGET_FILE:crushlab>
                  ${CMAKE_CURRENT_SOURCE_DIR}/cases_crush/short_2mm.toml ${CMAKE_CURRENT_BINARY_DIR}/mpi_series_work)
 set_tests_properties(series.MpiRanksGiveTheSameSeries PROPERTIES TIMEOUT 900)
+# --- a study over MPI ranks (issue 27): the variants spread over the ranks, the same table ---
+add_test(NAME study.MpiRanksShareTheVariants
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_study.sh $<TARGET_FILE:crushlab>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/cases_crush/short_2mm.toml ${CMAKE_CURRENT_BINARY_DIR}/mpi_study_work)
+set_tests_properties(study.MpiRanksShareTheVariants PROPERTIES TIMEOUT 900)

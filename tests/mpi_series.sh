@@ -34,5 +34,5 @@ diff <(strip "$work/one/tests.csv") <(strip "$work/killed/tests.csv") || { echo 
 [ -e "$work/killed.checkpoint" ] && { echo "FAIL: checkpoint left after the resumed series completed"; exit 1; }
 # other commands refuse to run over several ranks
 if "${mpi[@]}" "$bin" bench contacts --steps 1 > "$work/bench.log" 2>&1; then echo "FAIL: bench ran over 2 ranks"; exit 1; fi
-grep -q "only 'crush' runs over MPI ranks" "$work/bench.log" || { echo "FAIL: no clear refusal"; cat "$work/bench.log"; exit 1; }
+grep -q "only 'crush' and 'study' run over MPI ranks" "$work/bench.log" || { echo "FAIL: no clear refusal"; cat "$work/bench.log"; exit 1; }
 echo "PASS: 1 process, 2 ranks and 2 ranks killed + resumed give the same tests.csv"

@@ -243,6 +243,7 @@ TEST(Study, CrushingStudyTabulatesEachVariantAndAKilledStudyResumesToTheSameTabl
   EXPECT_EQ(slurp(out / "study.csv"), csv);
   EXPECT_EQ(slurp(out / "study.md"), slurp(straight / "study.md"));
   EXPECT_EQ(slurp(out / "summary.json"), slurp(straight / "summary.json"));
+
   fs::remove_all(d);
 }
 
