@@ -1,0 +1,58 @@
+#!/usr/bin/env python3
+"""Copy a finished crushlab results folder (or a study folder with its variants) into docs/,
+with its records, with its provenance.
+
+Usage: /usr/bin/python3 scripts/archive_run.py <results or study folder> <destination folder>
+
+- Text and picture files (summary.json, tests.csv, study.md, study.csv, *.svg, *.md, records.csv)
+  are copied as they are; checkpoints, logs and the VTK example (*.vtp) are left out.
+- results.h5 / records.h5 are copied as they are (crushlab already writes them compressed; a
+  re-pack with gzip made the 2 mm series' files larger, their datasets being small);
+- The case text as run (the `crushlab_case` attribute of results.h5, overrides applied) is written
+  beside it as case.toml, so that the provenance is readable without HDF5.
+Refuses to write into an existing destination (nothing is overwritten).
+"""
+import os, shutil, sys
+
+import h5py
+
+KEEP = ('.json', '.csv', '.md', '.svg', '.toml', '.txt')
+
+
+def case_text(h5):
+    with h5py.File(h5, 'r') as a:
+        c = a.attrs.get('crushlab_case')
+    return None if c is None else (c.decode() if isinstance(c, bytes) else str(c))
+
+
+def archive(src, dst):
+    os.makedirs(dst)
+    for e in sorted(os.listdir(src)):
+        p = os.path.join(src, e)
+        if os.path.isdir(p):
+            if e.endswith('.checkpoint'):
+                continue
+            archive(p, os.path.join(dst, e))
+        elif e.endswith('.h5'):
+            shutil.copy2(p, os.path.join(dst, e))
+            text = case_text(p)
+            if text is not None and not os.path.exists(os.path.join(src, 'case.toml')):
+                with open(os.path.join(dst, 'case.toml'), 'w') as f:
+                    f.write(text)
+        elif e.endswith(KEEP):
+            shutil.copy2(p, os.path.join(dst, e))
+
+
+def main():
+    if len(sys.argv) != 3:
+        sys.exit(__doc__)
+    src, dst = sys.argv[1], sys.argv[2]
+    if not os.path.exists(os.path.join(src, 'summary.json')):
+        sys.exit(f'archive_run.py: {src}: no summary.json (not a finished crushlab results or study folder)')
+    if os.path.exists(dst):
+        sys.exit(f'archive_run.py: {dst}: exists; choose a new destination (nothing is overwritten)')
+    archive(src, dst)
+
+
+if __name__ == '__main__':
+    main()
