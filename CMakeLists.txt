@@ -1,6 +1,7 @@
 # crushlab — top-level build.
 # Layout: dem/ (engine library), cli/ (the `crushlab` executable), tests/ (GoogleTest via ctest),
-# fem_check/ (deal.II grain stress verifier), bridge/ (DEM <-> FEM comparison reports).
+# fem_check/ (deal.II grain stress verifier), bridge/ (DEM <-> FEM comparison reports),
+# python/ (the Python package `crushlab`, when pybind11 is found).
 cmake_minimum_required(VERSION 3.25)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -38,6 +39,31 @@ find_package(MPI REQUIRED COMPONENTS C)
 find_package(tomlplusplus REQUIRED)
 message(STATUS "deal.II ${DEAL_II_PACKAGE_VERSION}, PETSc ${PETSC_VERSION}, HDF5 ${HDF5_VERSION}, gmsh ${GMSH_LIBRARY}")
 
+# The Python package (python/, docs/python.md) when pybind11 is found (Debian: pybind11-dev);
+# without it everything else builds as before. Its module links the layers below, so they are
+# compiled position-independent (-fno-semantic-interposition keeps the engine's in-file calls
+# inlinable, as in the executable; the numbers are the same: -ffp-contract=off, no fast-math).
+option(CRUSHLAB_PYTHON "Build the Python package (needs pybind11)" ON)
+if(CRUSHLAB_PYTHON)
+  # Debian's interpreter (with python3-numpy, -h5py, -matplotlib, -pytest), not a pyenv shim on PATH
+  if(EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python of the crushlab package")
+  endif()
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(Python COMPONENTS Interpreter Development.Module QUIET)
+  if(Python_FOUND)
+    find_package(pybind11 CONFIG QUIET)
+  endif()
+  if(pybind11_FOUND AND Python_FOUND)
+    message(STATUS "Python package: pybind11 ${pybind11_VERSION}, Python ${Python_VERSION} ${Python_EXECUTABLE} (build/python/crushlab)")
+    set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+    add_compile_options(-fno-semantic-interposition)
+  else()
+    message(STATUS "Python package: skipped (pybind11 or the Python headers not found: apt-get install pybind11-dev python3-dev)")
+    set(CRUSHLAB_PYTHON OFF)
+  endif()
+endif()
+
 add_compile_options(-Wall -Wextra)
 enable_testing()
 include(GoogleTest)
@@ -46,5 +72,8 @@ add_subdirectory(dem)
 add_subdirectory(cli)
 add_subdirectory(fem_check)
 add_subdirectory(bridge)
+if(CRUSHLAB_PYTHON)
+  add_subdirectory(python)
+endif()
 
 add_subdirectory(tests)

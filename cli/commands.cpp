@@ -65,22 +65,25 @@ long parse_long(const std::string& opt, const std::string& v, long lo, long hi) 
 std::string default_packing() {
   namespace fs = std::filesystem;
   if (const char* env = std::getenv("CRUSHLAB_BENCH_PACKING")) return env;
-  const fs::path self = fs::read_symlink("/proc/self/exe");
+  const fs::path self = cli_executable();
   for (const fs::path& c : {self.parent_path() / "../../bench/packing_25k.txt", fs::path("bench/packing_25k.txt")})
     if (fs::exists(c)) return fs::weakly_canonical(c).string();
   return "bench/packing_25k.txt";
 }
 
-int cmd_run(const Args& a, bool check_only) {
-  if (a.positional.size() != 1) throw CaseError(std::string("command line: ") + (check_only ? "check" : "run") + " expects exactly one case file");
+// What `crushlab check` prints of a valid scene case.
+std::string check_scene_case(const std::string& file, const CaseOverrides& set) {
+  SceneCase c = read_scene_case(file, set);
+  check_scene(c);
+  char b[512];
+  std::snprintf(b, sizeof b, ": valid — %zu particles, %zu walls, %zu materials, duration %g s, output ", c.sim.particles.size(),
+                c.sim.walls.size(), c.sim.materials.size(), c.duration);
+  return c.file + b + c.output.directory;
+}
+
+int cmd_run(const Args& a) {
+  if (a.positional.size() != 1) throw CaseError("command line: run expects exactly one case file");
   SceneCase c = read_scene_case(a.positional[0], a.set);
-  if (check_only) {
-    check_scene(c);
-    std::printf("%s: valid — %zu particles, %zu walls, %zu materials, duration %g s, output %s\n", c.file.c_str(),
-                c.sim.particles.size(), c.sim.walls.size(), c.sim.materials.size(), c.duration,
-                c.output.directory.c_str());
-    return 0;
-  }
   RunOptions o;
   o.overwrite = a.overwrite;
   o.threads = a.threads;
@@ -117,15 +120,8 @@ int cmd_check(const Args& a) {
   if (a.positional.size() != 1) throw CaseError("command line: check expects exactly one case file");
   const std::string& file = a.positional[0];
   const std::string kind = case_kind(file);
-  if (kind != "study" && a.jobs > 0) throw CaseError("command line: check: --jobs belongs to a study file (crushlab check <study.toml> --jobs N)");
-  if (kind == "study") {
-    if (!a.set.empty()) throw CaseError("command line: check: --set applies to a case file; a study gives its overrides per variant");
-    check_study(file, std::filesystem::read_symlink("/proc/self/exe").string(), a.jobs);
-    return 0;
-  }
-  if (kind == "scene") return cmd_run(a, true);
-  if (kind == "fem") {  // the FEM reader lives in crushlab-fem (deal.II)
-    const std::string fem = (std::filesystem::read_symlink("/proc/self/exe").parent_path() / "crushlab-fem").string();
+  if (kind == "fem" && a.jobs == 0) {  // the FEM reader lives in crushlab-fem (deal.II)
+    const std::string fem = (std::filesystem::path(cli_executable()).parent_path() / "crushlab-fem").string();
     char check_flag[] = "--check";
     std::vector<std::string> set;  // the overrides again as arguments of crushlab-fem
     for (const CaseOverride& o : a.set) set.insert(set.end(), {"--set", o.key + "=" + o.value});
@@ -135,11 +131,8 @@ int cmd_check(const Args& a) {
     execv(fem.c_str(), args.data());
     throw std::runtime_error("cannot start " + fem + " (build the crushlab-fem target)");
   }
-  const Command* c = nullptr;
-  for (const Command& k : commands())
-    if (k.kind == kind && k.check) c = &k;
-  const std::string what = c->check(file, a.set);
-  std::printf("%s: valid %s case — %s\n", file.c_str(), kind.c_str(), what.c_str());
+  const std::string line = check_case(file, a.set, a.jobs);
+  if (!line.empty()) std::printf("%s\n", line.c_str());
   return 0;
 }
 
@@ -217,7 +210,7 @@ int cmd_bridge(const Args& a) {
   o.resume = a.resume;
   o.progress = !a.quiet;
   o.output_dir = a.output;
-  o.fem_executable = (std::filesystem::read_symlink("/proc/self/exe").parent_path() / "crushlab-fem").string();
+  o.fem_executable = (std::filesystem::path(cli_executable()).parent_path() / "crushlab-fem").string();
   run_bridge(c, o);
   return 0;
 }
@@ -242,7 +235,7 @@ int cmd_study(const Args& a) {
   o.overwrite = a.overwrite;
   o.progress = !a.quiet;
   o.output = a.output;
-  o.self = std::filesystem::read_symlink("/proc/self/exe").string();
+  o.self = cli_executable();
   run_study(a.positional[0], o);
   return 0;
 }
@@ -281,6 +274,22 @@ int cmd_bench(const Args& a) {
 
 
 }  // namespace
+
+std::string check_case(const std::string& file, const CaseOverrides& set, int jobs) {
+  const std::string kind = case_kind(file);
+  if (kind != "study" && jobs > 0) throw CaseError("command line: check: --jobs belongs to a study file (crushlab check <study.toml> --jobs N)");
+  if (kind == "study") {
+    if (!set.empty()) throw CaseError("command line: check: --set applies to a case file; a study gives its overrides per variant");
+    check_study(file, cli_executable(), jobs);
+    return "";
+  }
+  if (kind == "scene") return check_scene_case(file, set);
+  if (kind == "fem") throw CaseError(file + ": a fem case is checked by crushlab-fem (crushlab check " + file + ")");
+  const Command* c = nullptr;
+  for (const Command& k : commands())
+    if (k.kind == kind && k.check) c = &k;
+  return file + ": valid " + kind + " case — " + c->check(file, set);
+}
 
 Args parse(int argc, char** argv, int from) {
   Args a;
@@ -374,13 +383,26 @@ Command reads(Command c, std::string kind, const KeySchema& (*keys)(), std::stri
 }  // namespace
 
 // The registry: `crushlab help` lists the commands in this order.
+namespace {
+std::string& cli_executable_override() {
+  static std::string path;
+  return path;
+}
+}  // namespace
+
+std::string cli_executable() {
+  const std::string& o = cli_executable_override();
+  return o.empty() ? std::filesystem::read_symlink("/proc/self/exe").string() : o;
+}
+void set_cli_executable(const std::string& path) { cli_executable_override() = path; }
+
 const std::vector<Command>& commands() {
   static const std::vector<Command> table = {
       reads(cmd("run",
              "  crushlab run <case.toml> [--overwrite] [--resume] [--threads N] [--output DIR] [--quiet]\n"
              "      run a scene case; results go to [output] directory (default results/<case name>)\n",
           {"--overwrite", "--resume", "--threads", "--output", "--quiet", "--set"},
-          [](const Args& a) { return cmd_run(a, false); }),
+          cmd_run),
           "scene", scene_case_keys, nullptr),
       cmd("check",
              "  crushlab check <case.toml>\n"

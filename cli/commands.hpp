@@ -44,12 +44,21 @@ struct Command {
   std::string one_thread;              // the option that makes a run use one thread ("--workers 1")
 };
 
+// The crushlab executable: this process (/proc/self/exe), unless set_cli_executable named it (the
+// Python package: its process is python3). The study runs its variants as children of it, and
+// bridge and fem find crushlab-fem beside it.
+std::string cli_executable();
+void set_cli_executable(const std::string& path);
+
 const std::vector<Command>& commands();
 const Command* find_command(const std::string& name);  // nullptr when there is none
 // `crushlab help`: the usage of every command.
 std::string usage_text();
 // `crushlab <command> --help`: its usage and options.
 std::string command_help(const Command& c);
+// `crushlab check <file>` of every kind but fem (crushlab-fem checks those): the line it prints of
+// a valid case ("" for a study: check_study prints its estimates); CaseError as the command would.
+std::string check_case(const std::string& file, const CaseOverrides& set, int jobs = 0);
 // Parses argv[from..]; CaseError for a malformed option.
 Args parse(int argc, char** argv, int from);
 // Refuses an option the command does not take (and combinations it cannot use).

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <array>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -23,6 +24,7 @@
 #include "io/json_writer.hpp"
 #include "io/mpi_ranks.hpp"
 #include "io/results_folder.hpp"
+#include "io/run_control.hpp"
 #include "io/svg_plot.hpp"
 #include "oedometer/oedometer_case.hpp"
 #include "setup/provenance.hpp"
@@ -559,6 +561,26 @@ std::vector<std::string> child_environment() {
   return env;
 }
 
+// The next of `running` to end (its status in `status`); -1 when none is left. Only the study's
+// own children are waited for (in the Python package other children of the process are not
+// ours). A stop requested by an in-process run (io/run_control.hpp) ends the running variants
+// with SIGTERM — as a killed CLI study: their checkpoints stay — and throws Interrupted.
+pid_t wait_for_child(const std::map<pid_t, Child>& running, int& status) {
+  while (!running.empty()) {
+    for (const auto& [pid, c] : running) {
+      const pid_t r = waitpid(pid, &status, WNOHANG);
+      if (r == pid || (r < 0 && errno != EINTR)) return r < 0 ? -1 : r;
+    }
+    if (stop_requested()) {
+      for (const auto& [pid, c] : running) kill(pid, SIGTERM);
+      for (const auto& [pid, c] : running) waitpid(pid, &status, 0);
+      throw Interrupted{"study: stopped; unfinished variants continue with resume"};
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return -1;
+}
+
 pid_t start_child(const std::vector<std::string>& args, const std::string& log) {
   const std::vector<std::string> env = child_environment();
   std::vector<char*> envp;
@@ -711,10 +733,9 @@ void run_study(const std::string& file, const StudyOptions& o) {
       running[start_child(args, folder(i) + (step == 0 ? ".log" : ".report.log"))] = {i, step};
     }
     int status = 0;
-    const pid_t pid = waitpid(-1, &status, 0);
+    const pid_t pid = wait_for_child(running, status);
     if (pid < 0) break;
     const auto it = running.find(pid);
-    if (it == running.end()) continue;
     const Child c = it->second;
     running.erase(it);
     const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
@@ -725,9 +746,11 @@ void run_study(const std::string& file, const StudyOptions& o) {
     ++done;
     const std::string why = ok ? "" : last_error(folder(c.variant) + (c.step == 0 ? ".log" : ".report.log"));
     failed += ok ? 0 : 1;
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double eta = el / double(done) * double(to_run - done);
+    report_progress({"variant", static_cast<long>(done), static_cast<long>(to_run),
+                     s.variants[c.variant].label + (ok ? ": done" : ": FAILED (" + why + ")"), el, eta});
     if (o.progress) {
-      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      const double eta = el / double(done) * double(to_run - done);
       std::printf("  [%zu/%zu] %s: %s in %s; study ETA %s\n", done, to_run, s.variants[c.variant].label.c_str(),
                   ok ? "done" : ("FAILED (" + why + ")").c_str(),
                   format_duration(std::chrono::duration<double>(std::chrono::steady_clock::now() - started[c.variant]).count()).c_str(),

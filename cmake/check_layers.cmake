@@ -1,6 +1,6 @@
 # check_layers.cmake — the include direction of the layers (README "Architecture").
 # Usage: cmake -DROOT=<source dir> -P cmake/check_layers.cmake
-# Every `#include "<folder>/<file>"` in dem/, cli/, fem_check/ and bridge/ must name a folder the
+# Every `#include "<folder>/<file>"` in dem/, cli/, fem_check/, bridge/ and python/ must name a folder the
 # including folder may depend on (the table below); any other include fails the build with the
 # file, line and the allowed folders. Includes without a folder are local to the same folder.
 set(models contact bonds clumps walls neighbor)
@@ -23,10 +23,12 @@ set(all_dem core io ${models} analysis engine setup scene generation crush bench
 set(allowed_cli cli ${all_dem})
 set(allowed_fem_check io core)
 set(allowed_bridge bridge ${all_dem})
+set(allowed_python python cli bridge ${all_dem})  # the Python package: above cli, runs its commands
 
 file(GLOB_RECURSE sources RELATIVE ${ROOT}
      ${ROOT}/dem/*.hpp ${ROOT}/dem/*.cpp ${ROOT}/cli/*.cpp ${ROOT}/cli/*.hpp
-     ${ROOT}/fem_check/*.hpp ${ROOT}/fem_check/*.cpp ${ROOT}/bridge/*.hpp ${ROOT}/bridge/*.cpp)
+     ${ROOT}/fem_check/*.hpp ${ROOT}/fem_check/*.cpp ${ROOT}/bridge/*.hpp ${ROOT}/bridge/*.cpp
+     ${ROOT}/python/*.cpp ${ROOT}/python/*.hpp)
 set(errors 0)
 foreach(src ${sources})
   if(src MATCHES "/tests/")  # test drivers may include anything

@@ -8,7 +8,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 PACKAGES=(build-essential cmake pkg-config ccache libeigen3-dev libdeal.ii-dev libhdf5-dev libhwy-dev
-          libhdf5-openmpi-dev gmsh libgmsh-dev libgtest-dev libtomlplusplus-dev)
+          libhdf5-openmpi-dev gmsh libgmsh-dev libgtest-dev libtomlplusplus-dev
+          pybind11-dev python3-dev python3-numpy python3-h5py python3-matplotlib python3-pytest)
 
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -23,6 +23,7 @@
 #include "io/json_writer.hpp"
 #include "io/mpi_ranks.hpp"
 #include "io/results_folder.hpp"
+#include "io/run_control.hpp"
 #include "io/vtk_writer.hpp"
 
 namespace crushlab {
@@ -180,13 +181,24 @@ void run_tests(const CrushCase& c, const CrushOptions& o, const std::string& ck,
   std::atomic<double> psteps{0.0};
   std::mutex print_mutex;
   std::string failure;  // first checkpoint write that failed
+  std::atomic<bool> interrupted{false};  // an in-process run was asked to stop (io/run_control.hpp)
+  // At every record sample: a requested stop ends the test there (it is not checkpointed).
+  const CrushSampleObserver stop_at_sample = [](const Simulation&, double, const Vec3&) {
+    stop_if_requested("a record sample");
+    return false;
+  };
   const auto t0 = std::chrono::steady_clock::now();
   auto worker = [&]() {
     for (long t = next++; t < n_run; t = next++) {
       const long i = todo[t];
       CrushTestResult r;
       try {
-        r = run_crushing_test(c.test, i, crush_test_seed(c.seed, i));
+        stop_if_requested("between two tests");
+        r = run_crushing_test(c.test, i, crush_test_seed(c.seed, i), stop_at_sample);
+      } catch (const Interrupted&) {
+        interrupted = true;
+        next = n_run;
+        return;
       } catch (const std::exception& e) {
         r.index = i;
         r.seed = crush_test_seed(c.seed, i);
@@ -199,6 +211,9 @@ void run_tests(const CrushCase& c, const CrushOptions& o, const std::string& ck,
       if (r.error.empty()) {
         try {
           write_test_checkpoint(ck + "/" + test_name(i) + ".bin", r);
+        } catch (const Interrupted&) {  // this test is checkpointed; stop before the next
+          interrupted = true;
+          next = n_run;
         } catch (const std::exception& e) {  // e.g. a full disk: stop the series, report once
           std::lock_guard<std::mutex> lock(print_mutex);
           if (failure.empty()) failure = e.what();
@@ -207,13 +222,16 @@ void run_tests(const CrushCase& c, const CrushOptions& o, const std::string& ck,
         }
       }
       const long k = ++done;
-      if (o.progress) {
+      {
         std::lock_guard<std::mutex> lock(print_mutex);
         const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         const long shown = shared ? std::max(k, finished_in_series()) : k, of = static_cast<long>(series.size());
-        std::fprintf(stderr, "[%3ld/%ld] test %4ld: peak %.4g N at strain %.4f, %s; elapsed %s, ETA %s, %.3g particle-steps/s\n",
-                     shown, of, i, r.peak_force, r.peak_strain, r.error.empty() ? r.judgement.reason.c_str() : r.error.c_str(),
-                     format_duration(el).c_str(), format_duration(el * (n_run - k) / k).c_str(), psteps.load() / std::max(el, 1e-9));
+        char line[1024];
+        std::snprintf(line, sizeof line, "[%3ld/%ld] test %4ld: peak %.4g N at strain %.4f, %s; elapsed %s, ETA %s, %.3g particle-steps/s",
+                      shown, of, i, r.peak_force, r.peak_strain, r.error.empty() ? r.judgement.reason.c_str() : r.error.c_str(),
+                      format_duration(el).c_str(), format_duration(el * (n_run - k) / k).c_str(), psteps.load() / std::max(el, 1e-9));
+        if (o.progress) std::fprintf(stderr, "%s\n", line);
+        report_progress({"test", shown, of, line, el, el * (n_run - k) / k});
       }
       out.tests[i] = std::move(r);
     }
@@ -222,6 +240,7 @@ void run_tests(const CrushCase& c, const CrushOptions& o, const std::string& ck,
   for (int w = 0; w < workers && n_run > 0; ++w) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
   if (!failure.empty()) throw OutputError(failure);
+  if (interrupted) throw Interrupted{"crushing series " + c.name + ": stopped; finished tests kept in " + ck};
   out.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   out.particle_steps = psteps.load();
 }
@@ -402,6 +421,9 @@ CrushSeriesResult run_crush_series(const CrushCase& c, const CrushOptions& o_in)
     if (several)
       for (long i : mine)
         if (!out.tests[i].error.empty()) write_text_file(ck + "/" + test_name(i) + ".error", out.tests[i].error);
+  } catch (const Interrupted&) {  // an in-process run stopped (io/run_control.hpp): resumable
+    forget_unfinished_checkpoint(ck, had_checkpoint);
+    throw;
   } catch (const std::exception& e) {
     if (!several) {
       forget_unfinished_checkpoint(ck, had_checkpoint);

@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "io/case_error.hpp"
+#include "io/run_control.hpp"
 
 namespace crushlab {
 namespace {
@@ -42,6 +43,8 @@ void write_checkpoint_file(const std::string& path, const char (&magic)[8], cons
     }
   }
   std::filesystem::rename(tmp, path);
+  report_progress({"checkpoint", 0, 0, path});
+  stop_if_requested("checkpoint " + path);  // an in-process run stops here, resumable (io/run_control.hpp)
 }
 
 void read_checkpoint_file(const std::string& path, const char (&magic)[8], const std::string& what,

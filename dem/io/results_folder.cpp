@@ -16,6 +16,7 @@
 #include <toml++/toml.h>
 
 #include "io/case_error.hpp"
+#include "io/run_control.hpp"
 
 namespace crushlab {
 namespace fs = std::filesystem;
@@ -192,6 +193,7 @@ void StagedFolder::commit() {
     throw OutputError(dir_ + ": cannot move the results into place: " + e.code().message());
   }
   committed_ = true;
+  note_committed_folder(dir_);
 }
 
 void write_results_folder(const std::string& dir, bool overwrite, const std::function<void(const std::string&)>& fill) {
