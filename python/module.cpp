@@ -134,7 +134,6 @@ std::string run_command(const std::vector<std::string>& argv_in, const py::objec
 
 PYBIND11_MODULE(_crushlab, m) {
   m.doc() = "crushlab's C++ side: the CLI's commands in-process (see the crushlab package)";
-  py::object value_error = py::reinterpret_borrow<py::object>(PyExc_ValueError);
   g_case_error = PyErr_NewExceptionWithDoc("crushlab.CaseError",
                                            "Bad input (case file, --set override, option): the CLI's message, exit code 1.",
                                            PyExc_ValueError, nullptr);

@@ -117,8 +117,15 @@ def generate(case, *, output=None, overwrite=False, quiet=False, study=None, see
 def study(file, *, jobs=None, output=None, resume=False, overwrite=False, quiet=False, progress=None):
     """`crushlab study`: a parameter study file (docs/studies.md); returns results.Study.
     Its variants run as child processes of the crushlab executable (crushlab._crushlab.cli_executable)."""
-    return command("study", file, progress=progress, jobs=jobs, output=output, resume=resume, overwrite=overwrite,
-                   quiet=quiet)
+    r = command("study", file, progress=progress, jobs=jobs, output=output, resume=resume, overwrite=overwrite,
+                quiet=quiet)
+    if r is None:  # a resumed study writes into its folder in place
+        import tomllib
+        with open(file, "rb") as f:
+            t = tomllib.load(f)
+        stem = _os.path.splitext(_os.path.basename(_os.fspath(file)))[0]
+        r = results.open(output or t.get("output") or _os.path.join("results", "studies", t.get("name", stem)))
+    return r
 
 
 def oedometer_report(folder, *, points=None, points_stress=None, output=None, overwrite=False):

@@ -140,7 +140,9 @@ def compression(test, bauer=True):
     rep = t.report if bauer else None
     if rep and rep.get("bauer", {}).get("available") and rep.get("lateral_stresses", {}).get("available"):
         fit, k0 = rep["bauer"]["overall"], rep["lateral_stresses"]["K0"]
-        s = np.geomspace(max(sz[keep].min(), 1.0), sz.max(), 200)
+        lo = max(rep["bauer"].get("weight_stress_Pa", 0.0), rep.get("dilatancy_branch", {}).get("sigma_z_end_Pa", 0.0),
+                 sz[keep].min())  # the range it was fitted on (oedometer_report.cpp)
+        s = np.geomspace(lo, sz.max(), 200)
         ax.semilogx(s / 1e3, fit["e0"] * np.exp(-((1 + 2 * k0) * s / fit["hs_Pa"]) ** fit["n"]), "--", color="C3",
                     label=f"Bauer: $e_0$ = {fit['e0']:.3g}, $h_s$ = {fit['hs_Pa'] / 1e6:.3g} MPa, n = {fit['n']:.3g}")
     ax.set_xlabel(r"vertical stress $\sigma_z$ [kPa]")

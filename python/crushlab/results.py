@@ -85,10 +85,10 @@ def read_csv(path):
     for k, h in enumerate(header):
         m = re.fullmatch(r"(.*?) \[(.*)\]", h)
         name, unit = (m.group(1), m.group(2)) if m else (h, "")
-        if not m:
-            suffix = name.rsplit("_", 1)[-1] if "_" in name else ""
-            unit = _SUFFIX_UNITS.get(suffix, "")
         t[name] = _column([r[k] if k < len(r) else "" for r in body])
+        if not m:  # a unit suffix (peak_force_N); a number without one is dimensionless
+            suffix = name.rsplit("_", 1)[-1] if "_" in name else ""
+            unit = _SUFFIX_UNITS.get(suffix, "" if t[name].dtype.kind == "U" else "-")
         t.units[name] = unit
     return t
 
@@ -196,6 +196,19 @@ class Results:
     def path(self, *parts):
         return os.path.join(self.folder, *parts)
 
+    def _records(self):
+        """/records of records.h5 (full precision, units), else records.csv."""
+        if os.path.exists(self.path("records.h5")):
+            import h5py
+            with h5py.File(self.path("records.h5"), "r") as f:
+                return _h5_tree(f["records"])
+        return self.tables["records"]
+
+    @property
+    def tests(self):
+        """tests.csv (crushing series, bridge), one row per test."""
+        return self.tables["tests"]
+
     @property
     def tables(self):
         if self._tables is None:
@@ -227,10 +240,6 @@ class CrushSeries(Results):
     kind = "crush"
 
     @property
-    def tests(self):
-        return self.tables["tests"]
-
-    @property
     def weibull(self):
         return self.summary.get("weibull")
 
@@ -258,14 +267,26 @@ class CrushSeries(Results):
         return os.path.exists(self.path("results.h5"))
 
     def curve(self, test):
-        """The record of one test (index as in tests.csv) from results.h5, as a Table."""
+        """The record of one test (index as in tests.csv) from results.h5: a Table of the series
+        sampled against strain (strain, displacement [m], time [s], force_top [N], force_bottom,
+        broken_ratio*, energy/* [J]); .fragment_sizes (micrograins per fragment, descending),
+        .platen_contacts ({"peak": Table, "half_peak": Table}: wall, centre, point, force,
+        radius) and .attrs (the judgement's reason) beside it."""
         import h5py
         if not self.has_curves:
             raise FileNotFoundError(f"{self.path('results.h5')}: not in this folder (committed runs keep tests.csv only)")
         with h5py.File(self.path("results.h5"), "r") as f:
             g = f[f"tests/test_{int(test):04d}"]
-            t = _h5_tree(g)
-            t.attrs = {k: (v.decode() if isinstance(v, bytes) else str(v)) for k, v in g.attrs.items()}
+            everything = _h5_tree(g)
+            attrs = {k: (v.decode() if isinstance(v, bytes) else str(v)) for k, v in g.attrs.items()}
+            contacts = {name: _h5_group(g["platen_contacts"][name]) for name in g["platen_contacts"]} \
+                if "platen_contacts" in g else {}
+        n = len(everything["strain"])
+        t = Table({k: v for k, v in everything.items() if not k.startswith("platen_contacts/")
+                   and k != "fragment_sizes" and len(v) == n}, everything.units)
+        t.fragment_sizes = everything.get("fragment_sizes")
+        t.platen_contacts = contacts
+        t.attrs = attrs
         return t
 
     def curves(self):
@@ -292,11 +313,7 @@ class Oedometer(Results):
 
     @property
     def records(self):
-        if os.path.exists(self.path("records.h5")):
-            import h5py
-            with h5py.File(self.path("records.h5"), "r") as f:
-                return _h5_tree(f["records"])
-        return self.tables["records"]
+        return self._records()
 
     @property
     def load_steps(self):
@@ -331,11 +348,7 @@ class Calibration(Results):
 
     @property
     def records(self):
-        if os.path.exists(self.path("records.h5")):
-            import h5py
-            with h5py.File(self.path("records.h5"), "r") as f:
-                return _h5_tree(f["records"])
-        return self.tables["records"]
+        return self._records()
 
 
 class Bridge(Results):
@@ -343,10 +356,6 @@ class Bridge(Results):
     .stress_profile (stress_profile.csv, when written), .summary."""
 
     kind = "bridge"
-
-    @property
-    def tests(self):
-        return self.tables["tests"]
 
     @property
     def stress_profile(self):

@@ -1,6 +1,6 @@
 """Fixtures of the Python package's tests (ctest python.pytest sets PYTHONPATH, CRUSHLAB_BINARY and
 CRUSHLAB_SOURCE_DIR). The tiny crushing series: tests/cases_crush/short_2mm.toml (a 43-micrograin
-grain), 3 tests to 1.2 % strain — a few seconds of one core."""
+grain), 3 tests to 1.5 % strain at a ten times faster platen — about 2 s of one core."""
 import os
 import subprocess
 
@@ -9,7 +9,7 @@ import pytest
 SOURCE = os.environ.get("CRUSHLAB_SOURCE_DIR", os.path.abspath(os.path.join(os.path.dirname(__file__), "../..")))
 BINARY = os.environ.get("CRUSHLAB_BINARY", os.path.join(SOURCE, "build/bin/crushlab"))
 TINY = os.path.join(SOURCE, "tests/cases_crush/short_2mm.toml")
-TINY_SET = [("compression.max_strain", 0.012)]
+TINY_SET = [("compression.platen_velocity", 0.05), ("compression.max_strain", 0.015)]
 
 
 def cli(*args):
@@ -26,13 +26,19 @@ def cli_error(*args):
     return err.strip()[len("error: "):]
 
 
-@pytest.fixture(scope="session")
-def tiny_series(tmp_path_factory):
-    """The tiny series run in-process once, with the progress events it reported."""
+def tiny_case():
     import crushlab
     case = crushlab.Case.load(TINY)
     for k, v in TINY_SET:
         case.set(k, v)
+    return case
+
+
+@pytest.fixture(scope="session")
+def tiny_series(tmp_path_factory):
+    """The tiny series run in-process once, with the progress events it reported."""
+    import crushlab
+    case = tiny_case()
     events = []
     out = tmp_path_factory.mktemp("inproc") / "short_2mm"
     r = crushlab.crush(case, workers=1, output=out, quiet=True, progress=events.append)

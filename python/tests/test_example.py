@@ -1,4 +1,5 @@
-"""examples/sweep_crush.py on a tiny size: three series of the 43-micrograin grain, 3 tests each."""
+"""examples/sweep_crush.py on a tiny size: three series of the 43-micrograin grain, 3 tests each
+at a ten times faster platen."""
 import os
 import subprocess
 import sys
@@ -8,7 +9,8 @@ from conftest import SOURCE, TINY
 
 def test_sweep_example(tmp_path):
     out = tmp_path / "sweep"
-    r = subprocess.run([sys.executable, os.path.join(SOURCE, "examples/sweep_crush.py"), TINY, "3", str(out)],
+    r = subprocess.run([sys.executable, os.path.join(SOURCE, "examples/sweep_crush.py"), TINY, "3", str(out),
+                        "compression.platen_velocity=0.05", "compression.max_strain=0.015"],
                        capture_output=True, text=True, env=dict(os.environ, MPLBACKEND="Agg"))
     assert r.returncode == 0, r.stderr
     assert r.stdout.count("sigma0 =") == 3

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import crushlab
-from conftest import TINY, TINY_SET, cli
+from conftest import TINY, cli, tiny_case
 
 
 def csv_rows(path, drop=("wall_time_s",)):
@@ -24,9 +24,13 @@ def test_in_process_series_writes_what_the_cli_writes(tiny_series, tiny_series_c
     assert sorted(os.listdir(r.folder)) == sorted(os.listdir(tiny_series_cli))
     # bit-identical per-test numbers (the wall time is the one column that may differ)
     assert csv_rows(r.path("tests.csv")) == csv_rows(os.path.join(tiny_series_cli, "tests.csv"))
-    with open(r.path("case.toml")) as a, open(os.path.join(tiny_series_cli, "case.toml")) as b:
-        assert a.read() == b.read()  # the case as run, with the override, recorded the same way
-    assert r.summary["build"] == crushlab.results.open(tiny_series_cli).summary["build"]
+    cli_run = crushlab.results.open(tiny_series_cli)
+    assert r.case == cli_run.case  # the case as run, with the overrides, recorded the same way
+    assert "compression.platen_velocity=0.05" in r.case
+    assert r.summary["build"] == cli_run.summary["build"]
+    for i, c in r.curves().items():  # and the records of every test
+        for k, v in c.items():
+            np.testing.assert_array_equal(v, cli_run.curve(i)[k], err_msg=f"test {i}: {k}")
     assert not os.path.exists(r.folder + ".checkpoint")  # removed once the results are complete
 
 
@@ -62,9 +66,7 @@ def test_reader_on_the_run(tiny_series):
 
 def test_keyboard_interrupt_stops_and_resume_completes(tmp_path, tiny_series):
     ref, _ = tiny_series
-    case = crushlab.Case.load(TINY)
-    for k, v in TINY_SET:
-        case.set(k, v)
+    case = tiny_case()
     out = tmp_path / "interrupted"
     fired = threading.Event()
 
@@ -90,7 +92,7 @@ def test_a_raising_callback_stops_the_run_with_its_exception(tmp_path):
         raise RuntimeError("callback says no")
 
     with pytest.raises(RuntimeError, match="callback says no"):
-        crushlab.crush(TINY, tests=2, workers=1, output=tmp_path / "cb", quiet=True, progress=boom)
+        crushlab.crush(tiny_case(), tests=2, workers=1, output=tmp_path / "cb", quiet=True, progress=boom)
     assert os.path.isdir(str(tmp_path / "cb") + ".checkpoint")  # the first test is kept
     assert not os.path.exists(tmp_path / "cb")
 
@@ -99,7 +101,7 @@ def test_study_in_process(tmp_path):
     study = tmp_path / "study.toml"
     study.write_text(f'''name = "tiny_study"
 base = "{TINY}"
-set = {{ "series.tests" = 2, "compression.max_strain" = 0.012 }}
+set = {{ "series.tests" = 2, "compression.platen_velocity" = 0.05, "compression.max_strain" = 0.015 }}
 [sweep]
 values = {{ "bond.tensile_strength" = [300e6, 465e6] }}
 ''')
