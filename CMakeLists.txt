@@ -40,9 +40,10 @@ find_package(tomlplusplus REQUIRED)
 message(STATUS "deal.II ${DEAL_II_PACKAGE_VERSION}, PETSc ${PETSC_VERSION}, HDF5 ${HDF5_VERSION}, gmsh ${GMSH_LIBRARY}")
 
 # The Python package (python/, docs/python.md) when pybind11 is found (Debian: pybind11-dev);
-# without it everything else builds as before. Its module links the layers below, so they are
-# compiled position-independent (-fno-semantic-interposition keeps the engine's in-file calls
-# inlinable, as in the executable; the numbers are the same: -ffp-contract=off, no fast-math).
+# without it everything else builds as before. Its module links the libraries of dem/, bridge/
+# and cli/, so they are compiled position-independent (below, after they are defined;
+# -fno-semantic-interposition keeps the engine's in-file calls inlinable, as in the executable;
+# the numbers are the same: -ffp-contract=off, no fast-math).
 option(CRUSHLAB_PYTHON "Build the Python package (needs pybind11)" ON)
 if(CRUSHLAB_PYTHON)
   # Debian's interpreter (with python3-numpy, -h5py, -matplotlib, -pytest), not a pyenv shim on PATH
@@ -56,7 +57,6 @@ if(CRUSHLAB_PYTHON)
   endif()
   if(pybind11_FOUND AND Python_FOUND)
     message(STATUS "Python package: pybind11 ${pybind11_VERSION}, Python ${Python_VERSION} ${Python_EXECUTABLE} (build/python/crushlab)")
-    set(CMAKE_POSITION_INDEPENDENT_CODE ON)
   else()
     message(STATUS "Python package: skipped (pybind11 or the Python headers not found: apt-get install pybind11-dev python3-dev)")
     set(CRUSHLAB_PYTHON OFF)
@@ -72,12 +72,12 @@ add_subdirectory(cli)
 add_subdirectory(fem_check)
 add_subdirectory(bridge)
 if(CRUSHLAB_PYTHON)
-  # the libraries the module links (not crushlab-fem: deal.II's code is position-independent already)
-  foreach(dir dem bridge cli)
+  foreach(dir dem bridge cli)  # the libraries the module links
     get_property(targets DIRECTORY ${dir} PROPERTY BUILDSYSTEM_TARGETS)
     foreach(t ${targets})
       get_target_property(type ${t} TYPE)
       if(type STREQUAL "STATIC_LIBRARY")
+        set_target_properties(${t} PROPERTIES POSITION_INDEPENDENT_CODE ON)
         target_compile_options(${t} PRIVATE -fno-semantic-interposition)
       endif()
     endforeach()
