@@ -13,8 +13,8 @@ def test_version_and_build_are_the_binarys():
     assert rc == 0
     assert crushlab.build == out.strip()
     assert out.startswith(f"crushlab {crushlab.__version__} (")
-    assert crushlab.build_info["commit"] in (crushlab.build_info["commit"], "unknown")
-    assert crushlab.build_info["git"] in crushlab.build
+    b = crushlab.build_info
+    assert crushlab.build == f"crushlab {b['version']} ({b['git']}, {b['compiler']}, {b['flags']}; SIMD {b['simd_target']})"
 
 
 def test_case_error_is_a_value_error():
