@@ -111,7 +111,9 @@ crushlab_layer(crushlab_crush
   LINKS crushlab_setup crushlab_analysis)
 
 crushlab_layer(crushlab_oedometer
-  SOURCES oedometer/oedometer_case.cpp oedometer/oedometer_run.cpp oedometer/oedometer_report.cpp
+  SOURCES oedometer/oedometer_case.cpp oedometer/oedometer_records.cpp oedometer/oedometer_measures.cpp
+          oedometer/oedometer_run.cpp oedometer/oedometer_analysis.cpp oedometer/oedometer_plots.cpp
+          oedometer/oedometer_report.cpp
   LINKS crushlab_setup crushlab_analysis)
 
 crushlab_layer(crushlab_calibration

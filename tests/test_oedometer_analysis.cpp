@@ -1,13 +1,27 @@
-// The oedometer analysis (report §5; dem/analysis/fits, clusters) on synthetic data with known
-// answers: fits recover the parameters they were generated with, cluster sizes and grading
-// entropies equal hand calculations, contacts on a crafted configuration fall in the right class.
+// The oedometer analysis (report §5; dem/analysis/fits, clusters; dem/oedometer/) on synthetic data
+// with known answers: fits recover the parameters they were generated with, cluster sizes and
+// grading entropies equal hand calculations, contacts on a crafted configuration fall in the right
+// class; below, each step of dem/oedometer/oedometer_analysis.hpp, the records table and the
+// specimen's measures.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <random>
+#include <set>
+#include <sstream>
 
 #include "analysis/clusters.hpp"
 #include "analysis/fits.hpp"
+#include "io/case_error.hpp"
+#include "io/hdf5_file.hpp"
+#include "oedometer/oedometer_analysis.hpp"
+#include "oedometer/oedometer_measures.hpp"
+#include "oedometer/oedometer_records.hpp"
+#include "oedometer/oedometer_report.hpp"
 
 using namespace crushlab;
 
@@ -222,4 +236,445 @@ TEST(Clusters, RotatedCubeKeepsItsPrincipalSize) {
   const ClusterSizes cube = sizes_of(rotated(grid(2, 2, 2, r), 0.3, 0.7));
   EXPECT_NEAR(cube.principal[0], 4 * r, 1e-6 * r);
   EXPECT_GT(cube.eq9[0], 4.2 * r);
+}
+
+// ----------------------------------------------------------------------------------------------------
+// The oedometer's own steps (dem/oedometer/): the records table, the specimen's measures and each
+// analysis step of oedometer_analysis.hpp on synthetic records and crafted snapshots whose answers
+// are known in closed form.
+// ----------------------------------------------------------------------------------------------------
+using namespace crushlab::oedometer_column;
+
+namespace {
+// In-memory results: records with sigma_x = kx sigma_z, sigma_y = ky sigma_z and the void ratios
+// given, no bond broken; no load steps and no snapshots (the tests add them where needed).
+OedometerResults synthetic_results(const std::vector<double>& sz, double kx, double ky, const std::vector<double>& e,
+                                   const std::vector<double>& ec) {
+  OedometerResults R;
+  R.name = "synthetic";
+  R.dir = "/nowhere";
+  R.n = sz.size();
+  R.rec.col[kTime].resize(R.n);
+  R.rec.col[kSigmaZ] = sz;
+  for (double s : sz) R.rec.col[kSigmaX].push_back(kx * s), R.rec.col[kSigmaY].push_back(ky * s);
+  R.rec.col[kVoidRatio] = e;
+  R.rec.col[kCoreVoidRatio] = ec;
+  R.rec.col[kBrokenTension].assign(R.n, 0.0);
+  R.rec.col[kBrokenShear].assign(R.n, 0.0);
+  return R;
+}
+
+std::vector<double> log_spaced(double lo, double hi, int n) {
+  std::vector<double> v;
+  for (int k = 0; k < n; ++k) v.push_back(lo * std::pow(hi / lo, double(k) / (n - 1)));
+  return v;
+}
+
+struct ScratchDir {
+  std::filesystem::path path;
+  explicit ScratchDir(const std::string& name)
+      : path(std::filesystem::temp_directory_path() / ("crushlab_test_" + name + "_" + std::to_string(::getpid()))) {
+    std::filesystem::remove_all(path);
+    std::filesystem::create_directories(path);
+  }
+  ~ScratchDir() { std::filesystem::remove_all(path); }
+};
+
+// CaseError's message, "" when f does not throw one.
+template <class F>
+std::string case_error_of(F f) {
+  try {
+    f();
+  } catch (const CaseError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+// The columns: each named once; the report reads the protocol's state (time, height, stresses, void
+// ratios, broken bonds, energies) and not the diagnostics; the energy residual alone may be NaN.
+TEST(OedometerRecords, EachColumnNamedOnceWithAUnit) {
+  std::set<std::string> names;
+  for (const auto& c : kOedometerColumns) {
+    EXPECT_TRUE(names.insert(c.name).second) << c.name;
+    EXPECT_GT(std::string(c.unit).size(), 0u) << c.name;
+  }
+  EXPECT_TRUE(kOedometerColumns[kSigmaZ].analysed);
+  EXPECT_STREQ(kOedometerColumns[kSigmaZ].name, "sigma_z");
+  EXPECT_STREQ(kOedometerColumns[kSigmaZ].unit, "Pa");
+  EXPECT_FALSE(kOedometerColumns[kEnergyResidual].finite);
+  EXPECT_FALSE(kOedometerColumns[kMaxRatio].analysed);
+  EXPECT_EQ(oedometer_step_name(7), "step_0007");
+  EXPECT_EQ(oedometer_step_name(1234), "step_1234");
+}
+
+// What the run writes the report reads back bit for bit (records.h5), and records.csv parses back to
+// the same doubles (17 significant digits round-trip every double); the reader refuses a missing
+// column, a column of another length and a non-finite value, naming the dataset.
+TEST(OedometerRecords, WrittenAndReadBackThroughTheOneTable) {
+  ScratchDir d("oedo_records");
+  OedometerRecords r;
+  for (int k = 0; k < kColumns; ++k)
+    for (int i = 0; i < 5; ++i) r.col[k].push_back(std::ldexp(1.0 + k, -i) / 3.0 + 1e-300 * i);
+  r.col[kEnergyResidual][2] = NAN;
+  OedometerLoadSteps steps;
+  steps.sigma_z = {1e5, 2e5}, steps.void_ratio = {1.5, 1.4}, steps.core_void_ratio = {1.3, 1.2}, steps.broken_ratio = {0, 0.1};
+  const std::string file = (d.path / "records.h5").string();
+  {
+    Hdf5File h5(file);
+    write_records_h5(h5, r);
+    write_load_steps_h5(h5, steps);
+    h5.close();
+  }
+  {  // the reader closes the file before it is written again below
+    Hdf5Reader in(file);
+    const OedometerRecords back = read_records(in, file);
+    for (int k = 0; k < kColumns; ++k) {
+      if (!kOedometerColumns[k].analysed) {
+        EXPECT_TRUE(back.col[k].empty()) << kOedometerColumns[k].name;
+        continue;
+      }
+      ASSERT_EQ(back.col[k].size(), 5u) << kOedometerColumns[k].name;
+      for (int i = 0; i < 5; ++i) {
+        if (k == kEnergyResidual && i == 2) continue;
+        EXPECT_EQ(back.col[k][i], r.col[k][i]) << kOedometerColumns[k].name << " " << i;
+      }
+    }
+    EXPECT_TRUE(std::isnan(back.col[kEnergyResidual][2]));
+    const OedometerLoadSteps s = read_load_steps(in, file);
+    EXPECT_EQ(s.sigma_z, steps.sigma_z);
+    EXPECT_EQ(s.void_ratio, steps.void_ratio);
+    EXPECT_EQ(s.core_void_ratio, steps.core_void_ratio);
+    EXPECT_EQ(s.broken_ratio, steps.broken_ratio);
+  }
+
+  const std::string csv = records_csv(r);
+  std::istringstream lines(csv);
+  std::string header, line;
+  std::getline(lines, header);
+  EXPECT_EQ(header.rfind("time [s],step [-],load_step [-],height [m],", 0), 0u) << header;
+  for (int i = 0; std::getline(lines, line); ++i) {
+    std::istringstream fields(line);
+    std::string v;
+    for (int k = 0; std::getline(fields, v, ','); ++k) {
+      const double x = std::strtod(v.c_str(), nullptr);
+      if (std::isnan(r.col[k][i])) {
+        EXPECT_TRUE(std::isnan(x));
+      } else {
+        EXPECT_EQ(x, r.col[k][i]) << kOedometerColumns[k].name << " " << i;
+      }
+    }
+  }
+
+  auto write_without = [&](int skip, int shorter, int nan_at) {
+    Hdf5File h5(file);
+    for (int k = 0; k < kColumns; ++k) {
+      if (k == skip) continue;
+      std::vector<double> v = r.col[k];
+      if (k == shorter) v.pop_back();
+      if (k == nan_at) v[1] = NAN;
+      h5.write(std::string("/records/") + kOedometerColumns[k].name, v, 1, kOedometerColumns[k].unit);
+    }
+    h5.close();
+  };
+  auto read_error = [&]() { return case_error_of([&] { read_records(Hdf5Reader(file), file); }); };
+  write_without(kSigmaY, -1, -1);
+  EXPECT_EQ(read_error(), file + ": dataset /records/sigma_y missing (not written by crushlab oedometer?)");
+  write_without(-1, kHeight, -1);
+  EXPECT_EQ(read_error(), file + ": dataset /records/height has 4 values, the records 5");
+  write_without(-1, -1, kSigmaX);
+  EXPECT_EQ(read_error(), file + ": dataset /records/sigma_x holds a non-finite value");
+  write_without(-1, -1, kMaxRatio);  // a diagnostic column the report does not read
+  EXPECT_EQ(read_error(), "");
+}
+
+// e = L² h / V_s − 1; sigma_z the mean of platen and base pressure; the lateral stresses over the
+// side walls' loaded area h L; the core void ratio of one ball inside the measurement sphere of
+// radius h/4: (h/4)³ / r³ − 1; the broken ratio with and without bonds.
+TEST(OedometerMeasures, StressesAndVoidRatiosOfAKnownSpecimen) {
+  const double L = 4e-3, h = 6e-3;
+  const double Vs = 0.4 * L * L * h;  // 40 % solid
+  EXPECT_NEAR(specimen_void_ratio(L, h, Vs), 1.5, 1e-14);
+  WallLoads f;
+  f.top = 16.0, f.base = 17.6, f.x_min = 2.4, f.x_max = 2.6, f.y_min = 1.2, f.y_max = 1.2;
+  const SpecimenStresses s = specimen_stresses(L, h, f);
+  EXPECT_NEAR(s.top, 16.0 / 16e-6, 1e-9);
+  EXPECT_NEAR(s.bottom, 17.6 / 16e-6, 1e-9);
+  EXPECT_NEAR(s.z, 16.8 / 16e-6, 1e-9);
+  EXPECT_NEAR(s.delta_z, 1.6 / 16e-6, 1e-6);
+  EXPECT_NEAR(s.x, 2.5 / 24e-6, 1e-9);
+  EXPECT_NEAR(s.y, 1.2 / 24e-6, 1e-9);
+  const double r = 0.5e-3;  // inside the sphere of radius h/4 = 1.5 mm at (L/2, L/2, h/2)
+  EXPECT_NEAR(core_void_ratio(L, h, {{0.5 * L + 0.2e-3, 0.5 * L, 0.5 * h - 0.3e-3}}, {r}), 27.0 - 1.0, 1e-12);
+  // a second ball wholly outside the sphere adds no solid (lens volumes: analysis/measurement_sphere)
+  EXPECT_NEAR(core_void_ratio(L, h, {{0.5 * L, 0.5 * L, 0.5 * h}, {0.1 * L, 0.1 * L, 0.9 * h}}, {r, r}), 26.0, 1e-12);
+  EXPECT_DOUBLE_EQ(broken_ratio(3, 12), 0.25);
+  EXPECT_DOUBLE_EQ(broken_ratio(0, 0), 0.0);
+}
+
+// The core void ratio rises by 2.5 % to record 10, then falls: a branch ending there. A rise of
+// 0.3 % is none; a maximum after the first fall 1 % below e0 is not the branch's end.
+TEST(OedometerAnalysis, DilatancyBranchIsTheRiseBeforeTheFirstFall) {
+  std::vector<double> sz, ec;
+  for (int k = 0; k < 40; ++k) {
+    sz.push_back(1e3 * (k + 1));
+    ec.push_back(k <= 10 ? 2.0 + 0.005 * k : 2.05 - 0.02 * (k - 10));
+  }
+  DilatancyBranch d = find_dilatancy_branch(synthetic_results(sz, 0.4, 0.4, ec, ec));
+  EXPECT_TRUE(d.present);
+  EXPECT_EQ(d.end, 10u);
+  EXPECT_NEAR(d.rise, 0.05, 1e-14);
+  EXPECT_EQ(d.sigma_z_end, sz[10]);
+  std::vector<double> small = ec;
+  for (int k = 0; k < 40; ++k) small[k] = k <= 10 ? 2.0 + 0.0006 * k : 2.006 - 0.02 * (k - 10);
+  small[30] = 2.5;  // after the fall: a grain's rattle, not the branch
+  d = find_dilatancy_branch(synthetic_results(sz, 0.4, 0.4, small, small));
+  EXPECT_FALSE(d.present);
+  EXPECT_EQ(d.end, 0u);
+  EXPECT_NEAR(d.rise, 0.006, 1e-14);
+}
+
+// sigma_x = 0.45 sigma_z, sigma_y = 0.41 sigma_z after a dilatancy branch of garbage: K0 = 0.43
+// exactly, the relative difference 0.04 / 0.43 at every record, 3p_s / sigma_z = 1.86, and every
+// K0 up to an end stress 0.43 (straight lines); the branch is left out.
+TEST(OedometerAnalysis, LateralStressesGiveK0OfStraightLines) {
+  std::vector<double> sz;
+  for (int k = 1; k <= 200; ++k) sz.push_back(1e5 * k);  // 0.1 .. 20 MPa
+  const std::vector<double> e(sz.size(), 1.0);
+  OedometerResults R = synthetic_results(sz, 0.45, 0.41, e, e);
+  for (int k = 0; k < 5; ++k) R.rec.col[kSigmaX][k] = 7e6;  // the dilatancy branch
+  DilatancyBranch d;
+  d.present = true, d.end = 5;
+  const LateralStresses L = fit_lateral_stresses(R, d);
+  ASSERT_TRUE(L.available);
+  EXPECT_NEAR(L.k0, 0.43, 1e-12);
+  EXPECT_NEAR(L.x.slope, 0.45, 1e-12);
+  EXPECT_NEAR(L.y.slope, 0.41, 1e-12);
+  EXPECT_NEAR(L.mean.intercept, 0.0, 1e-6);  // Pa
+  EXPECT_NEAR(L.y_on_x.slope, 0.41 / 0.45, 1e-12);
+  EXPECT_NEAR(L.mean_relative_difference, 0.04 / 0.43, 1e-12);
+  EXPECT_NEAR(L.ps_ratio_median, 1.86, 1e-12);
+  EXPECT_EQ(L.sigma_z_max, 2e7);
+  // end stresses 1, 2, 5 x 10^k Pa below the largest, each with 10 records at least after the
+  // branch (records from 0.6 MPa on): 2, 5, 10 MPa (1 MPa has 5)
+  ASSERT_EQ(L.by_end_stress.size(), 3u);
+  const double cuts[] = {2e6, 5e6, 1e7};
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(L.by_end_stress[i].sigma_z_max, cuts[i]);
+    EXPECT_NEAR(L.by_end_stress[i].fit.slope, 0.43, 1e-12);
+  }
+  ASSERT_TRUE(L.bilinear);
+  EXPECT_NEAR(L.kink.slope_below, 0.43, 1e-9);
+  EXPECT_NEAR(L.kink.slope_above, 0.43, 1e-9);
+  // fewer than 3 records with sigma_z > 0: nothing fitted
+  EXPECT_FALSE(fit_lateral_stresses(synthetic_results({0, 1e5, 2e5}, 0.4, 0.4, {1, 1, 1}, {1, 1, 1}), {}).available);
+}
+
+// Records on Bauer's law e = e0 exp(-(3p_s/h_s)^n) with sigma_x = sigma_y = 0.5 sigma_z (3p_s = 2
+// sigma_z): the fit recovers h_s and n, and the clastic yield sigma_z is h_s u^(1/n) / (1 + 2 K0)
+// with u = (3 - sqrt 5)/2 (the limiting curve: u = (3 + sqrt 5)/2); the records below the weight
+// stress are left out; a stress range under a decade, or under 4 records, is no fit.
+TEST(OedometerAnalysis, CompressionLawRecoversBauerAndTheYieldStress) {
+  const double e0 = 2.1, hs = 3e7, n = 0.55, ec0 = 1.9, hs_core = 2e7, n_core = 0.7;
+  const std::vector<double> sz = log_spaced(1e3, 1e8, 120);
+  std::vector<double> e, ec;
+  for (double s : sz) {
+    e.push_back(e0 * std::exp(-std::pow(2 * s / hs, n)));
+    ec.push_back(ec0 * std::exp(-std::pow(2 * s / hs_core, n_core)));
+  }
+  OedometerResults R = synthetic_results(sz, 0.5, 0.5, e, ec);
+  R.weight_stress = 1e4;
+  const LateralStresses L = fit_lateral_stresses(R, {});
+  ASSERT_NEAR(L.k0, 0.5, 1e-12);
+  const CompressionLaw C = fit_compression_law(R, {}, L);
+  ASSERT_TRUE(C.available) << C.note;
+  EXPECT_TRUE(C.overall.converged);
+  EXPECT_TRUE(C.note.empty()) << C.note;
+  EXPECT_EQ(C.points, std::size_t(std::count_if(sz.begin(), sz.end(), [](double s) { return s >= 1e4; })));
+  EXPECT_NEAR(C.overall.hs, hs, 1e-6 * hs);  // exact data
+  EXPECT_NEAR(C.overall.n, n, 1e-6 * n);
+  EXPECT_NEAR(C.overall.e0, e0, 1e-6 * e0);
+  EXPECT_NEAR(C.core.hs, hs_core, 1e-6 * hs_core);
+  EXPECT_NEAR(C.core.n, n_core, 1e-6 * n_core);
+  const double u_y = 0.5 * (3 - std::sqrt(5.0)), u_l = 0.5 * (3 + std::sqrt(5.0));
+  EXPECT_NEAR(C.yield_sigma_z, hs * std::pow(u_y, 1 / n) / 2, 1e-5 * hs * std::pow(u_y, 1 / n) / 2);
+  EXPECT_NEAR(C.limiting_sigma_z, hs * std::pow(u_l, 1 / n) / 2, 1e-5 * hs * std::pow(u_l, 1 / n) / 2);
+
+  const std::vector<double> narrow = log_spaced(1e6, 5e6, 20);
+  std::vector<double> en;
+  for (double s : narrow) en.push_back(e0 * std::exp(-std::pow(2 * s / hs, n)));
+  const OedometerResults Rn = synthetic_results(narrow, 0.5, 0.5, en, en);
+  const CompressionLaw Cn = fit_compression_law(Rn, {}, fit_lateral_stresses(Rn, {}));
+  EXPECT_FALSE(Cn.available);
+  EXPECT_NE(Cn.note.find("too little to fit a compression law"), std::string::npos) << Cn.note;
+  const OedometerResults R3 = synthetic_results({1e5, 1e6, 1e7}, 0.5, 0.5, {2, 1.9, 1.5}, {2, 1.9, 1.5});
+  const CompressionLaw C3 = fit_compression_law(R3, {}, fit_lateral_stresses(R3, {}));
+  EXPECT_FALSE(C3.available);
+  EXPECT_NE(C3.note.find("fewer than 4 records"), std::string::npos) << C3.note;
+}
+
+namespace {
+// 40 load steps with sigma_z = 10^(3 + k/10) Pa at the end of load step k; snapshots of all.
+OedometerResults forty_load_steps() {
+  OedometerResults R = synthetic_results({1e3, 2e3}, 0.5, 0.5, {2, 2}, {2, 2});
+  for (long k = 0; k <= 40; ++k) R.snapshots.push_back(k);
+  for (long k = 1; k <= 40; ++k) {
+    R.steps.sigma_z.push_back(std::pow(10.0, 3 + k / 10.0));
+    R.steps.void_ratio.push_back(2), R.steps.core_void_ratio.push_back(2), R.steps.broken_ratio.push_back(0);
+  }
+  return R;
+}
+// The load step nearest in lg to s on that curve, by its formula.
+long step_of(double s) { return std::lround(10 * (std::log10(s) - 3)); }
+}  // namespace
+
+// Given stresses fall on the load step nearest in lg; given steps are taken as given (sorted); from
+// a Bauer fit the points lie at (3p_s/h_s)^n = 0.02, 0.1, 0.382, 1, 2.618, and the last load step;
+// without one evenly in lg sigma_z. Bad points are refused naming the option.
+TEST(OedometerAnalysis, CharacteristicPointsByStepStressOrFit) {
+  OedometerResults R = forty_load_steps();
+  OedometerReportOptions o;
+  const CompressionLaw none;
+  const LateralStresses lateral = fit_lateral_stresses(R, {});
+  o.stresses = {1e4, 3.2e5, 1e6};
+  EXPECT_EQ(choose_points(R, o, none, lateral).steps, (std::vector<long>{10, 25, 30}));
+  EXPECT_EQ(nearest_step_in_lg(R, 1.3e5), step_of(1.3e5));
+  o.stresses = {1e12};
+  EXPECT_NE(case_error_of([&] { choose_points(R, o, none, lateral); }).find("--points-stress 1e+12 Pa is outside"),
+            std::string::npos);
+  o.stresses = {};
+  o.steps = {30, 5, 0};
+  EXPECT_EQ(choose_points(R, o, none, lateral).steps, (std::vector<long>{0, 5, 30}));
+  o.steps = {41};
+  EXPECT_NE(case_error_of([&] { choose_points(R, o, none, lateral); }).find("load step 41 outside 0..40"), std::string::npos);
+  o.steps = {5, 5};
+  EXPECT_NE(case_error_of([&] { choose_points(R, o, none, lateral); }).find("given twice"), std::string::npos);
+  R.snapshots.erase(std::find(R.snapshots.begin(), R.snapshots.end(), 7));
+  o.steps = {7};
+  EXPECT_NE(case_error_of([&] { choose_points(R, o, none, lateral); }).find("step_0007.h5: missing"), std::string::npos);
+  R = forty_load_steps();
+  o.steps = {};
+  CompressionLaw C;
+  C.available = true, C.overall.converged = true, C.overall.hs = 2e7, C.overall.n = 0.5;
+  LateralStresses k0_half;
+  k0_half.available = true, k0_half.k0 = 0.5;
+  std::vector<long> expected;
+  for (double u : {0.02, 0.1, 0.5 * (3 - std::sqrt(5.0)), 1.0, 0.5 * (3 + std::sqrt(5.0))}) {
+    const long k = step_of(2e7 * u * u / 2);  // h_s u^(1/n) / (1 + 2 K0), K0 = 0.5
+    if (k >= 1 && k <= 40) expected.push_back(k);
+  }
+  expected.push_back(40);
+  std::sort(expected.begin(), expected.end());
+  expected.erase(std::unique(expected.begin(), expected.end()), expected.end());
+  EXPECT_EQ(choose_points(R, o, C, k0_half).steps, expected);
+  // no fit: 5 stresses evenly in lg from the first to the last load step's, and the last
+  std::vector<long> even;
+  for (int i = 0; i < 5; ++i) even.push_back(step_of(std::pow(10.0, 3.1 + 3.9 * i / 5)));
+  even.push_back(40);
+  EXPECT_EQ(choose_points(R, o, none, lateral).steps, even);
+}
+
+namespace {
+// Balls 0-1 bonded (grain A), 2-3 bonded (grain B), 4-5-6 a triangle with the bond 4-5 broken
+// (a crack inside one cluster). Contacts: 0-1 bonded; 1-2 between clusters with force (3, 4, 0) N
+// along x and y (normal 3 N along the x centre line, |F| 5 N); 4-5 inside a cluster with 2 N along
+// their centre line; 3-4 between clusters touching without force.
+OedometerSnapshot crafted_snapshot(double r) {
+  OedometerSnapshot s;
+  s.x = {{0, 0, 0}, {2 * r, 0, 0}, {4 * r, 0, 0}, {6 * r, 0, 0}, {10 * r, 0, 0}, {10 * r, 2 * r, 0}, {11 * r, r, 0}};
+  s.r.assign(7, r);
+  s.grain = {0, 0, 1, 1, 2, 2, 2};
+  s.bond_first = {0, 2, 4, 4, 5}, s.bond_second = {1, 3, 5, 6, 6};
+  s.bond_intact = {true, true, false, true, true};
+  s.contact_first = {0, 1, 4, 3}, s.contact_second = {1, 2, 5, 4};
+  s.contact_bonded = {true, false, false, false};
+  s.force = {{9, 9, 9}, {3, 4, 0}, {0, -2, 0}, {0, 0, 0}};
+  return s;
+}
+}  // namespace
+
+TEST(OedometerAnalysis, OnePointSplitsContactsByCluster) {
+  const double r = 0.1e-3;
+  const PointAnalysis p = analyse_snapshot(crafted_snapshot(r));
+  EXPECT_EQ(p.micrograins, 7u);
+  EXPECT_EQ(p.clusters, 3u);
+  EXPECT_EQ(p.bonded_contacts, 1u);
+  EXPECT_EQ(p.f_inter, (std::vector<double>{3.0}));
+  EXPECT_EQ(p.f_intra, (std::vector<double>{2.0}));
+  ASSERT_EQ(p.f_magnitude.size(), 2u);
+  EXPECT_NEAR(p.f_magnitude[0], 5.0, 1e-15);
+  EXPECT_NEAR(p.f_magnitude[1], 2.0, 1e-15);
+  // GSD: two clusters of 2 balls (D of Eq. 9 = (4r 2r 2r)^(1/3)) and one of 3: 4/7 of the mass in the pairs
+  const double v = 4.0 / 3.0 * M_PI * r * r * r;
+  ASSERT_EQ(p.sizes.volume.size(), 3u);
+  EXPECT_NEAR(p.sizes.volume[0] + p.sizes.volume[1] + p.sizes.volume[2], 7 * v, 1e-9 * v);
+  ASSERT_GE(p.gsd_eq9.size.size(), 2u);
+  EXPECT_NEAR(p.gsd_eq9.size[0], 2 * r * std::cbrt(2.0), 1e-15);
+  EXPECT_NEAR(p.gsd_eq9.passing_percent[0], 100.0 * 4 / 7, 1e-9);
+  EXPECT_DOUBLE_EQ(p.gsd_eq9.passing_percent.back(), 100.0);
+}
+
+// Every micrograin on its own: diameters 1.5 mm (two) and 3 mm (two): 1/9 of the mass in the fine
+// fraction [1, 2) mm, 8/9 in [2, 4) mm: A = 8/9, B = -(x ln x + y ln y) / ln 2 / ln 2 (base-2
+// entropy over ln N, N = 2 fractions).
+TEST(OedometerAnalysis, LimitingGsdOfSingleMicrograins) {
+  OedometerSnapshot s;
+  s.r = {0.75e-3, 1.5e-3, 0.75e-3, 1.5e-3};
+  GradingEntropy H;
+  const GradingCurve g = limiting_gsd(s, &H);
+  ASSERT_EQ(g.size.size(), 2u);
+  EXPECT_DOUBLE_EQ(g.size[0], 1.5e-3);
+  EXPECT_NEAR(g.passing_percent[0], 100.0 / 9, 1e-12);
+  EXPECT_DOUBLE_EQ(g.passing_percent[1], 100.0);
+  EXPECT_NEAR(H.A, 8.0 / 9, 1e-12);
+  const double dS = -(1.0 / 9 * std::log2(1.0 / 9) + 8.0 / 9 * std::log2(8.0 / 9));
+  EXPECT_NEAR(H.delta_S, dS, 1e-12);
+  EXPECT_NEAR(H.B, dS / std::log(2.0), 1e-12);
+}
+
+// Common bins: whole decades around every force of the points and of the initial state (0.003 N to
+// 40 N: 1e-3 .. 100 N, 5 decades of `per_decade` bins); each histogram counts its point's forces; two
+// points with the same forces have KS distance 0, and a point whose forces are all far above its
+// mode against one whose forces sit at its mode have a positive one.
+TEST(OedometerAnalysis, ForceHistogramsOnCommonBins) {
+  PointAnalysis initial, a, b, c;
+  initial.f_inter = {0.003};
+  a.f_inter = {1.2, 1.3, 1.4, 25}, a.f_intra = {1.25}, a.f_magnitude = {1.3, 1.4, 1.5, 26, 1.3};
+  b = a;
+  c.f_inter = {0.5, 0.51, 0.52, 40}, c.f_magnitude = c.f_inter;
+  std::vector<PointAnalysis> pts = {a, b, c};
+  const ForceHistograms H = compare_histograms(pts, 4, initial);
+  EXPECT_DOUBLE_EQ(H.lo, 1e-3);
+  EXPECT_DOUBLE_EQ(H.hi, 100.0);
+  EXPECT_EQ(H.bins, 20);
+  EXPECT_EQ(pts[0].h_all.samples, 5u);
+  EXPECT_EQ(pts[0].h_inter.samples, 4u);
+  EXPECT_EQ(pts[0].h_intra.samples, 1u);
+  EXPECT_EQ(pts[0].h_all.counts.size(), 20u);
+  // the mode: the bin [10^0, 10^0.25) N holding the four forces 1.2 .. 1.4 N, at its centre in lg
+  EXPECT_NEAR(pts[0].h_all.mode, std::pow(10.0, 0.125), 1e-12);
+  EXPECT_DOUBLE_EQ(H.ks[0][1], 0.0);
+  EXPECT_DOUBLE_EQ(H.ks[0][0], 0.0);
+  EXPECT_EQ(H.ks[0][2], H.ks[2][0]);
+  EXPECT_GT(H.ks_max, 0.0);
+}
+
+// The volume-weighted centroid of a grain of a ball r at the origin and a ball 2r at (3r, 0, 0):
+// x = 8 r³ 3r / 9 r³ = 8r/3; its volume 4/3 pi 9 r³. A negative grain index is refused.
+TEST(OedometerAnalysis, GrainCentroidsAreVolumeWeighted) {
+  const double r = 0.2e-3;
+  OedometerSnapshot s;
+  s.x = {{0, 0, 0}, {3 * r, 0, 0}, {1, 2, 3}};
+  s.r = {r, 2 * r, r};
+  s.grain = {0, 0, 1};
+  std::vector<double> v;
+  const std::vector<Vec3> c = grain_centroids(s, "snap.h5", &v);
+  ASSERT_EQ(c.size(), 2u);
+  EXPECT_NEAR(c[0].x, 8 * r / 3, 1e-15);
+  EXPECT_NEAR(c[0].y, 0.0, 1e-18);
+  EXPECT_NEAR(v[0], 4.0 / 3.0 * M_PI * 9 * r * r * r, 1e-24);
+  EXPECT_NEAR(c[1].z, 3.0, 1e-15);
+  s.grain[2] = -1;
+  EXPECT_EQ(case_error_of([&] { grain_centroids(s, "snap.h5", &v); }), "snap.h5: /particles/grain holds a negative grain index");
 }

@@ -1,22 +1,9 @@
-// The analysis of an oedometer test (`crushlab oedometer-report <results dir>`; report §5), as
-// its steps, from the records and snapshots that `crushlab oedometer` wrote:
-//
-//   read_results             records.h5 (every record, the load steps, the specimen), the box side
-//                            from the case text it carries, the snapshots present
-//   find_dilatancy_branch    the core void ratio rising at the start (§5.1, Figs. 43–44): marked,
-//                            and left out of every fit
-//   fit_lateral_stresses     K0 (Eq. 10): sigma_x and sigma_y against sigma_z, straight line and
-//                            bilinear with its kink; sigma_x = sigma_y check; 3 p_s (Eq. 11)
-//   fit_compression_law      Bauer (1996) e = e0 exp(-(3p_s / h_s)^n) on e and core e; the clastic
-//                            yield stress and the start of the limiting compression curve
-//   choose_points            characteristic points 1–6 (Table 15): given load steps, given
-//                            sigma_z, or from the fit (see docs/oedometer.md "Analysis")
-//   analyse_point            per point: clusters (intact bonds), their sizes (Eq. 9 and principal
-//                            axes), GSD, grading entropy, contacts without a bond split into
-//                            inter- and intra-cluster, force histograms and their modes
-//   compare_histograms       self-similarity: KS distance of F / mode between the points
-//   displacement_field       every grain's centroid per load step (ParaView) and a section plot
-//   write_report             report/: SVG plots, report.md, summary.json, report.h5
+// The report of an oedometer test (`crushlab oedometer-report <results dir>`; report §5): the
+// analysis steps of oedometer_analysis.hpp, from the records and snapshots that `crushlab
+// oedometer` wrote, in their order (read_results, find_dilatancy_branch, fit_lateral_stresses,
+// fit_compression_law, choose_points, analyse_point per point, limiting_gsd, compare_histograms,
+// displacement_field), then write_report: report/ with the SVG plots of oedometer_plots.hpp,
+// report.md, summary.json, report.h5 and displacement.pvd (ParaView).
 #pragma once
 #include <string>
 #include <vector>

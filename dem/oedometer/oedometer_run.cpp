@@ -15,7 +15,6 @@
 #include <set>
 #include <sstream>
 
-#include "analysis/measurement_sphere.hpp"
 #include "engine/simulation.hpp"
 #include "engine/time_step_policy.hpp"
 #include "io/case_error.hpp"
@@ -23,8 +22,10 @@
 #include "io/hdf5_file.hpp"
 #include "io/json_writer.hpp"
 #include "io/results_folder.hpp"
-#include "io/svg_plot.hpp"
 #include "io/vtk_writer.hpp"
+#include "oedometer/oedometer_measures.hpp"
+#include "oedometer/oedometer_plots.hpp"
+#include "oedometer/oedometer_records.hpp"
 
 namespace crushlab {
 namespace fs = std::filesystem;
@@ -33,31 +34,7 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-// --- the records: one table of columns, named once -------------------------------------------
-enum Column {
-  kTime, kStep, kLoadStep, kHeight, kSigmaTop, kSigmaBottom, kSigmaZ, kDeltaSigmaZ, kSigmaX, kSigmaY, kVoidRatio,
-  kCoreVoidRatio, kBrokenTension, kBrokenShear, kTopContacts, kWorkTop, kKinetic, kStrainContacts, kStrainBonds,
-  kReleasedBonds, kDissipatedLocal, kDissipatedViscous, kDissipatedSlip, kEnergyResidual, kMaxRatio, kMeanRatio,
-  kFactorMin, kFactorMedian, kFactorMax, kInertialNumber, kKineticOverStrain, kColumns
-};
-struct ColumnDoc {
-  const char* name;
-  const char* unit;
-};
-const ColumnDoc kColumnDocs[kColumns] = {
-    {"time", "s"}, {"step", "-"}, {"load_step", "-"}, {"height", "m"}, {"sigma_top", "Pa"}, {"sigma_bottom", "Pa"},
-    {"sigma_z", "Pa"}, {"delta_sigma_z", "Pa"}, {"sigma_x", "Pa"}, {"sigma_y", "Pa"}, {"void_ratio", "-"},
-    {"core_void_ratio", "-"}, {"broken_ratio_tension", "-"}, {"broken_ratio_shear", "-"}, {"top_platen_contacts", "-"},
-    {"energy/work_top_platen", "J"}, {"energy/kinetic", "J"}, {"energy/strain_contacts", "J"}, {"energy/strain_bonds", "J"},
-    {"energy/released_bonds", "J"}, {"energy/dissipated_local", "J"}, {"energy/dissipated_viscous", "J"},
-    {"energy/dissipated_slip", "J"}, {"energy/residual", "J"}, {"equilibrium/max_ratio", "-"},
-    {"equilibrium/mean_ratio", "-"}, {"inertia_factor/min", "-"}, {"inertia_factor/median", "-"},
-    {"inertia_factor/max", "-"}, {"inertial_number", "-"}, {"kinetic_over_strain", "-"}};
-
-struct Records {
-  std::vector<double> col[kColumns];
-  std::size_t size() const { return col[kTime].size(); }
-};
+using namespace oedometer_column;
 
 // --- everything a checkpoint holds --------------------------------------------------------------
 // The protocol phase a checkpoint was written in (a killed run resumes there).
@@ -75,9 +52,9 @@ struct State {
   double sedimentation_seconds = 0, compression_seconds = 0, particle_steps = 0;
   double weight = 0, settled_base_force = 0, settled_max_ratio = 0, settled_mean_ratio = 0;  // end of sedimentation
   long sedimentation_steps = 0;
-  Records records;
+  OedometerRecords records;
   std::vector<double> sed_time, sed_max_ratio, sed_mean_ratio;
-  std::vector<double> step_sigma_z, step_void_ratio, step_core_void_ratio, step_broken;  // end of each load step
+  OedometerLoadSteps load_steps;  // end of each load step
 
   template <class IO>
   void visit(IO& io) {
@@ -88,7 +65,7 @@ struct State {
     io(weight), io(settled_base_force), io(settled_max_ratio), io(settled_mean_ratio);
     for (auto& c : records.col) io(c);
     io(sed_time), io(sed_max_ratio), io(sed_mean_ratio);
-    io(step_sigma_z), io(step_void_ratio), io(step_core_void_ratio), io(step_broken);
+    OedometerLoadSteps::each(load_steps, [&](const char*, const char*, std::vector<double>& v) { io(v); });
   }
 };
 
@@ -336,9 +313,20 @@ double solid_volume(const Particles& p) {
 double height(const Simulation& sim) { return sim.walls[kTop].point.z - sim.walls[kBase].point.z; }
 
 double core_void_ratio(const OedometerCase& c, const Simulation& sim) {
-  const double h = height(sim);
-  const MeasurementSphere core{{0.5 * c.side, 0.5 * c.side, 0.5 * h}, 0.25 * h};  // diameter h/2 (report §4.2)
-  return core.void_ratio(sim.particles.position, sim.particles.radius);
+  return core_void_ratio(c.side, height(sim), sim.particles.position, sim.particles.radius);
+}
+
+// The normal forces of the specimen on the walls.
+WallLoads wall_loads(const Simulation& sim) {
+  auto load = [&](int k) { return -dot(sim.walls[k].force, sim.walls[k].normal); };
+  WallLoads f;
+  f.x_min = load(kXMin), f.x_max = load(kXMax), f.y_min = load(kYMin), f.y_max = load(kYMax);
+  f.base = load(kBase), f.top = load(kTop);
+  return f;
+}
+
+double broken_bond_ratio(const BondStore& b) {
+  return broken_ratio(b.broken(BondFailure::kTension) + b.broken(BondFailure::kShear), b.size());
 }
 
 // The settled specimen before the platen: its weight against the base force (they agree when
@@ -366,7 +354,7 @@ void place_top_platen(const OedometerCase& c, State& s) {
   sim.refresh_contacts();
   s.h0 = zt;
   s.solid_volume = solid_volume(sim.particles);
-  s.e0 = c.side * c.side * s.h0 / s.solid_volume - 1.0;
+  s.e0 = specimen_void_ratio(c.side, s.h0, s.solid_volume);
   s.e_core0 = core_void_ratio(c, sim);
   double d = 0;
   for (double r : sim.particles.radius) d += 2 * r / sim.particles.size();
@@ -400,15 +388,11 @@ void release_grains(const OedometerCase& c, State& s) {
 // One record of the state (report §4.2 quantities; Eq. 6, 7).
 void record(const OedometerCase& c, State& s, long load_step, bool loading) {
   Simulation& sim = s.sim;
-  const double A = c.side * c.side, h = height(sim);
-  const double f_top = -dot(sim.walls[kTop].force, sim.walls[kTop].normal);
-  const double f_bottom = -dot(sim.walls[kBase].force, sim.walls[kBase].normal);
-  const double sx = 0.5 * (-dot(sim.walls[kXMin].force, sim.walls[kXMin].normal) - dot(sim.walls[kXMax].force, sim.walls[kXMax].normal)) / (h * c.side);
-  const double sy = 0.5 * (-dot(sim.walls[kYMin].force, sim.walls[kYMin].normal) - dot(sim.walls[kYMax].force, sim.walls[kYMax].normal)) / (h * c.side);
-  const double sz = (f_top + f_bottom) / (2 * A);
+  const double h = height(sim);
+  const SpecimenStresses st = specimen_stresses(c.side, h, wall_loads(sim));
+  const double sz = st.z;
   const EnergyLedger e = sim.energy();
   const EquilibriumMeasures q = sim.equilibrium();
-  const double nb = std::max<double>(1, sim.bonds.size());
   std::vector<double> f = sim.inertia_scaling();
   double fmin = 1, fmed = 1, fmax = 1;
   if (!f.empty()) {
@@ -422,16 +406,16 @@ void record(const OedometerCase& c, State& s, long load_step, bool loading) {
   v[kStep] = static_cast<double>(sim.step_count());
   v[kLoadStep] = static_cast<double>(load_step);
   v[kHeight] = h;
-  v[kSigmaTop] = f_top / A;
-  v[kSigmaBottom] = f_bottom / A;
+  v[kSigmaTop] = st.top;
+  v[kSigmaBottom] = st.bottom;
   v[kSigmaZ] = sz;
-  v[kDeltaSigmaZ] = (f_bottom - f_top) / A;
-  v[kSigmaX] = sx;
-  v[kSigmaY] = sy;
-  v[kVoidRatio] = A * h / s.solid_volume - 1.0;
+  v[kDeltaSigmaZ] = st.delta_z;
+  v[kSigmaX] = st.x;
+  v[kSigmaY] = st.y;
+  v[kVoidRatio] = specimen_void_ratio(c.side, h, s.solid_volume);
   v[kCoreVoidRatio] = core_void_ratio(c, sim);
-  v[kBrokenTension] = sim.bonds.broken(BondFailure::kTension) / nb;
-  v[kBrokenShear] = sim.bonds.broken(BondFailure::kShear) / nb;
+  v[kBrokenTension] = broken_ratio(sim.bonds.broken(BondFailure::kTension), sim.bonds.size());
+  v[kBrokenShear] = broken_ratio(sim.bonds.broken(BondFailure::kShear), sim.bonds.size());
   v[kTopContacts] = sim.walls[kTop].contacts;
   v[kWorkTop] = sim.walls[kTop].work;
   v[kKinetic] = e.kinetic();
@@ -519,12 +503,6 @@ void write_snapshot(const std::string& path, const State& s) {
   fs::rename(tmp, path);
 }
 
-std::string step_name(long k) {
-  char b[32];
-  std::snprintf(b, sizeof b, "step_%04ld", k);
-  return b;
-}
-
 void write_checkpoint(const std::string& ck, State& s) {
   write_checkpoint_file(ck + "/state.bin", kMagic, [&](BinaryOut& o) { s.visit(o); });
 }
@@ -532,29 +510,6 @@ void write_checkpoint(const std::string& ck, State& s) {
 // --- results ------------------------------------------------------------------------------------
 void write_vtp(const std::string& path, const State& s) {
   write_bonded_vtp(path, s.sim.particles.position, s.sim.particles.radius, s.sim.bonds.pairs(), s.sim.bonds.failure_codes());
-}
-
-void plot_compression(const std::string& path, const OedometerCase& c, const Records& r) {
-  std::vector<double> sz, e, ec, br;
-  for (std::size_t k = 0; k < r.size(); ++k) {
-    if (!(r.col[kSigmaZ][k] > 0)) continue;  // a log axis
-    sz.push_back(r.col[kSigmaZ][k] * 1e-3);
-    e.push_back(r.col[kVoidRatio][k]);
-    ec.push_back(r.col[kCoreVoidRatio][k]);
-    br.push_back(100 * (r.col[kBrokenTension][k] + r.col[kBrokenShear][k]));
-  }
-  if (sz.size() < 2) return;
-  PlotAxis x{"vertical stress σ_z [kPa]"}, y{"void ratio e [-]"}, y2{"broken bonds [% of initial bonds]"};
-  x.log = true;
-  y2.min = 0.0;
-  y.headroom = 0.3;
-  y2.headroom = 0.3;
-  SvgPlot p(c.name + ": compression curves (report Fig. 36)", x, y);
-  p.second_y_axis(y2).legend_position(LegendPosition::kTopRight);
-  p.line(sz, e, "overall void ratio", "black");
-  p.line(sz, ec, "core void ratio", "#1f77b4");
-  p.line(sz, br, "broken bonds (right axis)", "#d62728", false, true);
-  p.write(path);
 }
 
 void write_results(const OedometerCase& c, const State& s, const std::string& dir, const std::string& ck,
@@ -566,32 +521,16 @@ void write_results(const OedometerCase& c, const State& s, const std::string& di
       write_build(h5);
       h5.attribute("/", "crushlab_case", c.text);
       h5.attribute("/", "case_file", c.file);
-      for (int k = 0; k < kColumns; ++k) h5.write(std::string("/records/") + kColumnDocs[k].name, s.records.col[k], 1, kColumnDocs[k].unit);
+      write_records_h5(h5, s.records);
       h5.write("/sedimentation/time", s.sed_time, 1, "s");
       h5.write("/sedimentation/max_ratio", s.sed_max_ratio, 1, "-");
       h5.write("/sedimentation/mean_ratio", s.sed_mean_ratio, 1, "-");
-      h5.write("/load_steps/sigma_z", s.step_sigma_z, 1, "Pa");
-      h5.write("/load_steps/void_ratio", s.step_void_ratio, 1, "-");
-      h5.write("/load_steps/core_void_ratio", s.step_core_void_ratio, 1, "-");
-      h5.write("/load_steps/broken_ratio", s.step_broken, 1, "-");
+      write_load_steps_h5(h5, s.load_steps);
       h5.write("/specimen/grain_of_micrograin", std::vector<std::int64_t>(s.grain_of.begin(), s.grain_of.end()));
       h5.write("/specimen/kind_of_grain", std::vector<std::int64_t>(s.kind_of.begin(), s.kind_of.end()));
       h5.close();
     }
-    {
-      std::string csv;
-      for (int k = 0; k < kColumns; ++k) csv += std::string(k ? "," : "") + kColumnDocs[k].name + " [" + kColumnDocs[k].unit + "]";
-      csv += "\n";
-      char b[40];
-      for (std::size_t i = 0; i < s.records.size(); ++i) {
-        for (int k = 0; k < kColumns; ++k) {
-          std::snprintf(b, sizeof b, "%s%.17g", k ? "," : "", s.records.col[k][i]);
-          csv += b;
-        }
-        csv += "\n";
-      }
-      write_text_file(tmp + "/records.csv", csv);
-    }
+    write_text_file(tmp + "/records.csv", records_csv(s.records));
     fs::create_directories(tmp + "/snapshots");
     // the load-step snapshots step_NNNN.{h5,vtp} (the checkpoint folder also holds state.bin and
     // the settling snapshots, which stay behind)
@@ -615,10 +554,10 @@ void write_results(const OedometerCase& c, const State& s, const std::string& di
     write_text_file(tmp + "/specimen.pvd", pvd);
     files.push_back("specimen.pvd");
     if (c.plots) {
-      plot_compression(tmp + "/compression.svg", c, s.records);
+      plot_compression_curves(s.records, c.name, tmp + "/compression.svg");
       if (fs::exists(tmp + "/compression.svg")) files.push_back("compression.svg");
     }
-    const Records& r = s.records;
+    const OedometerRecords& r = s.records;
     const std::size_t last = r.size() ? r.size() - 1 : 0;
     JsonWriter j;
     j.begin_object().value("crushlab_version", build_info().version).value("case", c.name).value("case_file", c.file);
@@ -676,27 +615,27 @@ void compress(const OedometerCase& c, State& s, const std::string& ck, const Oed
     advance(c, s, c.rest_time, h_stop, k, false);
     (void)more;
     s.load_steps_done = k;
-    const double A = c.side * c.side, h = height(sim);
-    const double sz = (-dot(sim.walls[kTop].force, sim.walls[kTop].normal) - dot(sim.walls[kBase].force, sim.walls[kBase].normal)) / (2 * A);
-    const double broken = double(sim.bonds.broken(BondFailure::kTension) + sim.bonds.broken(BondFailure::kShear)) / std::max<double>(1, sim.bonds.size());
-    s.step_sigma_z.push_back(sz);
-    s.step_void_ratio.push_back(A * h / s.solid_volume - 1.0);
-    s.step_core_void_ratio.push_back(core_void_ratio(c, sim));
-    s.step_broken.push_back(broken);
+    const double h = height(sim);
+    const double sz = specimen_stresses(c.side, h, wall_loads(sim)).z;
+    const double broken = broken_bond_ratio(sim.bonds);
+    s.load_steps.sigma_z.push_back(sz);
+    s.load_steps.void_ratio.push_back(specimen_void_ratio(c.side, h, s.solid_volume));
+    s.load_steps.core_void_ratio.push_back(core_void_ratio(c, sim));
+    s.load_steps.broken_ratio.push_back(broken);
     s.compression_seconds = seconds_before + seconds_since(t0);
-    write_snapshot(ck + "/" + step_name(k) + ".h5", s);
-    if (c.vtp_every > 0 && k % c.vtp_every == 0) write_vtp(ck + "/" + step_name(k) + ".vtp", s);
+    write_snapshot(ck + "/" + oedometer_step_name(k) + ".h5", s);
+    if (c.vtp_every > 0 && k % c.vtp_every == 0) write_vtp(ck + "/" + oedometer_step_name(k) + ".vtp", s);
     write_checkpoint(ck, s);
     if (o.progress) {
       std::fflush(stdout);
       const double frac = std::min(1.0, (s.h0 - h) / (s.h0 - h_stop));
       const double el = s.compression_seconds;
       std::fprintf(stderr, "[load step %3ld] h = %.4f mm (%.1f%% of the way), sigma_z = %.4g kPa, e = %.3f, e_core = %.3f, broken %.2f%%, elapsed %s, ETA %s\n",
-                   k, h * 1e3, 100 * frac, sz * 1e-3, s.step_void_ratio.back(), s.step_core_void_ratio.back(), 100 * broken,
+                   k, h * 1e3, 100 * frac, sz * 1e-3, s.load_steps.void_ratio.back(), s.load_steps.core_void_ratio.back(), 100 * broken,
                    format_duration(el).c_str(), format_duration(frac > 0 ? el * (1 - frac) / frac : 0).c_str());
     }
   }
-  write_vtp(ck + "/" + step_name(s.load_steps_done) + ".vtp", s);  // the last state
+  write_vtp(ck + "/" + oedometer_step_name(s.load_steps_done) + ".vtp", s);  // the last state
 }
 
 }  // namespace
@@ -719,8 +658,8 @@ std::string run_oedometer(const OedometerCase& c, const OedometerOptions& o) {
     // strict (issue 30): a compression checkpoint holds the snapshot of every load step done,
     // from step 0 (the released specimen) on; one missing gives results the report refuses
     for (long k = 0; s.phase == kCompression && k <= s.load_steps_done; ++k)
-      if (!fs::exists(ck + "/" + step_name(k) + ".h5"))
-        throw CaseError(ck + "/" + step_name(k) + ".h5: missing: the checkpoint after load step " +
+      if (!fs::exists(ck + "/" + oedometer_step_name(k) + ".h5"))
+        throw CaseError(ck + "/" + oedometer_step_name(k) + ".h5: missing: the checkpoint after load step " +
                         std::to_string(s.load_steps_done) + " holds no snapshot of load step " + std::to_string(k) +
                         ", it cannot be resumed" + kStartAfreshHint);
     s.sim.restored();
@@ -750,8 +689,8 @@ std::string run_oedometer(const OedometerCase& c, const OedometerOptions& o) {
     place_top_platen(c, s);
     release_grains(c, s);
     s.phase = kCompression;
-    write_snapshot(ck + "/" + step_name(0) + ".h5", s);
-    write_vtp(ck + "/" + step_name(0) + ".vtp", s);
+    write_snapshot(ck + "/" + oedometer_step_name(0) + ".h5", s);
+    write_vtp(ck + "/" + oedometer_step_name(0) + ".vtp", s);
     write_checkpoint(ck, s);
     std::printf("compression: %s time step %.3g s%s, load steps of %.4g s at %.4g mm/s and %.4g s at rest, to h = %.3f h0\n",
                 c.time_step > 0 ? "fixed" : "automatic", s.sim.settings.time_step,
@@ -762,7 +701,7 @@ std::string run_oedometer(const OedometerCase& c, const OedometerOptions& o) {
   compress(c, s, ck, o);
   write_results(c, s, dir, ck, o.overwrite, threads);
   fs::remove_all(ck);
-  const Records& r = s.records;
+  const OedometerRecords& r = s.records;
   std::printf("finished after %ld load steps: h = %.4f mm, sigma_z = %.4g kPa, e = %.3f, e_core = %.3f, broken %.2f%%; %.3g particle-steps/s\n",
               s.load_steps_done, r.col[kHeight].back() * 1e3, r.col[kSigmaZ].back() * 1e-3, r.col[kVoidRatio].back(),
               r.col[kCoreVoidRatio].back(), 100 * (r.col[kBrokenTension].back() + r.col[kBrokenShear].back()),
