@@ -19,7 +19,8 @@
 //
 // Bond variations are applied when the grains are set up: while the grains are rigid clumps their
 // bonds carry no force, so this equals the report's "modify, then release" order.
-// Records (one value per record; SI units): see docs/oedometer.md. A killed run continues with
+// Records (one value per record; SI units): the columns in oedometer_records.hpp, their meaning in
+// docs/oedometer.md; the specimen's measures in oedometer_measures.hpp. A killed run continues with
 // --resume from its last checkpoint, bit-identically: after every load step, and every
 // output.checkpoint_minutes during the sedimentation and the top-up settling.
 #pragma once
