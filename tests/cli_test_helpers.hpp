@@ -1,5 +1,6 @@
-// Helpers of the tests that run the crushlab executable (CRUSHLAB_BINARY): a file's text, a number
-// or an array from a JSON text by key (the first occurrence), and a command's exit code with its output in a log.
+// Helpers of the tests that write files or run the crushlab executable (CRUSHLAB_BINARY): a scratch
+// folder, a file's text, a number or an array from a JSON text by key (the first occurrence), and a
+// command's exit code with its output in a log (only where CRUSHLAB_BINARY is defined).
 #pragma once
 #include <sys/wait.h>
 #include <unistd.h>
@@ -10,9 +11,31 @@
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <system_error>
 #include <vector>
 
 namespace crushlab_test {
+
+// A fresh, empty folder <temp>/crushlab_<name>_<pid> (emptied if it was there); the caller removes it.
+inline std::filesystem::path scratch_dir(const std::string& name) {
+  const std::filesystem::path d =
+      std::filesystem::temp_directory_path() / ("crushlab_" + name + "_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+// scratch_dir(name), removed again at the end of the scope.
+struct ScratchDir {
+  const std::filesystem::path path;
+  explicit ScratchDir(const std::string& name) : path(scratch_dir(name)) {}
+  ~ScratchDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+};
 
 inline std::string slurp(const std::filesystem::path& p) {
   std::ifstream in(p);
@@ -40,11 +63,14 @@ inline std::vector<double> json_array(const std::string& json, const std::string
   return v;
 }
 
+#ifdef CRUSHLAB_BINARY
 // `crushlab <args>` with stdout and stderr in `log`; the exit code, -1 when killed.
 inline int run_crushlab(const std::string& args, const std::filesystem::path& log) {
   const int st = std::system((std::string(CRUSHLAB_BINARY) + " " + args + " > " + log.string() + " 2>&1").c_str());
   return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
+inline int run(const std::string& args, const std::filesystem::path& log) { return run_crushlab(args, log); }
+#endif
 
 // Starts `binary args...` in the background with its output discarded; returns its pid (to kill
 // and wait for).

@@ -1,4 +1,4 @@
-// Small set-up helpers shared by the engine physics tests (header-only, test code only).
+// Small set-up helpers shared by the engine physics and generation tests (header-only, test code only).
 #pragma once
 #include <cmath>
 #include <cstdio>
@@ -8,6 +8,7 @@
 #include "core/material.hpp"
 #include "core/vec3.hpp"
 #include "engine/simulation.hpp"
+#include "generation/macrograin_generation.hpp"
 #include "walls/wall.hpp"
 
 namespace crushlab::test {
@@ -60,6 +61,22 @@ inline void add_lattice_pack(Simulation& sim, const Vec3& lo, double a, int nx, 
         const Vec3 vel{v * (2 * u01(rng) - 1), v * (2 * u01(rng) - 1), v * (2 * u01(rng) - 1)};
         sim.particles.add_sphere(x, r, density, 0, vel);
       }
+}
+
+// A small macrograin to generate quickly (report §2): diameter D [m], micrograins 0.4–0.6 mm, a
+// soft material (10 MPa), no progress output.
+inline GenerationSpec small_grain(std::uint64_t seed, double diameter = 2e-3) {
+  GenerationSpec g;
+  g.name = "test";
+  g.diameter = diameter;
+  g.d_min = 0.4e-3;
+  g.d_max = 0.6e-3;
+  g.seed = seed;
+  g.material.young_modulus = 10e6;
+  g.material.poisson_ratio = 0.08;
+  g.material.density = 2650;
+  g.progress = false;
+  return g;
 }
 
 inline double rel_err(double measured, double expected) {

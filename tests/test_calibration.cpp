@@ -35,6 +35,7 @@
 #include <string>
 
 #include "cli_test_helpers.hpp"
+#include "physics_test_util.hpp"
 
 #include "analysis/stress_average.hpp"
 #include "generation/macrograin_generation.hpp"
@@ -45,16 +46,9 @@ namespace fs = std::filesystem;
 namespace crushlab {
 namespace {
 
-int run(const std::string& args, const fs::path& log) { return crushlab_test::run_crushlab(args, log); }
-using crushlab_test::json_number;
-using crushlab_test::slurp;
+using namespace crushlab_test;
 
-fs::path temp_dir(const std::string& what) {
-  const fs::path d = fs::temp_directory_path() / ("crushlab_calibration_" + what + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path temp_dir(const std::string& what) { return scratch_dir("calibration_" + what); }
 
 Vec3 times(const double s[3][3], const Vec3& v) {
   return {s[0][0] * v.x + s[0][1] * v.y + s[0][2] * v.z, s[1][0] * v.x + s[1][1] * v.y + s[1][2] * v.z,
@@ -163,18 +157,10 @@ TEST(Calibration, UniaxialLatticeGivesTheModulusByHand) {
 }
 
 TEST(Calibration, CylinderSpecimensAreGeneratedInsideTheirShapeAndRefusedAsGrains) {
-  GenerationSpec g;
+  GenerationSpec g = test::small_grain(2, 3e-3);
   g.name = "cyl";
-  g.diameter = 3e-3;
-  g.d_min = 0.4e-3;
-  g.d_max = 0.6e-3;
   g.cylinder = true;
   g.height = 2e-3;
-  g.seed = 2;
-  g.material.young_modulus = 10e6;
-  g.material.poisson_ratio = 0.08;
-  g.material.density = 2650;
-  g.progress = false;
   GrainGeometry out;
   const GenerationReport r = generate_macrograin(g, out);
   ASSERT_GT(r.micrograins, 10);

@@ -12,6 +12,7 @@
 #include <set>
 #include <string>
 
+#include "cli_test_helpers.hpp"
 #include "crush/crush_case.hpp"
 #include "bridge_case.hpp"
 #include "calibration/calibration_case.hpp"
@@ -37,23 +38,9 @@ std::string first_line(const fs::path& p) {
   return l;
 }
 
-int run_cli(const std::string& args, const std::string& log) {
-  const std::string cmd = std::string(CRUSHLAB_BINARY) + " " + args + " > " + log + " 2>&1";
-  const int st = std::system(cmd.c_str());
-  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-}
-
-std::string slurp(const std::string& p) {
-  std::ifstream in(p);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
-fs::path scratch(const std::string& name) {
-  fs::path d = fs::temp_directory_path() / ("crushlab_test_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+int run_cli(const std::string& args, const std::string& log) { return crushlab_test::run_crushlab(args, log); }
+using crushlab_test::slurp;
+fs::path scratch(const std::string& name) { return crushlab_test::scratch_dir("test_" + name); }
 
 const char* kValidCase = R"(
 [simulation]

@@ -22,10 +22,7 @@
 namespace crushlab {
 namespace {
 
-using test::make_material;
-using test::make_wall;
-using test::rel_err;
-using test::report;
+using namespace test;  // physics_test_util.hpp
 
 const double r = 1e-3, E = 1e9, nu = 0.25, rho = 2500, mu = 0.2;
 

@@ -29,6 +29,13 @@ namespace fs = std::filesystem;
 
 const std::string kCases = std::string(CRUSHLAB_SOURCE_DIR) + "/tests/cases_crush/";
 
+// tests/cases_crush/short_2mm.toml compressed to max_strain only.
+CrushCase short_2mm_to(double max_strain) {
+  CrushCase c = read_crush_case(kCases + "short_2mm.toml");
+  c.test.max_strain = max_strain;
+  return c;
+}
+
 // A crafted curve on strains k/2000, k = 0..100: linear rise to the peak at sample kp, then a
 // drop to `residual` x peak; broken ratio from b0 to `before` at the peak, `after` beyond it.
 struct Curve {
@@ -214,8 +221,7 @@ TEST(CrushCase, EveryCommittedSeriesCaseIsValid) {
 // one 2 mm test (same seed: same orientation and bonds): before the first bond breaks the forces
 // agree within 2% (where F > 10% of the peak), and the peak forces within 5%.
 TEST(CrushTest, RateAndTimeStepIndependentUpToThePeak) {
-  CrushCase c = read_crush_case(kCases + "short_2mm.toml");
-  c.test.max_strain = 0.012;
+  const CrushCase c = short_2mm_to(0.012);
   const std::uint64_t seed = crush_test_seed(c.seed, 0);
   const CrushTestResult ref = run_crushing_test(c.test, 0, seed);
   ASSERT_TRUE(ref.error.empty()) << ref.error;
@@ -250,8 +256,7 @@ TEST(CrushTest, RateAndTimeStepIndependentUpToThePeak) {
 // the internal pair forces acting at one point cancel, and F_i (inertia, gravity) is small in this
 // quasi-static test; zz: -F_top z_top + F_bottom z_base within 2% of F_top (z_top - z_base).
 TEST(CrushTest, SampleObserverSeesTheRecordAndCanEndTheTest) {
-  CrushCase c = read_crush_case(kCases + "short_2mm.toml");
-  c.test.max_strain = 0.012;
+  const CrushCase c = short_2mm_to(0.012);
   const std::uint64_t seed = crush_test_seed(c.seed, 0);
   const CrushTestResult ref = run_crushing_test(c.test, 0, seed);
   ASSERT_TRUE(ref.error.empty()) << ref.error;

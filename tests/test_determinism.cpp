@@ -8,6 +8,7 @@
 
 #include "contact/viscous_damping.hpp"
 #include "engine/simulation.hpp"
+#include "physics_test_util.hpp"
 
 using namespace crushlab;
 
@@ -15,13 +16,7 @@ namespace {
 
 Simulation make_pack(unsigned seed) {
   Simulation s;
-  Material m;
-  m.name = "q";
-  m.young_modulus = 90e9;
-  m.poisson_ratio = 0.08;
-  m.density = 2650;
-  m.friction = 0.5;
-  m.damping_ratio = 0.2;
+  const Material m = test::make_material(90e9, 0.08, 2650, 0.5, 0.2);
   s.materials = {m};
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);

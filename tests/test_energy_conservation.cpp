@@ -28,10 +28,7 @@
 namespace crushlab {
 namespace {
 
-using test::add_box;
-using test::add_lattice_pack;
-using test::make_material;
-using test::make_wall;
+using namespace test;  // physics_test_util.hpp
 
 // Brief: E_kin + E_strain conserved within 0.1% over 1e5 steps.
 constexpr double kConservationTol = 1e-3;

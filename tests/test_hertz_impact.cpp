@@ -15,10 +15,7 @@
 namespace crushlab {
 namespace {
 
-using test::make_material;
-using test::make_wall;
-using test::rel_err;
-using test::report;
+using namespace test;  // physics_test_util.hpp
 
 // Stated tolerance of the brief: 1% on each of delta_max, F_max, t_c. (The constant 2.868 of
 // t_c is itself rounded: the exact value is 2.94336 (15/16)^{2/5} = 2.86835.)

@@ -28,8 +28,7 @@
 namespace crushlab {
 namespace {
 
-using test::make_material;
-using test::make_wall;
+using namespace test;  // physics_test_util.hpp
 
 constexpr double kTol = 1e-2;  // issue 30: closes within 1 % at the default step
 const double r = 1e-3, E = 1e9, nu = 0.25, rho = 2500, mu = 0.4;

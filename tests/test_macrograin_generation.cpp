@@ -11,23 +11,12 @@
 #include "analysis/measurement_sphere.hpp"
 #include "generation/macrograin_generation.hpp"
 #include "io/grain_file.hpp"
+#include "physics_test_util.hpp"
 
 namespace crushlab {
 namespace {
 
-GenerationSpec small_grain(std::uint64_t seed) {
-  GenerationSpec g;
-  g.name = "test";
-  g.diameter = 2e-3;
-  g.d_min = 0.4e-3;
-  g.d_max = 0.6e-3;
-  g.seed = seed;
-  g.material.young_modulus = 10e6;
-  g.material.poisson_ratio = 0.08;
-  g.material.density = 2650;
-  g.progress = false;
-  return g;
-}
+using test::small_grain;
 
 TEST(MacrograinGeneration, SmallGrainSatisfiesTheProcedure) {
   GrainGeometry a;
@@ -114,18 +103,10 @@ namespace {
 // the packing's own anisotropy, measured 1-4% on 3 and 4 mm boxes), and scaling every radius by
 // one factor keeps the max/min ratio and the coefficient of variation of the radii (to round-off).
 TEST(MacrograinGeneration, RadiusScalingReachesTheIsotropicStressAndKeepsTheRadiusShape) {
-  GenerationSpec g;
+  GenerationSpec g = small_grain(2, 3e-3);
   g.name = "radius_scaling_test";
-  g.diameter = 3e-3;
-  g.d_min = 0.4e-3;
-  g.d_max = 0.6e-3;
-  g.seed = 2;
   g.isotropic_method = GenerationSpec::IsotropicMethod::kRadiusScaling;
   g.material.name = "generation";
-  g.material.young_modulus = 10e6;
-  g.material.poisson_ratio = 0.08;
-  g.material.density = 2650;
-  g.progress = false;
   GrainGeometry out;
   const GenerationReport r = generate_macrograin(g, out);
   for (double s : {r.axis_stress.x, r.axis_stress.y, r.axis_stress.z}) {
@@ -146,17 +127,9 @@ TEST(MacrograinGeneration, RadiusScalingReachesTheIsotropicStressAndKeepsTheRadi
 // The trim rules on a constructed set: after steps 1-4, "inside" keeps exactly the balls
 // entirely inside the sphere and "centre" those whose centres are, from the same box.
 TEST(MacrograinGeneration, TrimRulesKeepInsideOrCentreBallsOfTheSameBox) {
-  GenerationSpec g;
+  GenerationSpec g = small_grain(4);
   g.name = "trim_test";
-  g.diameter = 2e-3;
-  g.d_min = 0.4e-3;
-  g.d_max = 0.6e-3;
-  g.seed = 4;
   g.material.name = "generation";
-  g.material.young_modulus = 10e6;
-  g.material.poisson_ratio = 0.08;
-  g.material.density = 2650;
-  g.progress = false;
   const TrimmedGrains t = generate_macrograin_both_trims(g);
   const double R = 1e-3;
   for (std::size_t i = 0; i < t.grain[0].radii.size(); ++i)

@@ -30,8 +30,7 @@
 namespace crushlab {
 namespace {
 
-using test::make_material;
-using test::make_wall;
+using namespace test;  // physics_test_util.hpp
 
 using PairList = std::vector<std::pair<std::uint32_t, std::uint32_t>>;
 
@@ -50,6 +49,13 @@ Particles random_packing(std::size_t n, double r0, double phi, unsigned seed) {
   const double L = std::cbrt(vol / phi);
   for (double r : radii) p.add_sphere({L * u01(rng), L * u01(rng), L * u01(rng)}, r, 1000.0, 0);
   return p;
+}
+
+// A list built on p with the given skin.
+NeighborList built_list(const Particles& p, double skin) {
+  NeighborList nl;
+  nl.build(p, skin);
+  return nl;
 }
 
 // Pairs i < j with |x_i - x_j| < r_i + r_j + margin, in (i, j) order; the same arithmetic as the
@@ -225,8 +231,7 @@ TEST(NeighborList, NegativeControlWithoutRebuildMissesContacts) {
   // motion as above, never rebuilding: the check above must be able to see missing contacts
   Particles p = random_packing(1000, 1e-4, 0.35, 21);
   const double skin = 0.2e-4;
-  NeighborList nl;
-  nl.build(p, skin);
+  NeighborList nl = built_list(p, skin);
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   std::vector<Vec3> drift(p.size());
@@ -244,8 +249,7 @@ TEST(NeighborList, NegativeControlWithoutRebuildMissesContacts) {
 TEST(NeighborList, HistorySurvivesRebuild) {
   Particles p = random_packing(2000, 1e-4, 0.35, 31);
   const double skin = 0.2e-4;
-  NeighborList nl;
-  nl.build(p, skin);
+  NeighborList nl = built_list(p, skin);
   // tag every pair's history with its indices
   auto tag = [](std::uint32_t i, std::uint32_t j) { return Vec3{double(i), double(j), 0.5 * (i + j)}; };
   for (std::size_t k = 0; k < nl.size(); ++k) nl.history[k].shear = tag(nl.first[k], nl.second[k]);

@@ -59,10 +59,7 @@ std::vector<double> column(const std::string& csv, const std::string& name) {
   return out;
 }
 
-int run(const std::string& args, const fs::path& log) { return crushlab_test::run_crushlab(args, log); }
-using crushlab_test::json_number;
-using crushlab_test::slurp;
-using crushlab_test::spawn_silently;
+using namespace crushlab_test;
 
 // least-squares slope of y on x
 double slope(const std::vector<double>& x, const std::vector<double>& y) {
@@ -159,9 +156,7 @@ void check_report(const fs::path& d, const fs::path& results, const std::string&
 }  // namespace
 
 TEST(Oedometer, TinySpecimenSettlesCompressesAndResumesBitIdentically) {
-  const fs::path d = fs::temp_directory_path() / ("crushlab_oedometer_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
+  const fs::path d = scratch_dir("oedometer");
   ASSERT_EQ(run("oedometer " + kCase + " --output " + (d / "straight").string() + " --load-steps 3 --threads 1", d / "log1"), 0)
       << slurp(d / "log1");
   // issue 30: stdout (the header lines) is flushed before each progress line (stderr) — in one file

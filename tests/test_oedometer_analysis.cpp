@@ -5,17 +5,16 @@
 // specimen's measures.
 #include <gtest/gtest.h>
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
+#include <fstream>
 #include <random>
 #include <set>
 #include <sstream>
 
 #include "analysis/clusters.hpp"
 #include "analysis/fits.hpp"
+#include "cli_test_helpers.hpp"
 #include "io/case_error.hpp"
 #include "io/hdf5_file.hpp"
 #include "oedometer/oedometer_analysis.hpp"
@@ -270,16 +269,6 @@ std::vector<double> log_spaced(double lo, double hi, int n) {
   return v;
 }
 
-struct ScratchDir {
-  std::filesystem::path path;
-  explicit ScratchDir(const std::string& name)
-      : path(std::filesystem::temp_directory_path() / ("crushlab_test_" + name + "_" + std::to_string(::getpid()))) {
-    std::filesystem::remove_all(path);
-    std::filesystem::create_directories(path);
-  }
-  ~ScratchDir() { std::filesystem::remove_all(path); }
-};
-
 // CaseError's message, "" when f does not throw one.
 template <class F>
 std::string case_error_of(F f) {
@@ -313,7 +302,7 @@ TEST(OedometerRecords, EachColumnNamedOnceWithAUnit) {
 // the same doubles (17 significant digits round-trip every double); the reader refuses a missing
 // column, a column of another length and a non-finite value, naming the dataset.
 TEST(OedometerRecords, WrittenAndReadBackThroughTheOneTable) {
-  ScratchDir d("oedo_records");
+  crushlab_test::ScratchDir d("test_oedometer_records");
   OedometerRecords r;
   for (int k = 0; k < kColumns; ++k)
     for (int i = 0; i < 5; ++i) r.col[k].push_back(std::ldexp(1.0 + k, -i) / 3.0 + 1e-300 * i);
@@ -677,4 +666,45 @@ TEST(OedometerAnalysis, GrainCentroidsAreVolumeWeighted) {
   EXPECT_NEAR(c[1].z, 3.0, 1e-15);
   s.grain[2] = -1;
   EXPECT_EQ(case_error_of([&] { grain_centroids(s, "snap.h5", &v); }), "snap.h5: /particles/grain holds a negative grain index");
+}
+
+// A results folder as the run leaves it: records.h5 with the case text, snapshots/step_NNNN.h5. The
+// reader takes the name, box side, density and gravity from the case text and the weight stress
+// rho g h0 / (1 + e0) from the first record; it lists the snapshots present and refuses a folder
+// without the one of load step 0 or a case without a density.
+TEST(OedometerAnalysis, ResultsFolderReadWithTheCaseItCarries) {
+  crushlab_test::ScratchDir d("test_oedometer_results");
+  OedometerRecords r;
+  for (int k = 0; k < kColumns; ++k) r.col[k] = {1.0, 1.0, 1.0};
+  r.col[kHeight] = {8e-3, 7e-3, 6e-3};
+  r.col[kVoidRatio] = {1.5, 1.2, 1.0};
+  OedometerLoadSteps steps;
+  steps.sigma_z = {1e5, 2e5}, steps.void_ratio = {1.2, 1.0}, steps.core_void_ratio = {1.1, 0.9}, steps.broken_ratio = {0, 0};
+  auto write = [&](const std::string& case_text) {
+    Hdf5File h5((d.path / "records.h5").string());
+    h5.attribute("/", "crushlab_case", case_text);
+    write_records_h5(h5, r);
+    write_load_steps_h5(h5, steps);
+    h5.close();
+  };
+  write("name = \"specimen\"\n[box]\nside = 5e-3\n[material]\ndensity = 2500.0\n[sedimentation]\ngravity = 10.0\n");
+  const std::string dir = d.path.string();
+  EXPECT_EQ(case_error_of([&] { read_results(dir); }),
+            dir + "/snapshots/step_0000.h5: missing (the specimen before loading)");
+  std::filesystem::create_directories(d.path / "snapshots");
+  for (const char* f : {"step_0000.h5", "step_0002.h5"}) std::ofstream(d.path / "snapshots" / f) << "";
+  const OedometerResults R = read_results(dir);
+  EXPECT_EQ(R.name, "specimen");
+  EXPECT_EQ(R.side, 5e-3);
+  EXPECT_EQ(R.n, 3u);
+  EXPECT_EQ(R.load_steps(), 2);
+  EXPECT_EQ(R.snapshots, (std::vector<long>{0, 2}));
+  EXPECT_TRUE(R.has_snapshot(2));
+  EXPECT_FALSE(R.has_snapshot(1));
+  EXPECT_NEAR(R.weight_stress, 2500 * 10.0 * 8e-3 / 2.5, 1e-12);
+  write("[box]\nside = 5e-3\n");
+  EXPECT_EQ(case_error_of([&] { read_results(dir); }),
+            dir + "/records.h5: material.density of the case is missing or not positive");
+  EXPECT_EQ(case_error_of([&] { read_results(dir + "/nowhere"); }),
+            dir + "/nowhere: no such folder (expected the results folder of crushlab oedometer)");
 }

@@ -236,14 +236,17 @@ TEST(ParallelBond, CantileverChainDeflectsAsTheDiscreteBeam) {
   EXPECT_LT(deflection, 1e-3 * R);  // small-deflection regime
 }
 
+// The parameters of a bond of radius R/2 with the stiffnesses above and the given strengths [Pa].
+BondParameters bond_law(double sigma_c, double tau_c) {
+  BondParameters p;
+  p.radius = 0.5 * R, p.kn = kn, p.ks = ks;
+  p.sigma_c = sigma_c, p.tau_c = tau_c;
+  return p;
+}
+
 // The bond law alone (no Simulation): balls along +x, ball 2 moving away at v.
 TEST(ParallelBondLaw, SingleBondBreaksInTensionAtStrengthTimesArea) {
-  BondParameters p;
-  p.radius = 0.5 * R;
-  p.kn = kn;
-  p.ks = ks;
-  p.sigma_c = 465e6;
-  p.tau_c = 1e30;
+  const BondParameters p = bond_law(465e6, 1e30);
   const BondSection sec = bond_section(p.radius);
   BondKinematics k;
   k.normal = k.normal_mid = {1, 0, 0};
@@ -275,12 +278,7 @@ TEST(ParallelBondLaw, SingleBondBreaksInTensionAtStrengthTimesArea) {
 }
 
 TEST(ParallelBondLaw, SingleBondShearSlideFailsInShearWithLeverArmTorques) {
-  BondParameters p;
-  p.radius = 0.5 * R;
-  p.kn = kn;
-  p.ks = ks;
-  p.sigma_c = 1e30;
-  p.tau_c = 100e6;
+  const BondParameters p = bond_law(1e30, 100e6);
   const BondSection sec = bond_section(p.radius);
   BondKinematics k;
   k.normal = k.normal_mid = {1, 0, 0};

@@ -16,9 +16,7 @@
 namespace crushlab {
 namespace {
 
-using test::make_material;
-using test::make_wall;
-using test::rel_err;
+using namespace test;  // physics_test_util.hpp
 
 // Tolerance of the brief: rebound / impact speed within 2% (relative) of e.
 constexpr double kRestitutionTol = 0.02;

@@ -40,10 +40,7 @@ struct CliRun {
   std::string out, err;
 };
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
+using crushlab_test::slurp;
 
 CliRun run(const fs::path& dir, const std::string& args, const std::string& prefix = "") {
   const std::string cmd = prefix + kBin + " " + args + " > " + (dir / "stdout").string() + " 2> " + (dir / "stderr").string();
@@ -55,12 +52,7 @@ CliRun run(const fs::path& dir, const std::string& args, const std::string& pref
   return r;
 }
 
-fs::path scratch(const std::string& name) {
-  fs::path d = fs::temp_directory_path() / ("crushlab_robust_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path scratch(const std::string& name) { return crushlab_test::scratch_dir("robust_" + name); }
 
 int lines(const std::string& s) {
   int n = 0;

@@ -13,11 +13,7 @@
 namespace crushlab {
 namespace {
 
-using test::add_lattice_pack;
-using test::make_material;
-using test::make_wall;
-using test::rel_err;
-using test::report;
+using namespace test;  // physics_test_util.hpp
 
 // Brief: base force = total weight within 0.1%. With max unbalanced force < 1e-5 x max contact
 // force (~10 weights of a grain) the sum of all unbalanced forces is bounded by

@@ -17,10 +17,7 @@
 namespace crushlab {
 namespace {
 
-using test::make_material;
-using test::make_wall;
-using test::rel_err;
-using test::report;
+using namespace test;  // physics_test_util.hpp
 
 // Tolerances: 1% on the sliding deceleration, the spin-up rate and the end of slipping (the
 // brief allows 1-2%); 1% on the rolling speed 5/7 v0 and on w r = v. What limits them is the

@@ -32,12 +32,7 @@ const std::string kSrc = CRUSHLAB_SOURCE_DIR;
 const std::string kCrush = kSrc + "/tests/cases_crush/short_2mm.toml";
 const std::string kOedometer = kSrc + "/tests/cases_oedometer/tiny.toml";
 
-fs::path scratch(const std::string& name) {
-  fs::path d = fs::temp_directory_path() / ("crushlab_study_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path scratch(const std::string& name) { return crushlab_test::scratch_dir("study_" + name); }
 
 // The CSV field `column` of the row whose first field is "label".
 std::string csv_field(const std::string& csv, const std::string& label, const std::string& column) {

@@ -20,6 +20,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "cli_test_helpers.hpp"
 #include "crush/crush_plots.hpp"
 #include "io/svg_plot.hpp"
 
@@ -88,12 +89,7 @@ std::string read(const fs::path& p) {
   return b.str();
 }
 
-fs::path scratch(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("crushlab_test_svg_" + std::to_string(::getpid())) / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path scratch(const std::string& name) { return crushlab_test::scratch_dir("test_svg_" + name); }
 
 TEST(SvgPlot, NiceTicksCoverTheRange) {
   std::mt19937_64 g(7);
