@@ -22,6 +22,24 @@ void step_line(SvgPlot& p, const LogHistogram& h, const std::string& name, const
   p.line(x, y, name, colour, dashed);
 }
 
+struct Curve {
+  const std::vector<double>& y;
+  const char* name;
+  const char* colour;
+};
+
+// Two curves over one x, the y axis with 20 % headroom, the legend top left (more may be added).
+SvgPlot two_curves(const std::string& title, const PlotAxis& ax, const char* y_label, const std::vector<double>& x,
+                   const Curve& a, const Curve& b) {
+  PlotAxis ay{y_label};
+  ay.headroom = 0.2;
+  SvgPlot p(title, ax, ay);
+  p.legend_position(LegendPosition::kTopLeft);
+  p.line(x, a.y, a.name, a.colour);
+  p.line(x, b.y, b.name, b.colour);
+  return p;
+}
+
 }  // namespace
 
 void plot_compression_curves(const OedometerRecords& r, const std::string& name, const std::string& path) {
@@ -123,13 +141,9 @@ void plot_records(const OedometerAnalysis& A, const std::string& dir, std::vecto
     std::vector<double> x, top, bottom;
     for (std::size_t k = 0; k < R.n; ++k)
       x.push_back(t[k]), top.push_back(R.col(kSigmaTop)[k] * 1e-3), bottom.push_back(R.col(kSigmaBottom)[k] * 1e-3);
-    PlotAxis ax{"time t [s]"}, ay{"pressure [kPa]"};
-    ay.headroom = 0.2;
-    SvgPlot p(R.name + ": platen and base pressures (report Figs. 41–42)", ax, ay);
-    p.legend_position(LegendPosition::kTopLeft);
-    p.line(x, top, "top platen", "#d62728");
-    p.line(x, bottom, "base", "#1f77b4");
-    p.write(dir + "/pressures_time.svg");
+    two_curves(R.name + ": platen and base pressures (report Figs. 41–42)", PlotAxis{"time t [s]"}, "pressure [kPa]", x,
+               {top, "top platen", "#d62728"}, {bottom, "base", "#1f77b4"})
+        .write(dir + "/pressures_time.svg");
     files.push_back("pressures_time.svg");
   }
   {  // Figs. 37–38, 43
@@ -190,12 +204,8 @@ void plot_lateral(const OedometerAnalysis& A, const std::string& path) {
   for (std::size_t k = A.dilatancy.end; k < R.n; ++k)
     if (R.col(kSigmaZ)[k] > 0)
       z.push_back(R.col(kSigmaZ)[k] * 1e-3), x.push_back(R.col(kSigmaX)[k] * 1e-3), y.push_back(R.col(kSigmaY)[k] * 1e-3);
-  PlotAxis ax{"vertical stress σ_z [kPa]"}, ay{"lateral stress [kPa]"};
-  ay.headroom = 0.2;
-  SvgPlot p(R.name + ": lateral stresses (report Figs. 60–61, Eq. 10)", ax, ay);
-  p.legend_position(LegendPosition::kTopLeft);
-  p.line(z, x, "σ_x", "#1f77b4");
-  p.line(z, y, "σ_y", "#2ca02c");
+  SvgPlot p = two_curves(R.name + ": lateral stresses (report Figs. 60–61, Eq. 10)", PlotAxis{"vertical stress σ_z [kPa]"},
+                         "lateral stress [kPa]", z, {x, "σ_x", "#1f77b4"}, {y, "σ_y", "#2ca02c"});
   const double zmax = *std::max_element(z.begin(), z.end());
   const LateralStresses& L = A.lateral;
   p.line({0, zmax}, {L.mean.intercept * 1e-3, L.mean.intercept * 1e-3 + L.k0 * zmax}, "K0 = " + fmt("%.3f", L.k0) + " (R² = " + fmt("%.4f", L.mean.r2) + ")", "#d62728", true);
