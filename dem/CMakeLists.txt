@@ -62,7 +62,7 @@ crushlab_layer(crushlab_core
   LINKS Eigen3::Eigen)
 
 crushlab_layer(crushlab_io
-  SOURCES io/checked_table.cpp io/key_docs.cpp io/hdf5_file.cpp io/json_writer.cpp io/svg_plot.cpp
+  SOURCES io/checked_table.cpp io/key_docs.cpp io/key_table.cpp io/hdf5_file.cpp io/json_writer.cpp io/svg_plot.cpp
           io/vtk_writer.cpp io/results_folder.cpp io/checkpoint_file.cpp io/record_reader.cpp io/packing_file.cpp io/mpi_ranks.cpp
           io/grain_file.cpp io/json_reader.cpp io/build_info.cpp
   LINKS crushlab_core tomlplusplus::tomlplusplus PkgConfig::HDF5 MPI::MPI_C)

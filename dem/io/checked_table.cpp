@@ -431,6 +431,13 @@ std::optional<CheckedTable> CheckedTable::table(const std::string& key) {
   return CheckedTable(*n->as_table(), file_, key_path(key), schema_);
 }
 
+CheckedTable CheckedTable::section(const std::string& key, const std::string& missing) {
+  if (std::optional<CheckedTable> t = table(key)) return *t;
+  if (!missing.empty()) fail("", missing);
+  static const toml::table empty;
+  return CheckedTable(empty, file_, key_path(key), schema_);
+}
+
 std::vector<CheckedTable> CheckedTable::array_of_tables(const std::string& key) {
   std::vector<CheckedTable> out;
   const toml::node* n = get(key, false, true);

@@ -62,6 +62,9 @@ class CheckedTable {
   void deprecated_alias(const std::string& key, const std::string& old);
   // A sub-table or array of tables; empty when absent.
   std::optional<CheckedTable> table(const std::string& key);
+  // The sub-table `key`; when absent, an empty stand-in from which every key reads its default
+  // (or, with `missing` given, the failure "<file>: <missing>" for a required table).
+  CheckedTable section(const std::string& key, const std::string& missing = "");
   std::vector<CheckedTable> array_of_tables(const std::string& key);
   const toml::node* raw(const std::string& key);  // marks the key as known
 
@@ -71,6 +74,7 @@ class CheckedTable {
   [[noreturn]] void fail(const std::string& key, const std::string& problem) const;
   std::string key_path(const std::string& key) const;
   const std::string& file() const { return file_; }
+  const std::string& path() const { return path_; }  // "" for the top level, "grain[2]", "compression"
 
  private:
   const toml::node* get(const std::string& key, bool required, bool is_table = false);

@@ -6,7 +6,9 @@
 #include <filesystem>
 
 #include "io/case_error.hpp"
+#include "contact/law_keywords.hpp"
 #include "io/checked_table.hpp"
+#include "io/key_table.hpp"
 #include "io/packing_file.hpp"
 #include "io/record_reader.hpp"
 #include "engine/simulation.hpp"
@@ -17,48 +19,98 @@
 namespace crushlab {
 namespace fs = std::filesystem;
 
+namespace {
+using C = OedometerCase;
+using G = OedometerGrainKind;
+
+// Every key of an oedometer case, once (the reader below walks them; oedometer_case_keys() documents
+// them): the case's own keys before and after [[grain]], and the keys of one [[grain]].
+const Keys<C>& head_keys() {
+  static const Keys<C> keys = concat<C>({
+      {name_key<C>(&C::name, "specimen name; default output folder results/<name>"),
+       number("box.side", &C::side, positive(), "16e-3", "side of the square base [m] (report §4: 16 mm)", "(0, inf), >= the largest grain"),
+       number("box.side_wall_friction", &C::side_wall_friction, non_negative(), "0", "μ of the four side walls (report: 0)"),
+       number("box.base_friction", &C::base_friction, non_negative(), "0", "μ of the base platen (report: 0)"),
+       number("box.top_friction", &C::top_friction, non_negative(), "0", "μ of the top platen (report: 0)"),
+       choice("box.wall_contact", &C::wall_contact, wall_law_keywords(), "rigid_hertz",
+              std::string("ball-wall (side walls and platens) contact law: ") + kWallLawMeaning)},
+      nest(&C::material, elastic_material_keys("material.", "required",
+                                               "ball-ball Coulomb μ of the micrograins (report: 0.55; 'friction' series 0.4 / 0.3 / 0.2 / 0.0)")),
+      nest(&C::bond, bond_property_keys("bond.")),
+  });
+  return keys;
+}
+const Keys<G>& grain_keys() {
+  static const Keys<G> keys = concat<G>({
+      {documented<G>({"grain[].path", "string", "required", "a grain file", "a macrograin from `crushlab generate` (relative to the case file)"}),
+       integer("grain[].count", &G::count, 1, 100000, "required",
+               "how many of it (report Table 13: dense 196 / 70 / 12 of 2 / 3 / 4 mm, loose 40 / 70 / 12)")},
+      nest(&G::variation, bond_variation_keys("grain[].bond_variation.")),
+  });
+  return keys;
+}
+const Keys<C>& tail_keys() {
+  static const Keys<C> keys = concat<C>({
+      {number("sedimentation.gravity", &C::gravity, positive(), "9.81", "g [m/s²], along −z"),
+       number("sedimentation.local_damping", &C::sedimentation_local_damping, left_closed(0.0, 1.0), "0.7",
+              "local damping during sedimentation (report: PFC's default 0.7)"),
+       number("sedimentation.damping_ratio", &C::sedimentation_damping_ratio, closed(0.0, 1.0), "0.9",
+              "viscous contact damping, normal and shear, fraction of critical (report: 0.9)"),
+       number("sedimentation.equilibrium_ratio", &C::equilibrium_ratio, open(0.0, 1.0), "1e-4",
+              "equilibrium when the max or the mean unbalanced / contact force ratio is below this (report §4.1: 1e-4) ..."),
+       integer("sedimentation.confirm_steps", &C::confirm_steps, 0, 1'000'000'000, "2000",
+               "... and still below it at every check during this many further steps (the report's unstable-state trap: a state passing through zero acceleration is not taken for equilibrium)"),
+       integer("sedimentation.check_interval", &C::check_interval, 1, 1'000'000'000, "200", "steps between equilibrium checks"),
+       number("sedimentation.max_time", &C::sedimentation_max_time, positive(), "2",
+              "simulated time limit of the sedimentation [s] (an error when reached)"),
+       documented<C>({"sedimentation.time_step", "number or \"auto\"", "\"auto\"", "(0, inf)",
+                      "\"auto\": safety 0.5 x the stable step of the grains as rigid clumps on Hertzian contacts (as the crushing drop)"},
+                     [](CheckedTable& t, const std::string& k, C& c) {
+                       if (const toml::node* n = t.raw(k); n && !is_auto(n)) c.sedimentation_time_step = t.number(k, positive());
+                     }),
+       documented<C>({"top_up.path", "string", "none", "a grain file",
+                      "optional: grains added at the lowest free places on the surface after sedimentation, then settled again (the report filled the corner voids of the dense specimen with 2 mm grains)"}),
+       integer("top_up.count", &C::top_up_count, 0, 100000, "0", "how many")},
+      nest(&C::top_up_variation, bond_variation_keys("top_up.bond_variation.")),
+      {number("compression.platen_velocity", &C::platen_velocity, positive(), "8e-3",
+              "top platen speed in the loading substep [m/s] (report Table 14: 8 mm/s)"),
+       number("compression.loading_time", &C::loading_time, positive(), "0.02", "loading substep [s] (report: 0.02 s = 0.16 mm)"),
+       number("compression.rest_time", &C::rest_time, non_negative(), "0.002", "equilibration substep at rest [s] (report: 0.002 s)"),
+       number("compression.final_height_ratio", &C::final_height_ratio, open(0.0, 1.0), "0.375",
+              "stop when the height is this times h0 (report: 0.375)"),
+       number("compression.local_damping", &C::compression_local_damping, left_closed(0.0, 1.0), "0.7",
+              "local damping during compression (PFC's default, kept by the report)"),
+       number("compression.damping_ratio", &C::compression_damping_ratio, closed(0.0, 1.0), "0",
+              "viscous contact damping during compression (report: 0; the 'cd' case 0.5)"),
+       documented<C>({"compression.time_step", "number or \"auto\"", "1e-6", "(0, inf)",
+                      "time step [s] (report: 1e-6 reference, 1e-7 'small timestep'); \"auto\": 0.8 x the stability bound (docs/physics.md §3), no scaling"},
+                     [](CheckedTable& t, const std::string& k, C& c) { c.time_step = is_auto(t.raw(k)) ? 0.0 : t.number(k, positive(), 1e-6); }),
+       documented<C>({"compression.inertia_scaling", "bool", "true", "not with time_step = \"auto\"",
+                      "scale each micrograin's inertial mass and moment of inertia by the smallest factor that makes it stable at time_step (gravity keeps the true mass); the factors are recorded"},
+                     [](CheckedTable& t, const std::string& k, C& c) {
+                       c.inertia_scaling = t.boolean(k, c.time_step > 0);
+                       if (c.time_step == 0 && c.inertia_scaling) t.fail(k, "needs a fixed time_step (with \"auto\" nothing is scaled)");
+                     }),
+       number("compression.scaling_safety", &C::scaling_safety, right_closed(0.0, 1.0), "0.5",
+              "the scaled critical step of every ball is at least time_step / scaling_safety"),
+       integer("compression.scaling_interval", &C::scaling_interval, 1, 1'000'000'000, "100",
+               "steps between updates of the scaling factors (the contacts stiffen under load)"),
+       integer("compression.max_load_steps", &C::max_load_steps, 1, 100000, "1000",
+               "an error when the final height is not reached after this many load steps"),
+       integer("series.seed", &C::seed, 0, 1L << 62, "required", "seed of the grid assignment, the rotations and the bond variations"),
+       output_directory_key<C>(&C::output_directory, &C::name, "results/<name>", "results folder (never replaced without --overwrite)"),
+       integer("output.record_interval", &C::record_interval, 1, 1'000'000'000, "1000", "steps between records (report: 1000 cycles)"),
+       integer("output.vtp_every", &C::vtp_every, 0, 100000, "10", "ParaView snapshot every N load steps (0: only the first and the last)"),
+       flag("output.plots", &C::plots, "true", "write the SVG compression curves"),
+       number("output.checkpoint_minutes", &C::checkpoint_minutes, non_negative(), "10",
+              "wall-clock minutes between checkpoints during sedimentation and settling (<dir>.checkpoint/state.bin; --resume continues bit-identically); a checkpoint after every load step regardless; 0: none while settling")},
+  });
+  return keys;
+}
+}  // namespace
+
 const KeySchema& oedometer_case_keys() {
-  static const KeySchema schema("oedometer", join({
-    {{"name", "string", "file stem", "", "specimen name; default output folder results/<name>"},
-     {"box.side", "number", "16e-3", "(0, inf), >= the largest grain", "side of the square base [m] (report §4: 16 mm)"},
-     {"box.side_wall_friction", "number", "0", "[0, inf)", "μ of the four side walls (report: 0)"},
-     {"box.base_friction", "number", "0", "[0, inf)", "μ of the base platen (report: 0)"},
-     {"box.top_friction", "number", "0", "[0, inf)", "μ of the top platen (report: 0)"},
-     {"box.wall_contact", "string", "\"rigid_hertz\"", "\"rigid_hertz\", \"pfc3d_3_1\"", "ball-wall (side walls and platens) contact law: the rigid plane F = 4/3 E/(1−ν²) √R U^(3/2) (textbook Hertz), or PFC3D 3.1's ball-ball law with the ball's properties and R̃ = R, F = 2G√(2R)/(3(1−ν)) U^(3/2) (report Eq. 8; 2.83x softer)"}},
-    elastic_material_keys("material.", "required", "ball-ball Coulomb μ of the micrograins (report: 0.55; 'friction' series 0.4 / 0.3 / 0.2 / 0.0)"),
-    bond_property_keys("bond."),
-    {{"grain[].path", "string", "required", "a grain file", "a macrograin from `crushlab generate` (relative to the case file)"},
-     {"grain[].count", "integer", "required", "[1, 100000]", "how many of it (report Table 13: dense 196 / 70 / 12 of 2 / 3 / 4 mm, loose 40 / 70 / 12)"}},
-    bond_variation_keys("grain[].bond_variation."),
-    {{"sedimentation.gravity", "number", "9.81", "(0, inf)", "g [m/s²], along −z"},
-     {"sedimentation.local_damping", "number", "0.7", "[0, 1)", "local damping during sedimentation (report: PFC's default 0.7)"},
-     {"sedimentation.damping_ratio", "number", "0.9", "[0, 1]", "viscous contact damping, normal and shear, fraction of critical (report: 0.9)"},
-     {"sedimentation.equilibrium_ratio", "number", "1e-4", "(0, 1)", "equilibrium when the max or the mean unbalanced / contact force ratio is below this (report §4.1: 1e-4) ..."},
-     {"sedimentation.confirm_steps", "integer", "2000", "[0, 1e9]", "... and still below it at every check during this many further steps (the report's unstable-state trap: a state passing through zero acceleration is not taken for equilibrium)"},
-     {"sedimentation.check_interval", "integer", "200", "[1, 1e9]", "steps between equilibrium checks"},
-     {"sedimentation.max_time", "number", "2", "(0, inf)", "simulated time limit of the sedimentation [s] (an error when reached)"},
-     {"sedimentation.time_step", "number or \"auto\"", "\"auto\"", "(0, inf)", "\"auto\": safety 0.5 x the stable step of the grains as rigid clumps on Hertzian contacts (as the crushing drop)"},
-     {"top_up.path", "string", "none", "a grain file", "optional: grains added at the lowest free places on the surface after sedimentation, then settled again (the report filled the corner voids of the dense specimen with 2 mm grains)"},
-     {"top_up.count", "integer", "0", "[0, 100000]", "how many"}},
-    bond_variation_keys("top_up.bond_variation."),
-    {{"compression.platen_velocity", "number", "8e-3", "(0, inf)", "top platen speed in the loading substep [m/s] (report Table 14: 8 mm/s)"},
-     {"compression.loading_time", "number", "0.02", "(0, inf)", "loading substep [s] (report: 0.02 s = 0.16 mm)"},
-     {"compression.rest_time", "number", "0.002", "[0, inf)", "equilibration substep at rest [s] (report: 0.002 s)"},
-     {"compression.final_height_ratio", "number", "0.375", "(0, 1)", "stop when the height is this times h0 (report: 0.375)"},
-     {"compression.local_damping", "number", "0.7", "[0, 1)", "local damping during compression (PFC's default, kept by the report)"},
-     {"compression.damping_ratio", "number", "0", "[0, 1]", "viscous contact damping during compression (report: 0; the 'cd' case 0.5)"},
-     {"compression.time_step", "number or \"auto\"", "1e-6", "(0, inf)", "time step [s] (report: 1e-6 reference, 1e-7 'small timestep'); \"auto\": 0.8 x the stability bound (docs/physics.md §3), no scaling"},
-     {"compression.inertia_scaling", "bool", "true", "not with time_step = \"auto\"", "scale each micrograin's inertial mass and moment of inertia by the smallest factor that makes it stable at time_step (gravity keeps the true mass); the factors are recorded"},
-     {"compression.scaling_safety", "number", "0.5", "(0, 1]", "the scaled critical step of every ball is at least time_step / scaling_safety"},
-     {"compression.scaling_interval", "integer", "100", "[1, 1e9]", "steps between updates of the scaling factors (the contacts stiffen under load)"},
-     {"compression.max_load_steps", "integer", "1000", "[1, 100000]", "an error when the final height is not reached after this many load steps"},
-     {"series.seed", "integer", "required", "[0, 2^62]", "seed of the grid assignment, the rotations and the bond variations"},
-     {"output.directory", "string", "results/<name>", "not empty", "results folder (never replaced without --overwrite)"},
-     {"output.record_interval", "integer", "1000", "[1, 1e9]", "steps between records (report: 1000 cycles)"},
-     {"output.vtp_every", "integer", "10", "[0, 100000]", "ParaView snapshot every N load steps (0: only the first and the last)"},
-     {"output.plots", "bool", "true", "", "write the SVG compression curves"},
-     {"output.checkpoint_minutes", "number", "10", "[0, inf)", "wall-clock minutes between checkpoints during sedimentation and settling (<dir>.checkpoint/state.bin; --resume continues bit-identically); a checkpoint after every load step regardless; 0: none while settling"}},
-  }));
+  static const KeySchema schema("oedometer", join({docs(head_keys()), docs(grain_keys()), docs(tail_keys())}));
   return schema;
 }
 
@@ -170,20 +222,10 @@ OedometerCase read_oedometer_case(const std::string& path, const CaseOverrides& 
   c.file = path;
   toml::table root = parse_case_file(path, &c.text, overrides);
   CheckedTable top(root, path, "", &oedometer_case_keys());
-  c.name = top.string("name", fs::path(path).stem().string());
-  toml::table empty;
-  auto section = [&](const char* key) {
-    auto t = top.table(key);
-    return t ? *t : CheckedTable(empty, path, key, &oedometer_case_keys());
-  };
+  read_keys(top, head_keys(), c);
 
-  CheckedTable box = section("box");
-  c.side = box.number("side", positive(), 16e-3);
-  c.side_wall_friction = box.number("side_wall_friction", non_negative(), 0.0);
-  c.base_friction = box.number("base_friction", non_negative(), 0.0);
-  c.top_friction = box.number("top_friction", non_negative(), 0.0);
-  c.wall_contact = box.string("wall_contact", "rigid_hertz", {"rigid_hertz", "pfc3d_3_1"}) == "rigid_hertz" ? WallLaw::kRigidHertz
-                                                                                                          : WallLaw::kPfc31;
+  CheckedTable box = top.section("box");
+  read_keys(box, head_keys(), c);
   box.finish();
 
   read_micrograin_tables(top, c.material, c.bond);
@@ -192,7 +234,7 @@ OedometerCase read_oedometer_case(const std::string& path, const CaseOverrides& 
   for (CheckedTable& gt : top.array_of_tables("grain")) {
     OedometerGrainKind k;
     read_grain_kind(gt, path, k.file, k.grain, k.diameter);
-    k.count = gt.integer("count", 1, 100000);
+    read_keys(gt, grain_keys(), k);
     if (auto vt = gt.table("bond_variation")) {
       k.variation = read_bond_variation(*vt);
       vt->finish();
@@ -205,20 +247,12 @@ OedometerCase read_oedometer_case(const std::string& path, const CaseOverrides& 
   }
   if (c.grains.empty()) top.fail("", "no [[grain]] entries (at least one kind of grain with path and count)");
 
-  CheckedTable sed = section("sedimentation");
-  c.gravity = sed.number("gravity", positive(), 9.81);
-  c.sedimentation_local_damping = sed.number("local_damping", left_closed(0.0, 1.0), 0.7);
-  c.sedimentation_damping_ratio = sed.number("damping_ratio", closed(0.0, 1.0), 0.9);
-  c.equilibrium_ratio = sed.number("equilibrium_ratio", open(0.0, 1.0), 1e-4);
-  c.confirm_steps = sed.integer("confirm_steps", 0, 1'000'000'000, 2000);
-  c.check_interval = sed.integer("check_interval", 1, 1'000'000'000, 200);
-  c.sedimentation_max_time = sed.number("max_time", positive(), 2.0);
-  if (const toml::node* n = sed.raw("time_step"); n && !(n->is_string() && *n->value<std::string>() == "auto"))
-    c.sedimentation_time_step = sed.number("time_step", positive());
+  CheckedTable sed = top.section("sedimentation");
+  read_keys(sed, tail_keys(), c);
   sed.finish();
 
   if (auto tu = top.table("top_up")) {
-    c.top_up_count = tu->integer("count", 0, 100000, 0);
+    read_keys(*tu, tail_keys(), c);
     if (c.top_up_count > 0 || tu->has("path")) {
       read_grain_kind(*tu, path, c.top_up_file, c.top_up_grain, c.top_up_diameter);
       check_fits_the_box(*tu, c.top_up_grain, c.side);
@@ -232,39 +266,16 @@ OedometerCase read_oedometer_case(const std::string& path, const CaseOverrides& 
   }
   check_memory_estimate(path, micrograins, kBytesPerParticle, "micrograins");
 
-  CheckedTable cp = section("compression");
-  c.platen_velocity = cp.number("platen_velocity", positive(), 8e-3);
-  c.loading_time = cp.number("loading_time", positive(), 0.02);
-  c.rest_time = cp.number("rest_time", non_negative(), 0.002);
-  c.final_height_ratio = cp.number("final_height_ratio", open(0.0, 1.0), 0.375);
-  c.compression_local_damping = cp.number("local_damping", left_closed(0.0, 1.0), 0.7);
-  c.compression_damping_ratio = cp.number("damping_ratio", closed(0.0, 1.0), 0.0);
-  bool automatic = false;
-  if (const toml::node* n = cp.raw("time_step"); n && n->is_string() && *n->value<std::string>() == "auto") {
-    automatic = true;
-    c.time_step = 0.0;
-  } else {
-    c.time_step = cp.number("time_step", positive(), 1e-6);
-  }
-  c.inertia_scaling = cp.boolean("inertia_scaling", !automatic);
-  if (automatic && c.inertia_scaling) cp.fail("inertia_scaling", "needs a fixed time_step (with \"auto\" nothing is scaled)");
-  c.scaling_safety = cp.number("scaling_safety", right_closed(0.0, 1.0), 0.5);
-  c.scaling_interval = cp.integer("scaling_interval", 1, 1'000'000'000, 100);
-  c.max_load_steps = cp.integer("max_load_steps", 1, 100000, 1000);
+  CheckedTable cp = top.section("compression");
+  read_keys(cp, tail_keys(), c);
   cp.finish();
 
-  auto st = top.table("series");
-  if (!st) top.fail("", "missing required table [series] (seed)");
-  c.seed = static_cast<std::uint64_t>(st->integer("seed", 0, (1L << 62)));
-  st->finish();
+  CheckedTable st = top.section("series", "missing required table [series] (seed)");
+  read_keys(st, tail_keys(), c);
+  st.finish();
 
-  CheckedTable out = section("output");
-  c.output_directory = out.string("directory", "results/" + c.name);
-  if (c.output_directory.empty()) out.fail("directory", "must not be empty");
-  c.record_interval = out.integer("record_interval", 1, 1'000'000'000, 1000);
-  c.checkpoint_minutes = out.number("checkpoint_minutes", non_negative(), 10.0);
-  c.vtp_every = out.integer("vtp_every", 0, 100000, 10);
-  c.plots = out.boolean("plots", true);
+  CheckedTable out = top.section("output");
+  read_keys(out, tail_keys(), c);
   out.finish();
   top.finish();
   check_run_length(c);

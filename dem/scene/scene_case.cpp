@@ -23,7 +23,7 @@ namespace {
 Material read_material(CheckedTable& t, const ContactModel& model) {
   Material m;
   m.name = t.string("name");
-  read_elastic_material(t, m, 0.0);
+  read_elastic_material(t, m, "0");
   const bool has_ratio = t.has("damping_ratio"), has_e = t.has("restitution");
   if (has_ratio && has_e) t.fail("restitution", "give either damping_ratio or restitution, not both");
   if ((has_ratio || has_e) && model.damping == DampingLaw::kNone)
@@ -119,7 +119,7 @@ const KeySchema& scene_case_keys() {
   static const KeySchema schema("scene", join({
     {{"name", "string", "file stem", "", "case name; default output folder `results/<name>`"},
      {"simulation.duration", "number", "required", "(0, inf)", "simulated time [s]"}},
-    time_step_keys("simulation.", "`time_step_safety` × critical estimate, re-estimated every `time_step_check_interval` steps"),
+    docs(time_step_keys("simulation.", "`time_step_safety` × critical estimate, re-estimated every `time_step_check_interval` steps")),
     {{"simulation.time_step_check_interval", "integer", "1000", "[1, 1e9]", "steps between re-estimates of the critical time step"},
      {"simulation.gravity", "[3 numbers]", "[0, 0, -9.81]", "finite", "gravitational acceleration [m/s²]"},
      {"simulation.local_damping", "number", "0", "[0, 1)", "Cundall local damping α per degree of freedom (PFC default for quasi-static work: 0.7)"},
@@ -135,7 +135,7 @@ const KeySchema& scene_case_keys() {
      {"contact.wall_torque_arm", "string", "\"contact_point\"", "\"contact_point\", \"radius\"", "lever arm of a ball-wall force: the distance to the wall plane R − U (the force acts at the contact point), or R (rigid-body impact theory)"},
      {"contact.ball_torque_arm", "string", "\"contact_point\"", "\"contact_point\", \"radius\"", "lever arm of a ball-ball force about each centre: the distance to the middle of the overlap R − U/2, or R (rigid-body impact theory)"},
      {"material[].name", "string", "required", "unique", "referenced by particles"}},
-    elastic_material_keys("material[].", "0", "ball-ball Coulomb μ (a pair uses the smaller of its two)"),
+    docs(elastic_material_keys("material[].", "0", "ball-ball Coulomb μ (a pair uses the smaller of its two)")),
     {{"material[].damping_ratio", "number", "0", "[0, 1]", "viscous damping β, fraction of critical (needs `contact.damping = \"viscous\"`)"},
      {"material[].restitution", "number", "—", "(0, 1]", "alternative to `damping_ratio`: coefficient of restitution e, mapped exactly to β for the chosen normal law"},
      {"material[].normal_stiffness", "number", "required for `normal = \"linear\"`", "(0, inf)", "ball's normal spring [N/m] (pairs: springs in series; walls: the ball's)"},
@@ -160,7 +160,7 @@ const KeySchema& scene_case_keys() {
      {"grain[].path", "string", "required", "a grain file", "relative to the case file's folder"},
      {"grain[].offset", "[3 numbers]", "[0, 0, 0]", "finite", "added to every micrograin centre [m]"},
      {"grain[].clump", "bool", "false", "", "make the grain one rigid clump (its bonds carry no force until released)"}},
-    bond_property_keys("grain[].bond."),
+    docs(bond_property_keys("grain[].bond.")),
     {{"wall[].name", "string", "`wall<i>`", "unique", "rigid plane"},
      {"wall[].point", "[3 numbers]", "required", "finite", "a point of the plane (centre of a finite wall) [m]"},
      {"wall[].normal", "[3 numbers]", "required", "non-zero", "points towards the particles"},

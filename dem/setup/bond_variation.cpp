@@ -11,30 +11,28 @@ std::uint64_t splitmix64(std::uint64_t x) {
   return x ^ (x >> 31);
 }
 
+Keys<BondVariation> bond_variation_keys(const std::string& p) {
+  using V = BondVariation;
+  return {
+      number(p + "strength_scale", &V::strength_scale, positive(), "1", "§3.4.3: all bond strengths × this (report: 2 or 0.5)"),
+      number(p + "stiffness_scale", &V::stiffness_scale, positive(), "1", "§3.4.3: all bond stiffnesses × this (report: 4 or 0.25)"),
+      number(p + "depleted_fraction", &V::depleted_fraction, left_closed(0.0, 1.0), "0", "§3.4.2: fraction of bonds whose strength is set to 1%"),
+      flag(p + "deplete_stiffness", &V::deplete_stiffness, "false", "deplete the stiffness too (series B of report Table 5)",
+           "needs depleted_fraction > 0"),
+      flag(p + "randomize_after_depletion", &V::randomize_after_depletion, "false", "the other bonds uniform in ±0.5 mean",
+           "needs depleted_fraction > 0; not with strength_cv"),
+      number(p + "strength_cv", &V::strength_cv, closed(0.0, 5.0), "0", "§3.4.1: normal distribution, coefficient of variation v, cut at 0.05 mean"),
+  };
+}
+
 BondVariation read_bond_variation(CheckedTable& vt) {
   BondVariation v;
-  v.strength_scale = vt.number("strength_scale", positive(), 1.0);
-  v.stiffness_scale = vt.number("stiffness_scale", positive(), 1.0);
-  v.depleted_fraction = vt.number("depleted_fraction", left_closed(0.0, 1.0), 0.0);
-  v.deplete_stiffness = vt.boolean("deplete_stiffness", false);
-  v.randomize_after_depletion = vt.boolean("randomize_after_depletion", false);
-  v.strength_cv = vt.number("strength_cv", closed(0.0, 5.0), 0.0);
+  read_keys(vt, bond_variation_keys(KeySchema::normalize(vt.path()) + "."), v);
   if (v.randomize_after_depletion && v.strength_cv > 0)
     vt.fail("strength_cv", "give either randomize_after_depletion or strength_cv, not both");
   if ((v.deplete_stiffness || v.randomize_after_depletion) && v.depleted_fraction == 0.0)
     vt.fail("depleted_fraction", "deplete_stiffness / randomize_after_depletion need depleted_fraction > 0");
   return v;
-}
-
-std::vector<KeyDoc> bond_variation_keys(const std::string& p) {
-  return {
-      {p + "strength_scale", "number", "1", "(0, inf)", "§3.4.3: all bond strengths × this (report: 2 or 0.5)"},
-      {p + "stiffness_scale", "number", "1", "(0, inf)", "§3.4.3: all bond stiffnesses × this (report: 4 or 0.25)"},
-      {p + "depleted_fraction", "number", "0", "[0, 1)", "§3.4.2: fraction of bonds whose strength is set to 1%"},
-      {p + "deplete_stiffness", "bool", "false", "needs depleted_fraction > 0", "deplete the stiffness too (series B of report Table 5)"},
-      {p + "randomize_after_depletion", "bool", "false", "needs depleted_fraction > 0; not with strength_cv", "the other bonds uniform in ±0.5 mean"},
-      {p + "strength_cv", "number", "0", "[0, 5]", "§3.4.1: normal distribution, coefficient of variation v, cut at 0.05 mean"},
-  };
 }
 
 long apply_bond_variation(BondStore& bonds, const BondVariation& bv, std::uint64_t seed) {

@@ -10,6 +10,7 @@
 #include "bonds/bond_store.hpp"
 #include "io/checked_table.hpp"
 #include "io/key_docs.hpp"
+#include "io/key_table.hpp"
 
 namespace crushlab {
 
@@ -21,9 +22,10 @@ struct BondVariation {
   double strength_cv = 0.0;                            // §3.4.1: normal, cut at 0.05 mean
 };
 
-// Reads the keys of one [bond_variation] table (all optional) and checks their combination.
+// The keys of one [bond_variation] table (all optional), under `prefix`.
+Keys<BondVariation> bond_variation_keys(const std::string& prefix);
+// Reads them from `t` and checks their combination.
 BondVariation read_bond_variation(CheckedTable& t);
-std::vector<KeyDoc> bond_variation_keys(const std::string& prefix);
 
 // Applies the variation to every bond of `bonds` (random choices from `seed`); returns the
 // number of depleted bonds.

@@ -2,48 +2,46 @@
 
 namespace crushlab {
 
-void read_elastic_material(CheckedTable& t, Material& m, std::optional<double> default_friction) {
-  m.young_modulus = t.number("young_modulus", positive());
-  m.poisson_ratio = t.number("poisson_ratio", open(-1.0, 0.5));
-  m.density = t.number("density", positive());
-  m.friction = t.number("friction", non_negative(), default_friction);
+Keys<Material> elastic_material_keys(const std::string& p, const std::string& friction_default,
+                                     const std::string& friction_meaning) {
+  using M = Material;
+  return {
+      number(p + "young_modulus", &M::young_modulus, positive(), "required", "Young's modulus E [Pa] (report Table 3: 90e9)"),
+      number(p + "poisson_ratio", &M::poisson_ratio, open(-1.0, 0.5), "required", "Poisson's ratio ν (report: 0.08)"),
+      number(p + "density", &M::density, positive(), "required", "ρ [kg/m³] (report: 2650)"),
+      number(p + "friction", &M::friction, non_negative(), friction_default, friction_meaning),
+  };
 }
 
-std::vector<KeyDoc> elastic_material_keys(const std::string& prefix, const std::string& friction_default,
-                                          const std::string& friction_meaning) {
+void read_elastic_material(CheckedTable& t, Material& m, const std::string& friction_default) {
+  read_keys(t, elastic_material_keys(KeySchema::normalize(t.path()) + ".", friction_default, ""), m);
+}
+
+Keys<BondProperties> bond_property_keys(const std::string& p) {
+  using B = BondProperties;
   return {
-      {prefix + "young_modulus", "number", "required", "(0, inf)", "Young's modulus E [Pa] (report Table 3: 90e9)"},
-      {prefix + "poisson_ratio", "number", "required", "(-1, 0.5)", "Poisson's ratio ν (report: 0.08)"},
-      {prefix + "density", "number", "required", "(0, inf)", "ρ [kg/m³] (report: 2650)"},
-      {prefix + "friction", "number", friction_default, "[0, inf)", friction_meaning},
+      number(p + "radius_multiplier", &B::radius_multiplier, right_closed(0.0, 1.0), "0.5",
+             "α_rad: bond radius = α_rad min(R_A, R_B) (report: 0.5)"),
+      number(p + "normal_stiffness", &B::normal_stiffness, positive(), "required",
+             "k̄ⁿ per unit area [Pa/m] (report: 475 GPa/mm = 4.75e14)"),
+      number_or(p + "shear_stiffness", &B::shear_stiffness, positive(), &B::normal_stiffness, "= normal_stiffness",
+                "k̄ˢ per unit area [Pa/m]"),
+      number(p + "tensile_strength", &B::tensile_strength, positive(), "required", "σ̄_c [Pa] (report: 465e6)"),
+      number_or(p + "shear_strength", &B::shear_strength, positive(), &B::tensile_strength, "= tensile_strength", "τ̄_c [Pa]"),
   };
 }
 
 BondProperties read_bond_properties(CheckedTable& t) {
   BondProperties b;
-  b.radius_multiplier = t.number("radius_multiplier", right_closed(0.0, 1.0), 0.5);
-  b.normal_stiffness = t.number("normal_stiffness", positive());
-  b.shear_stiffness = t.number("shear_stiffness", positive(), b.normal_stiffness);
-  b.tensile_strength = t.number("tensile_strength", positive());
-  b.shear_strength = t.number("shear_strength", positive(), b.tensile_strength);
+  read_keys(t, bond_property_keys(KeySchema::normalize(t.path()) + "."), b);
   return b;
-}
-
-std::vector<KeyDoc> bond_property_keys(const std::string& prefix) {
-  return {
-      {prefix + "radius_multiplier", "number", "0.5", "(0, 1]", "α_rad: bond radius = α_rad min(R_A, R_B) (report: 0.5)"},
-      {prefix + "normal_stiffness", "number", "required", "(0, inf)", "k̄ⁿ per unit area [Pa/m] (report: 475 GPa/mm = 4.75e14)"},
-      {prefix + "shear_stiffness", "number", "= normal_stiffness", "(0, inf)", "k̄ˢ per unit area [Pa/m]"},
-      {prefix + "tensile_strength", "number", "required", "(0, inf)", "σ̄_c [Pa] (report: 465e6)"},
-      {prefix + "shear_strength", "number", "= tensile_strength", "(0, inf)", "τ̄_c [Pa]"},
-  };
 }
 
 void read_micrograin_tables(CheckedTable& top, Material& material, BondProperties& bond) {
   auto mt = top.table("material");
   if (!mt) top.fail("", "missing required table [material] (micrograins, report Table 3)");
   material.name = "micrograin";
-  read_elastic_material(*mt, material, std::nullopt);
+  read_elastic_material(*mt, material, "required");
   mt->finish();
   auto bt = top.table("bond");
   if (!bt) top.fail("", "missing required table [bond] (parallel bonds, report Table 3)");
@@ -62,27 +60,29 @@ void read_output_table(CheckedTable& top, const std::string& name, std::string& 
   }
 }
 
-TimeStepPolicy read_time_step_policy(CheckedTable& t) {
-  TimeStepPolicy p;
-  if (const toml::node* n = t.raw("time_step"); n && !(n->is_string() && *n->value<std::string>() == "auto")) {
-    p.automatic = false;
-    p.fixed = t.number("time_step", positive());
-  }
-  p.safety = t.number("time_step_safety", right_closed(0.0, 1.0), 0.8);
-  p.force = t.boolean("force_time_step", false);
-  p.steps_per_impact = t.number("steps_per_impact", non_negative(), 50.0);
-  return p;
+Keys<TimeStepPolicy> time_step_keys(const std::string& p, const std::string& auto_meaning) {
+  using P = TimeStepPolicy;
+  return {
+      documented<P>({p + "time_step", "number or \"auto\"", "\"auto\"", "(0, inf)", "time step [s]; \"auto\": " + auto_meaning},
+                    [](CheckedTable& t, const std::string& k, P& x) {
+                      if (const toml::node* n = t.raw(k); n && !(n->is_string() && *n->value<std::string>() == "auto")) {
+                        x.automatic = false;
+                        x.fixed = t.number(k, positive());
+                      }
+                    }),
+      number(p + "time_step_safety", &P::safety, right_closed(0.0, 1.0), "0.8",
+             "auto mode: dt = min(safety x the block-Gershgorin stability bound 2/omega, min(safety, 0.5) x the Rayleigh step) (docs/physics.md §3)"),
+      flag(p + "force_time_step", &P::force, "false",
+           "accept a fixed time_step above the critical estimate (otherwise an error naming the limiting particle)"),
+      number(p + "steps_per_impact", &P::steps_per_impact, non_negative(), "50",
+             "\"auto\" also keeps the step below the estimated shortest collision duration (Hertz t_c = 2.868 (m*²/(R* E*² v))^(1/5) at the current largest speed) divided by this: an accuracy bound on top of the stability bound; 0 = stability only"),
+  };
 }
 
-std::vector<KeyDoc> time_step_keys(const std::string& prefix, const std::string& auto_meaning) {
-  return {
-      {prefix + "time_step", "number or \"auto\"", "\"auto\"", "(0, inf)", "time step [s]; \"auto\": " + auto_meaning},
-      {prefix + "time_step_safety", "number", "0.8", "(0, 1]", "auto mode: dt = min(safety x the block-Gershgorin stability bound 2/omega, min(safety, 0.5) x the Rayleigh step) (docs/physics.md §3)"},
-      {prefix + "force_time_step", "bool", "false", "",
-       "accept a fixed time_step above the critical estimate (otherwise an error naming the limiting particle)"},
-      {prefix + "steps_per_impact", "number", "50", "[0, inf)",
-       "\"auto\" also keeps the step below the estimated shortest collision duration (Hertz t_c = 2.868 (m*²/(R* E*² v))^(1/5) at the current largest speed) divided by this: an accuracy bound on top of the stability bound; 0 = stability only"},
-  };
+TimeStepPolicy read_time_step_policy(CheckedTable& t) {
+  TimeStepPolicy p;
+  read_keys(t, time_step_keys(KeySchema::normalize(t.path()) + ".", ""), p);
+  return p;
 }
 
 std::vector<KeyDoc> join(std::initializer_list<std::vector<KeyDoc>> parts) {
