@@ -4,52 +4,72 @@
 
 #include "io/case_error.hpp"
 #include "io/checked_table.hpp"
+#include "io/key_table.hpp"
+#include "setup/shared_keys.hpp"
 
 namespace crushlab {
 
 namespace fs = std::filesystem;
 
+namespace {
+using C = BridgeCase;
+
+// A path of the case, relative to the case file's folder.
+std::string relative_to_case(const CheckedTable& t, const std::string& p) {
+  return fs::path(p).is_relative() ? (fs::path(t.file()).parent_path() / p).string() : p;
+}
+
+// Every key of a bridge case, once: the reader below walks it and bridge_case_keys() documents it.
+const Keys<C>& bridge_keys() {
+  static const Keys<C> keys = {
+      name_key<C>(&C::name, "name; default output folder results/<name>"),
+      documented<C>({"dem.results", "string", "required", "a crushlab crush results folder", "the crushing series (results.h5 with the platen contacts of every test, summary.json), relative to the case file"},
+                    [](CheckedTable& t, const std::string& k, C& c) {
+                      c.dem_results = relative_to_case(t, t.string(k));
+                      if (!fs::is_directory(c.dem_results)) t.fail(k, c.dem_results + ": no such folder");
+                      if (!fs::exists(c.dem_results + "/results.h5") || !fs::exists(c.dem_results + "/summary.json"))
+                        t.fail(k, c.dem_results + ": not a crushlab crush results folder (results.h5 and summary.json expected)");
+                    }),
+      documented<C>({"material.calibration", "string", "-", "a crushlab calibrate uniaxial results folder", "E and ν of the bonded material from the uniaxial virtual test (its summary.json); or give young_modulus and poisson_ratio"}),
+      documented<C>({"material.young_modulus", "number", "-", "(0, inf)", "E of the continuum grain [Pa] (without material.calibration)"}),
+      documented<C>({"material.poisson_ratio", "number", "-", "(-1, 0.5)", "ν of the continuum grain (without material.calibration)"}),
+      documented<C>({"material.brazilian", "string", "-", "a crushlab calibrate Brazilian results folder", "σ_t of the bonded material, for the predicted crushing force F_pred = σ_t D² / c (only a disc that split gives one)"}),
+      documented<C>({"material.tension", "string", "-", "a crushlab calibrate direct tension results folder", "instead of material.brazilian: σ_t from the direct tension test"}),
+      one_of("load.at", &C::at, {"peak", "half_peak"}, "peak", "the platen contacts at the peak force, or at the record before it nearest half of it"),
+      one_of("load.profile", &C::profile, {"uniform", "hertz"}, "uniform", "pressure on each contact's cap: uniform, or Hertzian"),
+      number("load.radius_factor", &C::radius_factor, right_closed(0, 3), "1", "cap radius = this × the micrograin's radius (the footprint of the micrograin on the grain's surface)"),
+      integer("fem.fe_degree", &C::fe_degree, 1, 4, "3", "Q_p of the FEM"),
+      integer("fem.global_refinements", &C::global_refinements, 0, 4, "1", "uniform refinements of the FEM ball"),
+      integer("fem.local_refinements", &C::local_refinements, 0, 6, "0", "graded refinements toward every cap"),
+      number("fem.exclusion_distance", &C::exclusion_distance, left_closed(0, 1), "0.1", "× D: the largest principal tension away from the loads leaves out points closer than cap radius + this to a cap centre"),
+      integer("series.tests", &C::tests, 0, 100000, "0", "the first N valid tests (0: all)"),
+      integer("series.workers", &C::workers, 1, 64, "1", "FEM solves at a time (each one process)"),
+      documented<C>({"profile.crush_case", "string", "-", "the crushlab crush case of dem.results", "the series' case file (relative to this case): one test is replayed to its half-peak record for the DEM stress profile along the loading axis against the FEM one; without it, no profile"},
+                    [](CheckedTable& t, const std::string& k, C& c) {
+                      if (!t.has(k)) return;
+                      c.crush_case = relative_to_case(t, t.string(k));
+                      if (!fs::is_regular_file(c.crush_case)) t.fail(k, c.crush_case + ": no such file");
+                    }),
+      integer("profile.test", &C::profile_test, -1, 100000000, "-1", "the test replayed (-1: the valid test of the median peak force)", "-1 or a valid test's index"),
+      integer("profile.points", &C::profile_points, 3, 101, "11", "measurement spheres along the loading axis, evenly over |s| <= D/2 - their radius"),
+      number("profile.sphere_radius", &C::profile_sphere_radius, right_closed(0, 0.4), "1/6", "× D: radius of each measurement sphere"),
+      output_directory_key<C>(&C::output_directory, &C::name, "results/<name>", "results folder (never replaced without --overwrite)"),
+  };
+  return keys;
+}
+}  // namespace
+
 const KeySchema& bridge_case_keys() {
-  static const KeySchema schema("bridge", {
-    {"name", "string", "file stem", "", "name; default output folder results/<name>"},
-    {"dem.results", "string", "required", "a crushlab crush results folder", "the crushing series (results.h5 with the platen contacts of every test, summary.json), relative to the case file"},
-    {"material.calibration", "string", "-", "a crushlab calibrate uniaxial results folder", "E and ν of the bonded material from the uniaxial virtual test (its summary.json); or give young_modulus and poisson_ratio"},
-    {"material.young_modulus", "number", "-", "(0, inf)", "E of the continuum grain [Pa] (without material.calibration)"},
-    {"material.poisson_ratio", "number", "-", "(-1, 0.5)", "ν of the continuum grain (without material.calibration)"},
-    {"material.brazilian", "string", "-", "a crushlab calibrate Brazilian results folder", "σ_t of the bonded material, for the predicted crushing force F_pred = σ_t D² / c (only a disc that split gives one)"},
-    {"material.tension", "string", "-", "a crushlab calibrate direct tension results folder", "instead of material.brazilian: σ_t from the direct tension test"},
-    {"load.at", "string", "\"peak\"", "\"peak\", \"half_peak\"", "the platen contacts at the peak force, or at the record before it nearest half of it"},
-    {"load.profile", "string", "\"uniform\"", "\"uniform\", \"hertz\"", "pressure on each contact's cap: uniform, or Hertzian"},
-    {"load.radius_factor", "number", "1", "(0, 3]", "cap radius = this × the micrograin's radius (the footprint of the micrograin on the grain's surface)"},
-    {"fem.fe_degree", "integer", "3", "[1, 4]", "Q_p of the FEM"},
-    {"fem.global_refinements", "integer", "1", "[0, 4]", "uniform refinements of the FEM ball"},
-    {"fem.local_refinements", "integer", "0", "[0, 6]", "graded refinements toward every cap"},
-    {"fem.exclusion_distance", "number", "0.1", "[0, 1)", "× D: the largest principal tension away from the loads leaves out points closer than cap radius + this to a cap centre"},
-    {"series.tests", "integer", "0", "[0, 100000]", "the first N valid tests (0: all)"},
-    {"series.workers", "integer", "1", "[1, 64]", "FEM solves at a time (each one process)"},
-    {"profile.crush_case", "string", "-", "the crushlab crush case of dem.results", "the series' case file (relative to this case): one test is replayed to its half-peak record for the DEM stress profile along the loading axis against the FEM one; without it, no profile"},
-    {"profile.test", "integer", "-1", "-1 or a valid test's index", "the test replayed (-1: the valid test of the median peak force)"},
-    {"profile.points", "integer", "11", "[3, 101]", "measurement spheres along the loading axis, evenly over |s| <= D/2 - their radius"},
-    {"profile.sphere_radius", "number", "1/6", "(0, 0.4]", "× D: radius of each measurement sphere"},
-    {"output.directory", "string", "results/<name>", "not empty", "results folder (never replaced without --overwrite)"},
-  });
+  static const KeySchema schema("bridge", docs(bridge_keys()));
   return schema;
 }
 
 BridgeCase read_bridge_case(const std::string& path, const CaseOverrides& overrides) {
   BridgeCase c;
-  c.file = path;
-  toml::table root = parse_case_file(path, &c.text, overrides);
-  CheckedTable top(root, path, "", &bridge_case_keys());
-  c.name = top.string("name", fs::path(path).stem().string());
-  auto rel = [&](const std::string& p) { return fs::path(p).is_relative() ? (fs::path(path).parent_path() / p).string() : p; };
-  auto dt = top.table("dem");
-  if (!dt) top.fail("", "missing required table [dem] (results = \"<crush results folder>\")");
-  c.dem_results = rel(dt->string("results"));
-  if (!fs::is_directory(c.dem_results)) dt->fail("results", c.dem_results + ": no such folder");
-  if (!fs::exists(c.dem_results + "/results.h5") || !fs::exists(c.dem_results + "/summary.json"))
-    dt->fail("results", c.dem_results + ": not a crushlab crush results folder (results.h5 and summary.json expected)");
-  dt->finish();
+  CaseFile<BridgeCase> f(c, path, bridge_case_keys(), bridge_keys(), overrides);
+  CheckedTable& top = f.top;
+  read_table(top, "dem", bridge_keys(), c, "missing required table [dem] (results = \"<crush results folder>\")");
+  auto rel = [&](const std::string& p) { return relative_to_case(top, p); };
   auto mt = top.table("material");
   if (!mt) top.fail("", "missing required table [material] (calibration, or young_modulus and poisson_ratio)");
   if (mt->has("calibration")) {
@@ -71,40 +91,7 @@ BridgeCase read_bridge_case(const std::string& path, const CaseOverrides& overri
     if (!fs::exists(c.brazilian + "/summary.json")) mt->fail("brazilian", c.brazilian + "/summary.json: missing (a crushlab calibrate results folder)");
   }
   mt->finish();
-  if (auto lt = top.table("load")) {
-    c.at = lt->string("at", "peak", {"peak", "half_peak"});
-    c.profile = lt->string("profile", "uniform", {"uniform", "hertz"});
-    c.radius_factor = lt->number("radius_factor", right_closed(0, 3), 1.0);
-    lt->finish();
-  }
-  if (auto ft = top.table("fem")) {
-    c.fe_degree = ft->integer("fe_degree", 1, 4, 3);
-    c.global_refinements = ft->integer("global_refinements", 0, 4, 1);
-    c.local_refinements = ft->integer("local_refinements", 0, 6, 0);
-    c.exclusion_distance = ft->number("exclusion_distance", left_closed(0, 1), 0.1);
-    ft->finish();
-  }
-  if (auto st = top.table("series")) {
-    c.tests = st->integer("tests", 0, 100000, 0);
-    c.workers = st->integer("workers", 1, 64, 1);
-    st->finish();
-  }
-  if (auto pt = top.table("profile")) {
-    if (pt->has("crush_case")) {
-      c.crush_case = rel(pt->string("crush_case"));
-      if (!fs::is_regular_file(c.crush_case)) pt->fail("crush_case", c.crush_case + ": no such file");
-    }
-    c.profile_test = pt->integer("test", -1, 100000000, -1);
-    c.profile_points = pt->integer("points", 3, 101, 11);
-    c.profile_sphere_radius = pt->number("sphere_radius", right_closed(0, 0.4), 1.0 / 6);
-    pt->finish();
-  }
-  c.output_directory = "results/" + c.name;
-  if (auto ot = top.table("output")) {
-    c.output_directory = ot->string("directory", c.output_directory);
-    if (c.output_directory.empty()) ot->fail("directory", "must not be empty");
-    ot->finish();
-  }
+  for (const char* section : {"load", "fem", "series", "profile", "output"}) read_table(top, section, bridge_keys(), c);
   top.finish();
   return c;
 }

@@ -17,7 +17,7 @@ const Keys<CrushCase>& crush_keys() {
   using C = CrushCase;
   using T = CrushTestSpec;
   static const Keys<C> keys = concat<C>({
-      {documented<C>({"name", "string", "file stem", "", "series name; default output folder results/<name>"}),
+      {name_key<C>(&C::name, "series name; default output folder results/<name>"),
        documented<C>({"grain.path", "string", "required", "a grain file",
                       "macrograin from `crushlab generate` (relative to the case file; its `diameter_m` is D_macro)"})},
       nest(&C::test, concat<T>({
@@ -67,10 +67,8 @@ const KeySchema& crush_case_keys() {
 
 CrushCase read_crush_case(const std::string& path, const CaseOverrides& overrides) {
   CrushCase c;
-  c.file = path;
-  toml::table root = parse_case_file(path, &c.text, overrides);
-  CheckedTable top(root, path, "", &crush_case_keys());
-  c.name = top.string("name", std::filesystem::path(path).stem().string());
+  CaseFile<CrushCase> f(c, path, crush_case_keys(), crush_keys(), overrides);
+  CheckedTable& top = f.top;
   CrushTestSpec& t = c.test;
 
   // [grain]
@@ -97,10 +95,7 @@ CrushCase read_crush_case(const std::string& path, const CaseOverrides& override
     t.variation = read_bond_variation(*vt);
     vt->finish();
   }
-  CheckedTable dt = top.section("drop");
-  read_keys(dt, crush_keys(), c);
-  dt.finish();
-
+  read_table(top, "drop", crush_keys(), c);
   CheckedTable ct = top.section("compression", "missing required table [compression] (platen_velocity, max_strain)");
   read_keys(ct, crush_keys(), c);
   if (t.sample_strain > t.max_strain / 10)
@@ -108,16 +103,10 @@ CrushCase read_crush_case(const std::string& path, const CaseOverrides& override
   if (t.sample_strain < t.max_strain / 1e6)
     ct.fail("sample_strain", "must be at least max_strain / 1e6 (a record of more than a million samples per test)");
   ct.finish();
-
-  CheckedTable vt = top.section("validity");
-  read_keys(vt, crush_keys(), c);
-  vt.finish();
+  read_table(top, "validity", crush_keys(), c);
   if (t.stop_below_peak > 0 && t.stop_below_peak > 1.0 - t.min_drop)
     top.fail("compression.stop_below_peak", "must not exceed 1 - validity.min_drop (the drop must be seen)");
-
-  CheckedTable st = top.section("series", "missing required table [series] (tests, seed)");
-  read_keys(st, crush_keys(), c);
-  st.finish();
+  read_table(top, "series", crush_keys(), c, "missing required table [series] (tests, seed)");
 
   read_output_table(top, c.name, c.output_directory, c.plots);  // [output] (optional)
   top.finish();

@@ -127,4 +127,30 @@ void read_keys(CheckedTable& t, const Keys<T>& keys, T& x) {
     }
 }
 
+// read_keys() on the sub-table `key` of `top` (an empty one when absent, so that every key takes its
+// default; with `missing` given the table is required and its absence that failure), then finish().
+template <class T>
+void read_table(CheckedTable& top, const std::string& key, const Keys<T>& keys, T& x, const std::string& missing = "") {
+  CheckedTable t = top.section(key, missing);
+  read_keys(t, keys, x);
+  t.finish();
+}
+
+// A case file opened for its reader: the table as read (overrides applied, c.text the case text as
+// run, c.file its path) and its checked top level, whose own keys (`name`, ...) are read into c.
+template <class T>
+class CaseFile {
+  toml::table root_;
+
+ public:
+  CheckedTable top;
+  CaseFile(T& c, const std::string& path, const KeySchema& schema, const Keys<T>& keys, const CaseOverrides& overrides)
+      : root_(parse_case_file(path, &c.text, overrides)), top(root_, path, "", &schema) {
+    c.file = path;
+    read_keys(top, keys, c);
+  }
+  CaseFile(const CaseFile&) = delete;
+  CaseFile& operator=(const CaseFile&) = delete;
+};
+
 }  // namespace crushlab

@@ -219,14 +219,10 @@ void check_run_length(const OedometerCase& c) {
 
 OedometerCase read_oedometer_case(const std::string& path, const CaseOverrides& overrides) {
   OedometerCase c;
-  c.file = path;
-  toml::table root = parse_case_file(path, &c.text, overrides);
-  CheckedTable top(root, path, "", &oedometer_case_keys());
-  read_keys(top, head_keys(), c);
+  CaseFile<OedometerCase> f(c, path, oedometer_case_keys(), head_keys(), overrides);
+  CheckedTable& top = f.top;
 
-  CheckedTable box = top.section("box");
-  read_keys(box, head_keys(), c);
-  box.finish();
+  read_table(top, "box", head_keys(), c);
 
   read_micrograin_tables(top, c.material, c.bond);
 
@@ -247,9 +243,7 @@ OedometerCase read_oedometer_case(const std::string& path, const CaseOverrides& 
   }
   if (c.grains.empty()) top.fail("", "no [[grain]] entries (at least one kind of grain with path and count)");
 
-  CheckedTable sed = top.section("sedimentation");
-  read_keys(sed, tail_keys(), c);
-  sed.finish();
+  read_table(top, "sedimentation", tail_keys(), c);
 
   if (auto tu = top.table("top_up")) {
     read_keys(*tu, tail_keys(), c);
@@ -266,17 +260,9 @@ OedometerCase read_oedometer_case(const std::string& path, const CaseOverrides& 
   }
   check_memory_estimate(path, micrograins, kBytesPerParticle, "micrograins");
 
-  CheckedTable cp = top.section("compression");
-  read_keys(cp, tail_keys(), c);
-  cp.finish();
-
-  CheckedTable st = top.section("series", "missing required table [series] (seed)");
-  read_keys(st, tail_keys(), c);
-  st.finish();
-
-  CheckedTable out = top.section("output");
-  read_keys(out, tail_keys(), c);
-  out.finish();
+  read_table(top, "compression", tail_keys(), c);
+  read_table(top, "series", tail_keys(), c, "missing required table [series] (seed)");
+  read_table(top, "output", tail_keys(), c);
   top.finish();
   check_run_length(c);
   return c;

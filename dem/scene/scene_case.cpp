@@ -10,8 +10,10 @@
 #include <sstream>
 #include <utility>
 
+#include "contact/law_keywords.hpp"
 #include "contact/viscous_damping.hpp"
 #include "io/checked_table.hpp"
+#include "io/key_table.hpp"
 #include "io/grain_file.hpp"
 #include "io/packing_file.hpp"
 #include "io/record_reader.hpp"
@@ -115,26 +117,108 @@ void fill_box(CheckedTable& t, SceneCase& c, std::uint16_t mat, std::mt19937_64&
 
 }  // namespace
 
+namespace {
+using C = SceneCase;
+using M = ContactModel;
+using S = SimulationSettings;
+using O = OutputSpec;
+
+// The contact model's keys (the words from contact/law_keywords.hpp).
+Keys<M> contact_keys() {
+  return {
+      choice("contact.normal", &M::normal, normal_law_keywords(), "hertz", "normal law: Hertz (PFC3D 3.1 form) or linear spring"),
+      documented<M>({"contact.tangential", "string", "\"mindlin\" for Hertz, \"linear\" otherwise", quoted_words(words(tangential_law_keywords())),
+                     "incremental shear spring with Coulomb limit: Mindlin no-slip stiffness as in PFC3D 3.1 (stored shear force kept when the stiffness changes), the same with the stored shear force scaled by k_new/k_old on unloading (like LAMMPS `mindlin_rescale/force`; no energy created in load cycles), or a constant stiffness"},
+                    [](CheckedTable& t, const std::string& k, M& m) {
+                      const Keywords<TangentialLaw>& kw = tangential_law_keywords();
+                      m.tangential = value_of(kw, t.string(k, m.normal == NormalLaw::kHertz ? "mindlin" : "linear", words(kw)));
+                    }),
+      choice("contact.damping", &M::damping, damping_law_keywords(), "none", "viscous contact damping, normal and shear, fraction of critical per material"),
+      choice("contact.friction_limit", &M::friction_limit, friction_limit_keywords(), "elastic",
+             "Coulomb limit \\|F_s\\| <= μ F_n with F_n the elastic normal force (PFC3D 3.1, the report's model) or the total one, elastic + viscous (LAMMPS GRANULAR, textbook impact solutions; Chung & Ooi 2011)"),
+      choice("contact.wall_law", &M::wall_law, wall_law_keywords(), "rigid_hertz", std::string("ball-wall contact law: ") + kWallLawMeaning),
+      choice("contact.wall_torque_arm", &M::wall_torque_arm, torque_arm_keywords(), "contact_point",
+             "lever arm of a ball-wall force: the distance to the wall plane R − U (the force acts at the contact point), or R (rigid-body impact theory)"),
+      choice("contact.ball_torque_arm", &M::ball_torque_arm, torque_arm_keywords(), "contact_point",
+             "lever arm of a ball-ball force about each centre: the distance to the middle of the overlap R − U/2, or R (rigid-body impact theory)"),
+  };
+}
+
+// Every key of a scene case, once: the reader below walks the keys of [simulation], [contact] and
+// [output]; the keys of materials, particles, grains and walls are read by their own code.
+const Keys<C>& scene_keys() {
+  static const Keys<C> keys = concat<C>({
+      {name_key<C>(&C::name, "case name; default output folder `results/<name>`"),
+       number("simulation.duration", &C::duration, positive(), "required", "simulated time [s]")},
+      nest(&C::time_step, time_step_keys("simulation.", "`time_step_safety` × critical estimate, re-estimated every `time_step_check_interval` steps")),
+      {integer("simulation.time_step_check_interval", &C::time_step_check_interval, 1, 1'000'000'000, "1000", "steps between re-estimates of the critical time step")},
+      nest(&C::sim, nest(&Simulation::settings, Keys<S>{
+          vector3("simulation.gravity", &S::gravity, Vec3{0, 0, -9.81}, "[0, 0, -9.81]", "gravitational acceleration [m/s²]"),
+          number("simulation.local_damping", &S::local_damping, left_closed(0.0, 1.0), "0", "Cundall local damping α per degree of freedom (PFC default for quasi-static work: 0.7)"),
+          documented<S>({"simulation.skin", "number", "0.1 × largest radius", "(0, inf)", "Verlet skin of the neighbour list [m]"},
+                        [](CheckedTable& t, const std::string& k, S& x) { x.skin = t.has(k) ? t.number(k, positive()) : 0.0; }),  // 0: 0.1 r_max
+      })),
+      {documented<C>({"simulation.stop_at_equilibrium", "number", "off", "(0, 1]", "stop when max unbalanced / max contact force or mean unbalanced / mean contact force drops below it (report §4.1 uses 1e-4); checked at every output sample"},
+                     [](CheckedTable& t, const std::string& k, C& c) { c.stop_at_equilibrium = t.has(k) ? t.number(k, right_closed(0.0, 1.0)) : 0.0; }),
+       integer("simulation.seed", &C::seed, 0, 1L << 62, "1", "seed of every random choice in the case (e.g. `particle_fill`)"),
+       integer("simulation.threads", &C::threads, 0, 256, "0", "OpenMP threads; 0 = all cores. Results are bit-identical for any number")},
+      nest(&C::sim, nest(&Simulation::settings, nest(&S::model, contact_keys()))),
+  });
+  return keys;
+}
+
+// output.pairs: ball-ball pairs [i, j] of distinct particles, each once.
+void read_pairs(CheckedTable& ot, const std::string& k, C& c) {
+  const toml::node* n = ot.raw(k);
+  if (!n) return;
+  const toml::array* a = n->as_array();
+  if (!a) ot.fail(k, "expected an array of [i, j] particle index pairs");
+  for (const auto& e : *a) {
+    const toml::array* pr = e.as_array();
+    if (!pr || pr->size() != 2 || !(*pr)[0].is_integer() || !(*pr)[1].is_integer())
+      ot.fail(k, "expected an array of [i, j] particle index pairs");
+    const long i = *(*pr)[0].value<int64_t>(), j = *(*pr)[1].value<int64_t>();
+    const long n_p = static_cast<long>(c.sim.particles.size());
+    if (i < 0 || j < 0 || i >= n_p || j >= n_p || i == j)
+      ot.fail(k, "pair [" + std::to_string(i) + ", " + std::to_string(j) + "] must name two different particles in [0, " +
+                     std::to_string(n_p - 1) + "]");
+    for (const auto& [a, b] : c.output.pairs)
+      if ((long(a) == i && long(b) == j) || (long(a) == j && long(b) == i))
+        ot.fail(k, "pair [" + std::to_string(i) + ", " + std::to_string(j) + "] given twice");
+    c.output.pairs.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j)});
+  }
+}
+
+// [output]: results folder, sampling interval, recorded series and pairs.
+const Keys<C>& output_keys() {
+  static const Keys<C> keys = concat<C>({
+      {documented<C>({"output.directory", "string", "`results/<name>`", "not empty", "results folder; an existing one is never replaced unless `--overwrite`"},
+                     [](CheckedTable& t, const std::string& k, C& c) {
+                       c.output.directory = t.string(k, "results/" + c.name);
+                       if (c.output.directory.empty()) t.fail(k, "must not be empty");
+                     })},
+      nest(&C::output, Keys<O>{
+          integer("output.interval", &O::interval, 1, 1'000'000'000, "100", "steps between samples of the time series"),
+          flag("output.energy", &O::energy, "true", "record the energy series"),
+          flag("output.walls", &O::walls, "true", "record the wall series"),
+          flag("output.equilibrium", &O::equilibrium, "true", "record the equilibrium ratios"),
+      }),
+      {documented<C>({"output.pairs", "array of [i, j]", "[]", "distinct particle indices", "record normal force and overlap of these ball-ball pairs"}, read_pairs)},
+      nest(&C::output, Keys<O>{
+          integer("output.dump_interval", &O::dump_interval, 0, 1'000'000'000, "0", "steps between dumps (dumps/dump_NNNNNNNNN.h5: particles with id, position, velocity, spin, radius; ball-ball and ball-wall contacts with ids, contact point, normal and tangential force vectors, overlap, bonded flag); 0: none"),
+          integer("output.vtp_interval", &O::vtp_interval, 0, 1'000'000'000, "0", "steps between ParaView snapshots (particles_NNNNNNNNN.vtp, listed with their times in particles.pvd); 0: only the final state"),
+          number("output.checkpoint_minutes", &O::checkpoint_minutes, non_negative(), "10", "wall-clock minutes between checkpoints (<dir>.checkpoint/state.bin; a killed run continues with --resume, bit-identically); 0: none"),
+      }),
+  });
+  return keys;
+}
+
+}  // namespace
+
 const KeySchema& scene_case_keys() {
   static const KeySchema schema("scene", join({
-    {{"name", "string", "file stem", "", "case name; default output folder `results/<name>`"},
-     {"simulation.duration", "number", "required", "(0, inf)", "simulated time [s]"}},
-    docs(time_step_keys("simulation.", "`time_step_safety` × critical estimate, re-estimated every `time_step_check_interval` steps")),
-    {{"simulation.time_step_check_interval", "integer", "1000", "[1, 1e9]", "steps between re-estimates of the critical time step"},
-     {"simulation.gravity", "[3 numbers]", "[0, 0, -9.81]", "finite", "gravitational acceleration [m/s²]"},
-     {"simulation.local_damping", "number", "0", "[0, 1)", "Cundall local damping α per degree of freedom (PFC default for quasi-static work: 0.7)"},
-     {"simulation.skin", "number", "0.1 × largest radius", "(0, inf)", "Verlet skin of the neighbour list [m]"},
-     {"simulation.stop_at_equilibrium", "number", "off", "(0, 1]", "stop when max unbalanced / max contact force or mean unbalanced / mean contact force drops below it (report §4.1 uses 1e-4); checked at every output sample"},
-     {"simulation.seed", "integer", "1", "[0, 2^62]", "seed of every random choice in the case (e.g. `particle_fill`)"},
-     {"simulation.threads", "integer", "0", "[0, 256]", "OpenMP threads; 0 = all cores. Results are bit-identical for any number"},
-     {"contact.normal", "string", "\"hertz\"", "\"hertz\", \"linear\"", "normal law: Hertz (PFC3D 3.1 form) or linear spring"},
-     {"contact.tangential", "string", "\"mindlin\" for Hertz, \"linear\" otherwise", "\"mindlin\", \"mindlin_rescale\", \"linear\"", "incremental shear spring with Coulomb limit: Mindlin no-slip stiffness as in PFC3D 3.1 (stored shear force kept when the stiffness changes), the same with the stored shear force scaled by k_new/k_old on unloading (like LAMMPS `mindlin_rescale/force`; no energy created in load cycles), or a constant stiffness"},
-     {"contact.damping", "string", "\"none\"", "\"none\", \"viscous\"", "viscous contact damping, normal and shear, fraction of critical per material"},
-     {"contact.friction_limit", "string", "\"elastic\"", "\"elastic\", \"total\"", "Coulomb limit \\|F_s\\| <= μ F_n with F_n the elastic normal force (PFC3D 3.1, the report's model) or the total one, elastic + viscous (LAMMPS GRANULAR, textbook impact solutions; Chung & Ooi 2011)"},
-     {"contact.wall_law", "string", "\"rigid_hertz\"", "\"rigid_hertz\", \"pfc3d_3_1\"", "ball-wall contact law: the rigid plane F = 4/3 E/(1−ν²) √R U^(3/2) (textbook Hertz), or PFC3D 3.1's ball-ball law with the ball's properties and R̃ = R, F = 2G√(2R)/(3(1−ν)) U^(3/2) (report Eq. 8; 2.83x softer)"},
-     {"contact.wall_torque_arm", "string", "\"contact_point\"", "\"contact_point\", \"radius\"", "lever arm of a ball-wall force: the distance to the wall plane R − U (the force acts at the contact point), or R (rigid-body impact theory)"},
-     {"contact.ball_torque_arm", "string", "\"contact_point\"", "\"contact_point\", \"radius\"", "lever arm of a ball-ball force about each centre: the distance to the middle of the overlap R − U/2, or R (rigid-body impact theory)"},
-     {"material[].name", "string", "required", "unique", "referenced by particles"}},
+    docs(scene_keys()),
+    {     {"material[].name", "string", "required", "unique", "referenced by particles"}},
     docs(elastic_material_keys("material[].", "0", "ball-ball Coulomb μ (a pair uses the smaller of its two)")),
     {{"material[].damping_ratio", "number", "0", "[0, 1]", "viscous damping β, fraction of critical (needs `contact.damping = \"viscous\"`)"},
      {"material[].restitution", "number", "—", "(0, 1]", "alternative to `damping_ratio`: coefficient of restitution e, mapped exactly to β for the chosen normal law"},
@@ -167,66 +251,23 @@ const KeySchema& scene_case_keys() {
      {"wall[].velocity", "[3 numbers]", "[0, 0, 0]", "finite", "prescribed translational velocity [m/s]"},
      {"wall[].friction", "number", "0", "[0, inf)", "ball-wall Coulomb μ (the report's oedometer: 0)"},
      {"wall[].size", "[2 numbers]", "infinite", "(0, inf)", "finite rectangle: side lengths along `axis_u` and `normal × axis_u` [m]"},
-     {"wall[].axis_u", "[3 numbers]", "required with `size`", "not parallel to `normal`", "first in-plane axis"},
-     {"output.directory", "string", "`results/<name>`", "not empty", "results folder; an existing one is never replaced unless `--overwrite`"},
-     {"output.interval", "integer", "100", "[1, 1e9]", "steps between samples of the time series"},
-     {"output.energy", "bool", "true", "", "record the energy series"},
-     {"output.walls", "bool", "true", "", "record the wall series"},
-     {"output.equilibrium", "bool", "true", "", "record the equilibrium ratios"},
-     {"output.pairs", "array of [i, j]", "[]", "distinct particle indices", "record normal force and overlap of these ball-ball pairs"},
-     {"output.dump_interval", "integer", "0", "[0, 1e9]", "steps between dumps (dumps/dump_NNNNNNNNN.h5: particles with id, position, velocity, spin, radius; ball-ball and ball-wall contacts with ids, contact point, normal and tangential force vectors, overlap, bonded flag); 0: none"},
-     {"output.vtp_interval", "integer", "0", "[0, 1e9]", "steps between ParaView snapshots (particles_NNNNNNNNN.vtp, listed with their times in particles.pvd); 0: only the final state"},
-     {"output.checkpoint_minutes", "number", "10", "[0, inf)", "wall-clock minutes between checkpoints (<dir>.checkpoint/state.bin; a killed run continues with --resume, bit-identically); 0: none"}},
+     {"wall[].axis_u", "[3 numbers]", "required with `size`", "not parallel to `normal`", "first in-plane axis"}},
+    docs(output_keys()),
   }));
   return schema;
 }
 
 namespace {
 
-// [contact]: the composed contact law.
-void read_contact_model(CheckedTable& top, ContactModel& model) {
-  if (auto ct = top.table("contact")) {
-    const std::string n = ct->string("normal", "hertz", {"hertz", "linear"});
-    const std::string t =
-        ct->string("tangential", n == "hertz" ? "mindlin" : "linear", {"mindlin", "mindlin_rescale", "linear"});
-    const std::string d = ct->string("damping", "none", {"none", "viscous"});
-    model.normal = n == "hertz" ? NormalLaw::kHertz : NormalLaw::kLinear;
-    model.tangential = t == "mindlin"           ? TangentialLaw::kMindlin
-                       : t == "mindlin_rescale" ? TangentialLaw::kMindlinRescale
-                                                : TangentialLaw::kLinear;
-    model.damping = d == "none" ? DampingLaw::kNone : DampingLaw::kViscous;
-    const std::string fl = ct->string("friction_limit", "elastic", {"elastic", "total"});
-    model.friction_limit = fl == "elastic" ? FrictionLimit::kElastic : FrictionLimit::kTotal;
-    model.wall_law = ct->string("wall_law", "rigid_hertz", {"rigid_hertz", "pfc3d_3_1"}) == "rigid_hertz" ? WallLaw::kRigidHertz
-                                                                                                          : WallLaw::kPfc31;
-    for (auto [key, arm] : {std::pair{"wall_torque_arm", &model.wall_torque_arm}, std::pair{"ball_torque_arm", &model.ball_torque_arm}})
-      *arm = ct->string(key, "contact_point", {"contact_point", "radius"}) == "contact_point" ? TorqueArm::kContactPoint : TorqueArm::kRadius;
-    ct->finish();
-  }
-
-}
-
 // [simulation]: duration, time step, gravity, damping, skin, stop criterion, seed, threads.
 void read_simulation(CheckedTable& top, SceneCase& c) {
-  auto st = top.table("simulation");
-  if (!st) top.fail("", "missing required table [simulation]");
-  c.duration = st->number("duration", positive());
-  c.time_step = read_time_step_policy(*st);
+  CheckedTable st = top.section("simulation", "missing required table [simulation]");
+  read_keys(st, scene_keys(), c);
   if (!c.time_step.automatic) c.sim.settings.time_step = c.time_step.fixed;
   if (!c.time_step.automatic && c.time_step.fixed > c.duration)
-    st->fail("time_step", "the time step " + exact_number(c.time_step.fixed) + " s is longer than simulation.duration = " +
-                              exact_number(c.duration) + " s (allowed: (0, duration])");
-  c.time_step_check_interval = st->integer("time_step_check_interval", 1, 1'000'000'000, 1000);
-  c.sim.settings.gravity = st->vec3("gravity", Vec3{0, 0, -9.81});
-  c.sim.settings.local_damping = st->number("local_damping", left_closed(0.0, 1.0), 0.0);
-  // Optional keys without a default value: absent means "engine default" / "off".
-  c.sim.settings.skin = st->has("skin") ? st->number("skin", positive()) : 0.0;  // 0: 0.1 r_max
-  c.stop_at_equilibrium =
-      st->has("stop_at_equilibrium") ? st->number("stop_at_equilibrium", right_closed(0.0, 1.0)) : 0.0;
-  c.seed = st->integer("seed", 0, (1L << 62), 1);
-  c.threads = static_cast<int>(st->integer("threads", 0, 256, 0));
-  st->finish();
-
+    st.fail("time_step", "the time step " + exact_number(c.time_step.fixed) + " s is longer than simulation.duration = " +
+                             exact_number(c.duration) + " s (allowed: (0, duration])");
+  st.finish();
 }
 
 // [[material]]: at least one; returns name -> index.
@@ -342,55 +383,18 @@ void read_walls(CheckedTable& top, SceneCase& c) {
 
 }
 
-// [output]: results folder, sampling interval, recorded series and pairs.
-void read_output(CheckedTable& top, SceneCase& c) {
-  c.output.directory = "results/" + c.name;
-  if (auto ot = top.table("output")) {
-    c.output.directory = ot->string("directory", c.output.directory);
-    if (c.output.directory.empty()) ot->fail("directory", "must not be empty");
-    c.output.interval = ot->integer("interval", 1, 1'000'000'000, 100);
-    c.output.energy = ot->boolean("energy", true);
-    c.output.walls = ot->boolean("walls", true);
-    c.output.equilibrium = ot->boolean("equilibrium", true);
-    c.output.dump_interval = ot->integer("dump_interval", 0, 1'000'000'000, 0);
-    c.output.vtp_interval = ot->integer("vtp_interval", 0, 1'000'000'000, 0);
-    c.output.checkpoint_minutes = ot->number("checkpoint_minutes", non_negative(), 10.0);
-    if (const toml::node* n = ot->raw("pairs")) {
-      const toml::array* a = n->as_array();
-      if (!a) ot->fail("pairs", "expected an array of [i, j] particle index pairs");
-      for (const auto& e : *a) {
-        const toml::array* pr = e.as_array();
-        if (!pr || pr->size() != 2 || !(*pr)[0].is_integer() || !(*pr)[1].is_integer())
-          ot->fail("pairs", "expected an array of [i, j] particle index pairs");
-        const long i = *(*pr)[0].value<int64_t>(), j = *(*pr)[1].value<int64_t>();
-        const long n_p = static_cast<long>(c.sim.particles.size());
-        if (i < 0 || j < 0 || i >= n_p || j >= n_p || i == j)
-          ot->fail("pairs", "pair [" + std::to_string(i) + ", " + std::to_string(j) +
-                                "] must name two different particles in [0, " + std::to_string(n_p - 1) + "]");
-        for (const auto& [a, b] : c.output.pairs)
-          if ((long(a) == i && long(b) == j) || (long(a) == j && long(b) == i))
-            ot->fail("pairs", "pair [" + std::to_string(i) + ", " + std::to_string(j) + "] given twice");
-        c.output.pairs.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j)});
-      }
-    }
-    ot->finish();
-  }
-}
-
 }  // namespace
 
 SceneCase read_scene_case(const std::string& path, const CaseOverrides& overrides) {
   SceneCase c;
-  c.file = path;
-  toml::table root = parse_case_file(path, &c.text, overrides);
-  CheckedTable top(root, path, "", &scene_case_keys());
-  c.name = top.string("name", std::filesystem::path(path).stem().string());
-  read_contact_model(top, c.sim.settings.model);
+  CaseFile<SceneCase> f(c, path, scene_case_keys(), scene_keys(), overrides);
+  CheckedTable& top = f.top;
+  read_table(top, "contact", scene_keys(), c);
   read_simulation(top, c);
   const std::map<std::string, int> mats = read_materials(top, c);
   read_particles(top, c, mats, path);
   read_walls(top, c);
-  read_output(top, c);
+  read_table(top, "output", output_keys(), c);
   top.finish();
   return c;
 }
