@@ -79,12 +79,6 @@ Keys<TimeStepPolicy> time_step_keys(const std::string& p, const std::string& aut
   };
 }
 
-TimeStepPolicy read_time_step_policy(CheckedTable& t) {
-  TimeStepPolicy p;
-  read_keys(t, time_step_keys(KeySchema::normalize(t.path()) + ".", ""), p);
-  return p;
-}
-
 std::vector<KeyDoc> join(std::initializer_list<std::vector<KeyDoc>> parts) {
   std::vector<KeyDoc> out;
   for (const auto& p : parts) out.insert(out.end(), p.begin(), p.end());

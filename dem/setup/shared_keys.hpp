@@ -34,7 +34,6 @@ BondProperties read_bond_properties(CheckedTable& t);
 // time_step: "auto" (default) or a number (0, inf) s; time_step_safety (0, 1], default 0.8;
 // force_time_step (bool, default false); steps_per_impact [0, inf), default 50.
 Keys<TimeStepPolicy> time_step_keys(const std::string& prefix, const std::string& auto_meaning);
-TimeStepPolicy read_time_step_policy(CheckedTable& t);
 
 // The required [material] (micrograins, named "micrograin"; friction required) and [bond]
 // tables of a bonded-micrograin case (report Table 3): crushing, oedometer, calibration.
