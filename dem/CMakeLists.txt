@@ -83,7 +83,8 @@ crushlab_layer(crushlab_analysis
   LINKS crushlab_models)
 
 crushlab_layer(crushlab_engine
-  SOURCES engine/simulation.cpp engine/energy_ledger.cpp engine/time_step_policy.cpp engine/servo_box.cpp
+  SOURCES engine/simulation.cpp engine/simulation_forces.cpp engine/simulation_stability.cpp
+          engine/simulation_queries.cpp engine/simulation_checkpoint.cpp engine/energy_ledger.cpp engine/time_step_policy.cpp engine/servo_box.cpp
           engine/pair_kernels.cpp engine/pair_kernels_simd.cpp
   LINKS crushlab_models OpenMP::OpenMP_CXX hwy::hwy)
 target_compile_definitions(crushlab_engine PRIVATE CRUSHLAB_SIMD=$<BOOL:${CRUSHLAB_SIMD}>)
