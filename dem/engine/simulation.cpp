@@ -62,7 +62,7 @@ void Simulation::initialize() {
     if (particles.material[i] >= materials.size())
       throw std::invalid_argument("simulation: particle refers to an undefined material");
   }
-  if (!(settings.time_step > 0.0)) throw std::invalid_argument("simulation: time step must be > 0");
+  if (!(time_step_ > 0.0)) throw std::invalid_argument("simulation: time step must be > 0");
   if (!(settings.local_damping >= 0.0 && settings.local_damping < 1.0))
     throw std::invalid_argument("simulation: local damping must be in [0, 1)");
   if (settings.skin <= 0.0) {
@@ -70,7 +70,7 @@ void Simulation::initialize() {
     for (double r : particles.radius) rmax = std::max(rmax, r);
     settings.skin = 0.1 * rmax;
   }
-  for (Wall& w : walls) {
+  for (Wall& w : walls_) {
     w.normal = direction(w.normal);
     if (w.normal == Vec3{}) throw std::invalid_argument("simulation: wall '" + w.name + "' has a zero normal");
     if (w.finite) {
@@ -90,8 +90,8 @@ void Simulation::initialize() {
   bond_torque_second_.assign(bonds.size(), Vec3{});
   bond_break_energy_.assign(bonds.size(), 0.0);
   build_property_tables();
-  wall_force_prev_.assign(walls.size(), Vec3{});
-  half_dt_ = 0.5 * settings.time_step;
+  wall_force_prev_.assign(walls_.size(), Vec3{});
+  half_dt_ = 0.5 * time_step_;
   time_ = 0.0;
   steps_ = 0;
   energy_ = EnergyLedger{};
@@ -122,15 +122,27 @@ void Simulation::initialize() {
 void Simulation::build_property_tables() {
   pair_table_ = make_pair_table(materials);
   wall_props_.clear();
-  for (const Wall& w : walls)
+  for (const Wall& w : walls_)
     for (const Material& m : materials) wall_props_.push_back(settings.model.wall_law == WallLaw::kRigidHertz
                                                                   ? ball_wall_properties(m, w.friction)
                                                                   : ball_wall_properties_pfc31(m, w.friction));
 }
 
+WallHandle Simulation::add_wall(const Wall& w) {
+  if (initialized_) throw std::logic_error("Simulation::add_wall after initialize");
+  walls_.push_back(w);
+  return WallHandle(static_cast<std::uint32_t>(walls_.size() - 1));
+}
+
+WallHandle Simulation::find_wall(std::string_view name) const {
+  for (std::size_t k = 0; k < walls_.size(); ++k)
+    if (walls_[k].name == name) return WallHandle(static_cast<std::uint32_t>(k));
+  return WallHandle();
+}
+
 void Simulation::restart_ledger() {
   energy_ = EnergyLedger{};
-  for (Wall& w : walls) w.work = 0.0;
+  for (Wall& w : walls_) w.work = 0.0;
   energy_.initial = kinetic_translation() + kinetic_rotation() + contact_strain_energy() + bond_strain_energy();
 }
 
@@ -146,12 +158,12 @@ void Simulation::release_clump(std::size_t c, bool stop_motion) {
 }
 
 void Simulation::update_servo_walls() {
-  for (Wall& w : walls) {
+  for (Wall& w : walls_) {
     if (!w.servo) continue;
     const double error = w.target_stress - w.stress();
     double v = w.max_speed * (error > 0 ? 1.0 : -1.0);
     if (w.stiffness_sum > 0.0) {
-      const double gain = w.relaxation * w.area / (w.stiffness_sum * settings.time_step);
+      const double gain = w.relaxation * w.area / (w.stiffness_sum * time_step_);
       v = std::max(-w.max_speed, std::min(w.max_speed, gain * error));
     }
     w.velocity = v * w.normal;
@@ -165,39 +177,44 @@ void Simulation::step() {
   // per-ball kick and drift change nothing — members have no inverse mass and drift_clumps puts
   // them back on their body — so only the bodies and the walls move (same numbers, ~20% less work).
   const bool only_clump_members = clumps.size() > 0 && clumps.members.size() == particles.size();
-  auto t0 = Clock::now();
-  if (!only_clump_members) half_kick();
-  if (clumps.size() > 0) kick_clumps();
-  if (!only_clump_members) drift();          // moves every ball by v dt ...
-  else move_walls();
-  if (clumps.size() > 0) drift_clumps();     // ... then clump members are put back on their body
-  phase_times_.integration += seconds_since(t0);
-
-  t0 = Clock::now();
-  if (neighbors_.needs_rebuild(particles) || walls_need_rebuild()) rebuild_contact_lists();
-  phase_times_.neighbor += seconds_since(t0);
-
-  t0 = Clock::now();
-  compute_forces();
-  // Boundary work of each wall: trapezoidal rule for F_on_particles . v_wall dt.
-  for (std::size_t w = 0; w < walls.size(); ++w) {
-    const Vec3 f_on_particles = -walls[w].force;
-    const double dw = 0.5 * dot(wall_force_prev_[w] + f_on_particles, walls[w].velocity) * settings.time_step;
-    walls[w].work += dw;
-    energy_.work_walls += dw;
-    wall_force_prev_[w] = f_on_particles;
-  }
-  phase_times_.forces += seconds_since(t0);
-
-  t0 = Clock::now();
-  if (!only_clump_members) half_kick();
-  if (clumps.size() > 0) kick_clumps();
-  phase_times_.integration += seconds_since(t0);
-  time_ += settings.time_step;
+  PhaseClock clock;
+  half_kick(only_clump_members);                  // 1. v += dt/2 a
+  drift(only_clump_members);                      // 2. x += dt v, walls move
+  clock.lap(phase_times_.integration);
+  if (neighbors_.needs_rebuild(particles) || walls_need_rebuild()) rebuild_contact_lists();  // 3.
+  clock.lap(phase_times_.neighbor);
+  compute_forces(time_step_);                     // 4. forces at the new positions
+  book_wall_work();
+  clock.lap(phase_times_.forces);
+  half_kick(only_clump_members);                  // 5. v += dt/2 a
+  clock.lap(phase_times_.integration);
+  time_ += time_step_;
   ++steps_;
 }
 
-void Simulation::half_kick() {
+void Simulation::half_kick(bool only_clump_members) {
+  if (!only_clump_members) kick_balls();
+  if (clumps.size() > 0) kick_clumps();
+}
+
+void Simulation::drift(bool only_clump_members) {
+  if (!only_clump_members) drift_balls();  // moves every ball by v dt (and the walls) ...
+  else move_walls();
+  if (clumps.size() > 0) drift_clumps();   // ... then clump members are put back on their body
+}
+
+// Boundary work of each wall: trapezoidal rule for F_on_particles . v_wall dt.
+void Simulation::book_wall_work() {
+  for (std::size_t w = 0; w < walls_.size(); ++w) {
+    const Vec3 f_on_particles = -walls_[w].force;
+    const double dw = 0.5 * dot(wall_force_prev_[w] + f_on_particles, walls_[w].velocity) * time_step_;
+    walls_[w].work += dw;
+    energy_.work_walls += dw;
+    wall_force_prev_[w] = f_on_particles;
+  }
+}
+
+void Simulation::kick_balls() {
   const std::size_t n = particles.size();
   if (n == 0) return;
   const std::size_t nb = (n + kBlock - 1) / kBlock;
@@ -227,11 +244,11 @@ void Simulation::half_kick() {
   for (double d : block_scratch_) energy_.dissipated_local += d;
 }
 
-void Simulation::drift() {
+void Simulation::drift_balls() {
   const std::size_t n = particles.size();
   const std::size_t nb = (n + kBlock - 1) / kBlock;
   block_scratch_.assign(2 * nb, 0.0);
-  const double dt = settings.time_step;
+  const double dt = time_step_;
   const Vec3 g = settings.gravity;
   Particles& p = particles;
   for_each_index(nb, parallel_worthwhile(n), [&](std::size_t b) {
@@ -256,12 +273,12 @@ void Simulation::drift() {
 }
 
 void Simulation::move_walls() {
-  for (Wall& w : walls) w.point += settings.time_step * w.velocity;
+  for (Wall& w : walls_) w.point += time_step_ * w.velocity;
 }
 
 bool Simulation::walls_need_rebuild() const {
   const double lim2 = 0.25 * neighbors_.skin * neighbors_.skin;
-  for (const Wall& w : walls)
+  for (const Wall& w : walls_)
     if (norm2(w.point - w.reference_point) > lim2) return true;
   return false;
 }
@@ -290,7 +307,7 @@ void Simulation::kick_clumps() {
 }
 
 void Simulation::drift_clumps() {
-  const double dt = settings.time_step;
+  const double dt = time_step_;
   for (std::size_t c = 0; c < clumps.size(); ++c) {
     if (!clumps.active(c)) continue;
     const Vec3 dx = dt * clumps.velocity[c];

@@ -12,11 +12,23 @@
 // Determinism: ball-ball forces are computed per pair into pair arrays (parallel, no races) and
 // then gathered per particle in the canonical pair order; all reductions use fixed-size blocks.
 // The numbers are bit-identical for any number of threads.
+//
+// The class is one object with its implementation split by concern:
+//   simulation.cpp             set-up, the step loop (step() reads as its table of contents), integration
+//   simulation_forces.cpp      contact lists and the force evaluation (kernels: pair_kernels*.cpp)
+//   simulation_stability.cpp   the time step (its one owner) and what bounds it; inertia scaling
+//   simulation_queries.cpp     what protocols ask: energies, equilibrium, contacts, bonds, walls
+//   simulation_checkpoint.hpp  the checkpoint state (visit_state) and restored()
+//
+// Use: fill particles, materials, bonds, clumps and settings, add walls (add_wall), set the time
+// step (set_time_step, or apply_time_step_policy of engine/time_step_policy.hpp once contacts
+// exist), initialize(), then step() / run(). The state is structure-of-arrays; the accessors below
+// hand out views of the arrays (Span, engine/span.hpp) without copying.
 #pragma once
 #include <cstdint>
 #include <limits>
-#include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "bonds/bond_store.hpp"
@@ -27,16 +39,20 @@
 #include "core/particles.hpp"
 #include "engine/energy_ledger.hpp"
 #include "engine/pair_kernels.hpp"
+#include "engine/simulation_queries.hpp"
+#include "engine/span.hpp"
+#include "engine/wall_handle.hpp"
 #include "neighbor/neighbor_list.hpp"
 #include "walls/wall.hpp"
 
 namespace crushlab {
 
+// The physics of a run; set before initialize(). (The time step is not here: it has one owner,
+// Simulation::set_time_step.)
 struct SimulationSettings {
   ContactModel model;
   Vec3 gravity;                // [m/s^2]
   double local_damping = 0.0;  // alpha in [0, 1)
-  double time_step = 0.0;      // [s]
   double skin = 0.0;           // Verlet skin [m]; 0 picks 0.1 * largest radius
 };
 
@@ -57,14 +73,6 @@ struct TimeStepEstimate {
   std::string describe(const Particles& p) const;
 };
 
-struct EquilibriumMeasures {
-  double max_unbalanced = 0, mean_unbalanced = 0;  // |sum of forces| per free ball [N]
-  double max_contact = 0, mean_contact = 0;        // normal contact force over contacts [N]
-  long contacts = 0;
-  double max_ratio() const { return max_contact > 0 ? max_unbalanced / max_contact : 0.0; }
-  double mean_ratio() const { return mean_contact > 0 ? mean_unbalanced / mean_contact : 0.0; }
-};
-
 // The SIMD target the pair and bond kernels run on in this process (provenance of results).
 const char* kernel_simd_target();
 
@@ -72,36 +80,57 @@ class Simulation {
  public:
   Particles particles;
   std::vector<Material> materials;
-  std::vector<Wall> walls;
   BondStore bonds;  // parallel bonds (may be empty)
   ClumpStore clumps;  // rigid bodies of member balls (may be empty)
   SimulationSettings settings;
 
+  // The result types of the queries (engine/simulation_queries.hpp), by their former names.
+  using PairState = crushlab::PairState;
+  using ContactList = crushlab::ContactList;
+  using WallContactList = crushlab::WallContactList;
+  using BondForceList = crushlab::BondForceList;
+
+  // ---- set-up and the step loop (simulation.cpp) -------------------------------------------------
   // Reorders the particles along a space-filling order of cells (before initialize()), so that
   // neighbours are close in memory. Particles::id keeps the original index.
   void sort_spatially();
   // Validates the set-up, builds pair tables and the neighbour list and the initial forces.
   void initialize();
   void step();
+  void run(long steps) { for (long s = 0; s < steps; ++s) step(); }
   // Rebuilds the contact lists now: call after changing radii or positions by hand.
   void refresh_contacts() { rebuild_contact_lists(); }
-  // Number of ball-ball contacts of each particle at the last force evaluation.
-  std::vector<int> contact_counts() const;
   // Releases clump c into free (bonded) balls and re-evaluates all contacts at once. Pairs of
   // former members that overlap start to push with their full elastic force (a clump ignores
   // them; PFC does the same); the strain energy that appears, and with stop_motion = true the
   // kinetic energy removed by setting the clump at rest, are booked in the ledger's "initial".
   void release_clump(std::size_t c, bool stop_motion);
-  // Changes the time step between steps (automatic mode re-estimates it as stiffnesses grow).
-  void set_time_step(double dt);
-  void run(long steps) { for (long s = 0; s < steps; ++s) step(); }
-
+  // Rebuilds the pair tables after materials (e.g. their damping ratio) or wall frictions changed.
+  void materials_changed() { restored(); }
+  // Starts a new energy ledger (and wall work) from the current state: E_initial = what is
+  // stored now. For a protocol phase whose balance is reported on its own.
+  void restart_ledger();
   double time() const { return time_; }
   long step_count() const { return steps_; }
-  // Energy ledger; kinetic energy is evaluated from the current velocities.
-  EnergyLedger energy() const;
-  const NeighborList& neighbors() const { return neighbors_; }
 
+  // ---- walls -------------------------------------------------------------------------------------
+  // Adds a wall (before initialize()) and returns its handle.
+  WallHandle add_wall(const Wall& w);
+  Wall& wall(WallHandle h) { return walls_[h.index_]; }
+  const Wall& wall(WallHandle h) const { return walls_[h.index_]; }
+  // The wall of that name (the first if several), or an invalid handle.
+  WallHandle find_wall(std::string_view name) const;
+  // Every wall, in the order they were added (for loops over all walls).
+  Span<Wall> walls() { return walls_; }
+  Span<const Wall> walls() const { return walls_; }
+
+  // ---- the time step (simulation_stability.cpp; engine/time_step_policy.hpp chooses it) -------------
+  double time_step() const { return time_step_; }
+  // The one way to change the time step (before initialize() or between steps); `reason` says who
+  // set it and why (e.g. "fixed: compression.time_step", "automatic: 0.8 x stability bound"),
+  // kept for messages and provenance: time_step_reason(). dt must be > 0.
+  void set_time_step(double dt, std::string_view reason);
+  const std::string& time_step_reason() const { return time_step_reason_; }
   // Critical time step from the current tangent stiffnesses (docs/physics.md §3).
   TimeStepEstimate critical_time_step() const;
   // Shortest collision duration the current motion can produce (docs/physics.md §5): for each
@@ -120,67 +149,91 @@ class Simulation {
   // and rotation alike), and for Hertz contacts at least (dt / (safety dt_R))^2 with dt_R the
   // Rayleigh step of the ball, so that a ball without contacts survives its next impact.
   std::vector<double> inertia_factors_for(double dt, double safety) const;
+
+  // ---- the state as arrays (views, no copies; valid until particles, bonds or contacts change) ----
+  // Per particle (internal index; Particles::id holds the user's). A Vec3 array of n entries is
+  // n x 3 doubles. Writable views may be changed between steps (then refresh_contacts() if
+  // positions or radii jumped by more than the skin).
+  Span<Vec3> positions() { return particles.position; }
+  Span<const Vec3> positions() const { return particles.position; }
+  Span<Vec3> velocities() { return particles.velocity; }
+  Span<const Vec3> velocities() const { return particles.velocity; }
+  Span<Vec3> angular_velocities() { return particles.angular_velocity; }
+  Span<const Vec3> angular_velocities() const { return particles.angular_velocity; }
+  Span<const Vec3> forces() const { return particles.force; }    // at the last force evaluation [N]
+  Span<const Vec3> torques() const { return particles.torque; }  // [N m]
+  Span<const double> radii() const { return particles.radius; }
+  Span<const double> masses() const { return particles.mass; }
+  // Per bond (BondStore order): particles, state (forces and moments on the first ball), failure.
+  Span<const std::uint32_t> bond_first() const { return bonds.first; }
+  Span<const std::uint32_t> bond_second() const { return bonds.second; }
+  Span<const BondState> bond_states() const { return bonds.state; }
+  Span<const BondFailure> bond_failures() const { return bonds.failure; }
+  // Per listed pair of the neighbour list (first < second, internal indices), aligned: results of
+  // the last force evaluation. A pair touches when normal_stiffness > 0; load[k].force is the
+  // force on the first ball (PairLoad: a 64-byte record, force at offset 0). Changes length when
+  // the neighbour list is rebuilt (any step).
+  struct PairArrays {
+    Span<const std::uint32_t> first, second;
+    Span<const double> normal_force, normal_stiffness, shear_stiffness;
+    Span<const PairLoad> load;
+  };
+  PairArrays pair_arrays() const;
+
+  // ---- queries (simulation_queries.cpp) ----------------------------------------------------------
+  // Energy ledger; kinetic energy is evaluated from the current velocities.
+  EnergyLedger energy() const;
+  const NeighborList& neighbors() const { return neighbors_; }
   EquilibriumMeasures equilibrium() const;
   // "" if every particle and wall quantity is finite, else the first bad one: quantity,
   // particle (user id), step and time. Checked by the protocols at their sample times.
   std::string first_non_finite() const;
-
-  // Normal force (after damping and clamp) and overlap of the ball-ball pair (i, j), 0 if apart.
-  struct PairState { double normal_force = 0, overlap = 0; Vec3 force_on_first; };
+  // Number of ball-ball contacts of each particle at the last force evaluation.
+  std::vector<int> contact_counts() const;
+  // Normal force, overlap and force on i of the ball-ball pair (i, j), zeros if apart.
   PairState pair_state(std::uint32_t i, std::uint32_t j) const;
   long ball_ball_contacts() const;
-  // The ball-ball contacts at the last force evaluation (internal indices, first < second):
-  // total force on the first ball, contact point (mid-overlap on the line of centres), overlap.
-  struct ContactList {
-    std::vector<std::uint32_t> first, second;
-    std::vector<Vec3> force_on_first, point;
-    std::vector<double> overlap;
-  };
   ContactList ball_ball_contact_list() const;
-  // The ball-wall contacts: wall index, particle (internal index), force of the wall on the
-  // ball, contact point on the wall plane, overlap.
-  struct WallContactList {
-    std::vector<std::uint32_t> wall, particle;
-    std::vector<Vec3> force_on_particle, point;
-    std::vector<double> overlap;
-  };
   WallContactList wall_contact_list() const;
-  // The intact parallel bonds at the last force evaluation: particles (internal indices), the
-  // bond force on the first ball (the couple left out) and the bond centre x_i + (R_i - U/2) n.
-  struct BondForceList {
-    std::vector<std::uint32_t> first, second;
-    std::vector<Vec3> force_on_first, point;
-  };
   BondForceList bond_force_list() const;
 
-  // Checkpoints: every field of the state, so that a run continued from a checkpoint is
-  // bit-identical to one that never stopped. The visitor (io/checkpoint_file.hpp's BinaryOut /
-  // BinaryIn, or any with the same call operator) writes or reads; after reading, call
-  // restored() (rebuilds the tables derived from the materials and walls).
-  // (defined in engine/simulation_checkpoint.hpp)
+  // ---- checkpoints (simulation_checkpoint.hpp) ---------------------------------------------------
+  // Every field of the state, so that a run continued from a checkpoint is bit-identical to one
+  // that never stopped. The visitor (io/checkpoint_file.hpp's BinaryOut / BinaryIn, or any with the
+  // same call operator) writes or reads; after reading, call restored() (rebuilds the tables derived
+  // from the materials and walls).
   template <class IO>
   void visit_state(IO& io);
   void restored();
-  // Rebuilds the pair tables after materials (e.g. their damping ratio) or wall frictions changed.
-  void materials_changed() { restored(); }
-  // Starts a new energy ledger (and wall work) from the current state: E_initial = what is
-  // stored now. For a protocol phase whose balance is reported on its own.
-  void restart_ledger();
 
   // Timing of the phases since initialize() [s].
   struct PhaseTimes { double neighbor = 0, forces = 0, bonds = 0, integration = 0; };  // bonds: part of forces
   const PhaseTimes& phase_times() const { return phase_times_; }
 
  private:
-  void rebuild_contact_lists();
+  // set-up and integration (simulation.cpp)
   void build_property_tables();  // pair_table_ and wall_props_ from the materials, walls and wall law
+  void update_servo_walls();
+  void half_kick(bool only_clump_members);  // balls (unless all are clump members) and clumps
+  void drift(bool only_clump_members);      // balls, walls and clumps
+  void kick_balls();
+  void drift_balls();  // and the walls
+  void move_walls();  // walls by their velocity over one step
+  void kick_clumps();
+  void drift_clumps();
+  bool walls_need_rebuild() const;
+  void book_wall_work();  // the boundary work of each wall over the step
+
+  // forces (simulation_forces.cpp); dt is the increment of the shear springs and dampers (0: none)
+  void rebuild_contact_lists();
   void update_pair_types();  // pair_type_ from the pair list, materials and clumps
   void reevaluate_contacts();  // contact lists and forces at the current state, zero increment
   void build_wall_candidates(Wall& w);
-  void compute_forces();
-  void update_servo_walls();
-  bool compute_bond_forces();  // the bond loop; true when some bond carries a load to gather
-  double contact_strain_energy() const;
+  void compute_forces(double dt);
+  bool compute_bond_forces(double dt);  // the bond loop; true when some bond carries a load to gather
+  void sum_clump_loads();
+
+  // stability (simulation_stability.cpp)
   void accumulate_stiffness(std::vector<double>& k_trans, std::vector<double>& k_rot, bool& any) const;
   // One spring acting now, as the stability and stiffness estimates see it: between balls i and j
   // (j = kWallSpring: a wall contact of ball i), normal and shear stiffness [N/m], the lever arms of
@@ -196,17 +249,17 @@ class Simulation {
   // (in that order: the sums stay bit-identical).
   template <class F>
   void for_each_spring(F&& f) const;
+
+  // stored energies (simulation_queries.cpp)
+  double contact_strain_energy() const;
   double bond_strain_energy() const;
-  void half_kick();
-  void drift();
-  void move_walls();  // walls by their velocity over one step
-  void sum_clump_loads();
-  void kick_clumps();
-  void drift_clumps();
   double kinetic_translation() const;
   double kinetic_rotation() const;
-  bool walls_need_rebuild() const;
 
+  std::vector<Wall> walls_;
+  double time_step_ = 0.0;  // [s]; written by set_time_step (and initialize / a checkpoint) only
+  static constexpr const char* kTimeStepNotSet = "not set";
+  std::string time_step_reason_ = kTimeStepNotSet;
   PairTable pair_table_;
   std::vector<PairProperties> wall_props_;  // [wall * nmat + material]
   NeighborList neighbors_;

@@ -15,7 +15,7 @@ namespace crushlab {
 template <class IO>
 void Simulation::visit_state(IO& io) {
   particles.visit_state(io);
-  std::uint64_t nm = materials.size(), nw = walls.size();
+  std::uint64_t nm = materials.size(), nw = walls_.size();
   io(nm);
   materials.resize(nm);
   for (Material& m : materials) {
@@ -23,11 +23,11 @@ void Simulation::visit_state(IO& io) {
     io(m.normal_stiffness), io(m.shear_stiffness);
   }
   io(nw);
-  walls.resize(nw);
-  for (Wall& w : walls) w.visit_state(io);
+  walls_.resize(nw);
+  for (Wall& w : walls_) w.visit_state(io);
   bonds.visit_state(io);
   clumps.visit_state(io);
-  io(settings.model), io(settings.gravity), io(settings.local_damping), io(settings.time_step), io(settings.skin);
+  io(settings.model), io(settings.gravity), io(settings.local_damping), io(time_step_), io(settings.skin);
   neighbors_.visit_state(io);
   {  // the pair loads in the file as four arrays (the format of earlier versions)
     std::vector<Vec3> force(pair_load_.size()), torque_dir(pair_load_.size());

@@ -15,11 +15,8 @@ void Simulation::reevaluate_contacts() {
   rebuild_contact_lists();
   // Forces at the current positions with a zero increment (dt = 0): nothing is booked as
   // dissipated and no shear spring is stretched.
-  const double dt = settings.time_step;
-  settings.time_step = 0.0;
-  compute_forces();
-  settings.time_step = dt;
-  for (std::size_t w = 0; w < walls.size(); ++w) wall_force_prev_[w] = -walls[w].force;
+  compute_forces(0.0);
+  for (std::size_t w = 0; w < walls_.size(); ++w) wall_force_prev_[w] = -walls_[w].force;
 }
 
 void Simulation::rebuild_contact_lists() {
@@ -33,7 +30,7 @@ void Simulation::rebuild_contact_lists() {
   pair_ks_.resize(np);
   pair_live_.assign(np, 1);  // the next force evaluation writes every pair once
   update_pair_types();
-  for (Wall& w : walls) build_wall_candidates(w);
+  for (Wall& w : walls_) build_wall_candidates(w);
 }
 
 void Simulation::update_pair_types() {
@@ -66,10 +63,9 @@ void Simulation::build_wall_candidates(Wall& w) {
   w.reference_point = w.point;
 }
 
-void Simulation::compute_forces() {
+void Simulation::compute_forces(double dt) {
   Particles& p = particles;
   const ContactModel model = settings.model;
-  const double dt = settings.time_step;
   const std::size_t np = neighbors_.size();
   const std::size_t nb = (np + kBlock - 1) / kBlock;
   std::vector<double>& sums = block_scratch_;
@@ -114,7 +110,7 @@ void Simulation::compute_forces() {
   bool bond_loads = false;
   if (bonds.size() > 0) {
     const auto t0 = Clock::now();
-    bond_loads = compute_bond_forces();
+    bond_loads = compute_bond_forces(dt);
     phase_times_.bonds += seconds_since(t0);
   }
 
@@ -158,8 +154,8 @@ void Simulation::compute_forces() {
 
   // 4. ball-wall contacts (each ball at most once per wall: walls in order, serial)
   const std::size_t nmat = materials.size();
-  for (std::size_t wi = 0; wi < walls.size(); ++wi) {
-    Wall& w = walls[wi];
+  for (std::size_t wi = 0; wi < walls_.size(); ++wi) {
+    Wall& w = walls_[wi];
     Vec3 wall_force;
     int contacts = 0;
     double fn_sum = 0.0, fn_max = 0.0, k_sum = 0.0;
@@ -225,9 +221,8 @@ void Simulation::sum_clump_loads() {
   }
 }
 
-bool Simulation::compute_bond_forces() {
+bool Simulation::compute_bond_forces(double dt) {
   Particles& p = particles;
-  const double dt = settings.time_step;
   const std::size_t nbond = bonds.size();
   const std::size_t nb = (nbond + kBlock - 1) / kBlock;
   bond_block_flags_.assign(nb, 0);

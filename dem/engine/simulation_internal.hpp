@@ -22,6 +22,18 @@ using Clock = std::chrono::steady_clock;
 inline double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
+// Adds the time since the previous lap (or construction) to a phase's total [s].
+class PhaseClock {
+ public:
+  void lap(double& total) {
+    const Clock::time_point t = Clock::now();
+    total += std::chrono::duration<double>(t - t0_).count();
+    t0_ = t;
+  }
+
+ private:
+  Clock::time_point t0_ = Clock::now();
+};
 
 // Below this many particles (or pairs) a parallel region costs more than it saves, and on a
 // loaded 2-core machine spinning threads can stall the run; such loops run serially.

@@ -25,7 +25,7 @@ std::string Simulation::first_non_finite() const {
       return std::string(what) + " of particle " + std::to_string(p.id[i]) + " at step " + std::to_string(steps_) +
              " (t = " + std::to_string(time_) + " s)";
   }
-  for (const Wall& w : walls)
+  for (const Wall& w : walls_)
     if (bad(w.point) || bad(w.force)) return "wall " + w.name + " at step " + std::to_string(steps_);
   return {};
 }
@@ -75,8 +75,8 @@ double Simulation::contact_strain_energy() const {
     strain += block;
   }
   const std::size_t nmat = materials.size();
-  for (std::size_t wi = 0; wi < walls.size(); ++wi) {
-    const Wall& w = walls[wi];
+  for (std::size_t wi = 0; wi < walls_.size(); ++wi) {
+    const Wall& w = walls_[wi];
     for (std::size_t c = 0; c < w.candidates.size(); ++c) {
       const std::uint32_t i = w.candidates[c];
       const double s = w.distance(p.position[i]), r = p.radius[i];
@@ -140,7 +140,7 @@ EquilibriumMeasures Simulation::equilibrium() const {
     sum_contact += pair_fn_[k];
     ++m.contacts;
   }
-  for (const Wall& w : walls) {
+  for (const Wall& w : walls_) {
     m.max_contact = std::max(m.max_contact, w.max_normal_force);
     sum_contact += w.sum_normal_force;
     m.contacts += w.contacts;
@@ -215,13 +215,13 @@ Simulation::BondForceList Simulation::bond_force_list() const {
 Simulation::WallContactList Simulation::wall_contact_list() const {
   WallContactList c;
   const Particles& p = particles;
-  for (std::size_t wi = 0; wi < walls.size(); ++wi) {
-    const Wall& w = walls[wi];
+  for (std::size_t wi = 0; wi < walls_.size(); ++wi) {
+    const Wall& w = walls_[wi];
     for (std::size_t k = 0; k < w.candidates.size(); ++k) {
       const std::uint32_t i = w.candidates[k];
       const double s = w.distance(p.position[i]), r = p.radius[i];
       if (s >= r || !w.covers(p.position[i])) continue;
-      c.wall.push_back(static_cast<std::uint32_t>(wi));
+      c.wall.push_back(WallHandle(static_cast<std::uint32_t>(wi)));
       c.particle.push_back(i);
       c.force_on_particle.push_back(w.contact_force[k]);
       c.point.push_back(p.position[i] - s * w.normal);
@@ -229,6 +229,10 @@ Simulation::WallContactList Simulation::wall_contact_list() const {
     }
   }
   return c;
+}
+
+Simulation::PairArrays Simulation::pair_arrays() const {
+  return {neighbors_.first, neighbors_.second, pair_fn_, pair_kn_, pair_ks_, pair_load_};
 }
 
 long Simulation::ball_ball_contacts() const {

@@ -35,10 +35,11 @@ std::string TimeStepEstimate::describe(const Particles& p) const {
   return s.str();
 }
 
-void Simulation::set_time_step(double dt) {
+void Simulation::set_time_step(double dt, std::string_view reason) {
   if (!(dt > 0.0)) throw std::invalid_argument("simulation: time step must be > 0");
-  settings.time_step = dt;
+  time_step_ = dt;
   half_dt_ = 0.5 * dt;
+  time_step_reason_.assign(reason.data(), reason.size());
 }
 
 std::vector<double> Simulation::inertia_factors_for(double dt, double safety) const {
@@ -92,8 +93,8 @@ void Simulation::for_each_spring(F&& f) const {
   }
   // wall contacts: stiffness from the current overlap
   const std::size_t nmat = materials.size();
-  for (std::size_t wi = 0; wi < walls.size(); ++wi) {
-    const Wall& w = walls[wi];
+  for (std::size_t wi = 0; wi < walls_.size(); ++wi) {
+    const Wall& w = walls_[wi];
     for (std::uint32_t i : w.candidates) {
       const double s = w.distance(p.position[i]), r = p.radius[i];
       if (s >= r || !w.covers(p.position[i])) continue;
@@ -209,7 +210,7 @@ double Simulation::impact_duration() const {
   double vmax = 0.0, vwall = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) vmax = std::max(vmax, norm(p.velocity[i]));
   for (std::size_t c = 0; c < clumps.size(); ++c) vmax = std::max(vmax, norm(clumps.velocity[c]));
-  for (const Wall& w : walls) vwall = std::max(vwall, norm(w.velocity));
+  for (const Wall& w : walls_) vwall = std::max(vwall, norm(w.velocity));
   double tc = std::numeric_limits<double>::infinity();
   if (!(vmax + vwall > 0.0)) return tc;  // nothing moves: no impact (a moving wall makes one)
   const bool hertz = settings.model.normal == NormalLaw::kHertz;
@@ -222,7 +223,7 @@ double Simulation::impact_duration() const {
   for (std::size_t i = 0; i < p.size(); ++i) {
     const std::uint16_t m = p.material[i];
     tc = std::min(tc, duration(0.5 * p.mass[i], 0.5 * p.radius[i], pair_table_(m, m), 2.0 * vmax));
-    for (std::size_t wi = 0; wi < walls.size(); ++wi)
+    for (std::size_t wi = 0; wi < walls_.size(); ++wi)
       tc = std::min(tc, duration(p.mass[i], p.radius[i], wall_props_[wi * nmat + m], vmax + vwall));
   }
   return tc;

@@ -10,7 +10,7 @@
 namespace crushlab {
 
 TimeStepEstimate apply_time_step_policy(Simulation& sim, const TimeStepPolicy& policy, const std::string& key) {
-  if (!policy.automatic && sim.settings.time_step != policy.fixed) sim.set_time_step(policy.fixed);
+  if (!policy.automatic && sim.time_step() != policy.fixed) sim.set_time_step(policy.fixed, "fixed: " + key);
   TimeStepEstimate est = sim.critical_time_step();
   if (policy.steps_per_impact > 0) est.impact_duration = sim.impact_duration();
   if (!std::isfinite(est.critical)) return est;
@@ -27,7 +27,7 @@ TimeStepEstimate apply_time_step_policy(Simulation& sim, const TimeStepPolicy& p
                     est.impact_duration);
       throw TimeStepError(b);
     }
-    sim.set_time_step(dt);
+    sim.set_time_step(dt, "automatic: " + key);
   } else if (policy.fixed > est.critical && !policy.force) {
     char b[200];
     std::snprintf(b, sizeof b, "%s = %g s exceeds the ", key.c_str(), policy.fixed);
