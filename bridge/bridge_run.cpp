@@ -463,7 +463,8 @@ void replay_profile(const BridgeCase& c, const BridgeOptions& o, const DemSeries
     // the recorded strain has 6 decimals (std::to_string); samples lie sample_strain apart
     if (strain < P.strain - 0.5 * cc.test.sample_strain) return false;
     m1 = love_weber_moments(sim), x1 = sim.particles.position, c1 = centroid;
-    P.replay_force = -dot(sim.walls[1].force, sim.walls[1].normal);
+    const Wall& top = sim.wall(crush_platens(sim).top);
+    P.replay_force = -dot(top.force, top.normal);
     return reached = true;
   };
   const CrushTestResult rr = run_crushing_test(cc.test, P.test, crush_test_seed(cc.seed, P.test), observe);

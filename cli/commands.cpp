@@ -77,7 +77,7 @@ int cmd_run(const Args& a, bool check_only) {
   if (check_only) {
     check_scene(c);
     std::printf("%s: valid — %zu particles, %zu walls, %zu materials, duration %g s, output %s\n", c.file.c_str(),
-                c.sim.particles.size(), c.sim.walls.size(), c.sim.materials.size(), c.duration,
+                c.sim.particles.size(), c.sim.walls().size(), c.sim.materials.size(), c.duration,
                 c.output.directory.c_str());
     return 0;
   }

@@ -35,12 +35,12 @@ inline Wall make_wall(const std::string& name, const Vec3& point, const Vec3& no
 // Six infinite walls enclosing the box [lo, hi], normals pointing inwards. Order: x-, x+, y-, y+,
 // base (z-), top (z+).
 inline void add_box(Simulation& sim, const Vec3& lo, const Vec3& hi, double friction = 0.0) {
-  sim.walls.push_back(make_wall("x-", lo, {1, 0, 0}, friction));
-  sim.walls.push_back(make_wall("x+", hi, {-1, 0, 0}, friction));
-  sim.walls.push_back(make_wall("y-", lo, {0, 1, 0}, friction));
-  sim.walls.push_back(make_wall("y+", hi, {0, -1, 0}, friction));
-  sim.walls.push_back(make_wall("base", lo, {0, 0, 1}, friction));
-  sim.walls.push_back(make_wall("top", hi, {0, 0, -1}, friction));
+  sim.add_wall(make_wall("x-", lo, {1, 0, 0}, friction));
+  sim.add_wall(make_wall("x+", hi, {-1, 0, 0}, friction));
+  sim.add_wall(make_wall("y-", lo, {0, 1, 0}, friction));
+  sim.add_wall(make_wall("y+", hi, {0, -1, 0}, friction));
+  sim.add_wall(make_wall("base", lo, {0, 0, 1}, friction));
+  sim.add_wall(make_wall("top", hi, {0, 0, -1}, friction));
 }
 
 // nx x ny x nz spheres on a cubic lattice of spacing `a` starting at lo + a/2, radii uniform in

@@ -130,7 +130,7 @@ TEST(BondModifiers, StiffnessFromFractureEnergyStoresGammaTimesNewSurface) {
   props.shear_strength = 1e30;
   sim.bonds.add(sim.particles, 0, 1, props);
   sim.settings.gravity = {};
-  sim.settings.time_step = 1e-9;
+  sim.set_time_step(1e-9, "test");
   sim.initialize();
   while (sim.bonds.breaks.empty() && sim.step_count() < 10'000'000) sim.step();
   ASSERT_EQ(sim.bonds.breaks.size(), 1u);

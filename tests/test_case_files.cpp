@@ -116,7 +116,7 @@ TEST(CaseFiles, ErrorsCarryTheLineNumber) {
 TEST(CaseFiles, DefaultCaseIsValid) {
   const SceneCase c = read_scene_case(std::string(CRUSHLAB_SOURCE_DIR) + "/cases/settling_pack.toml");
   EXPECT_EQ(c.sim.particles.size(), 200u);
-  EXPECT_EQ(c.sim.walls.size(), 5u);
+  EXPECT_EQ(c.sim.walls().size(), 5u);
   EXPECT_TRUE(c.time_step.automatic);
   EXPECT_DOUBLE_EQ(c.sim.settings.local_damping, 0.7);
   // every filled sphere lies inside the fill box and none overlap (random sequential addition)

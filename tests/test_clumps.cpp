@@ -54,7 +54,7 @@ Simulation free_clump(const std::vector<Vec3>& centres, const std::vector<double
   for (std::uint32_t k = 0; k < centres.size(); ++k) all.push_back(k);
   s.clumps.make_clump(s.particles, all);
   s.settings.gravity = {};
-  s.settings.time_step = 1.0;
+  s.set_time_step(1.0, "test");
   return s;
 }
 
@@ -73,7 +73,7 @@ TEST(Clumps, SymmetricTopPrecessesAboutTheAngularMomentum) {
   ASSERT_NEAR(std::abs(dot(e3_0, a)), 1.0, 1e-12);
   const double rate = norm(L) / I1, period = 2 * M_PI / rate;
   const long n = 20000;
-  s.set_time_step(period / n);
+  s.set_time_step(period / n, "test");
   const double ke0 = s.energy().kinetic();
   s.run(n);
   // analytic: e3 rotated about L-hat by rate * t = 2 pi, i.e. back where it started; check half way too
@@ -84,7 +84,7 @@ TEST(Clumps, SymmetricTopPrecessesAboutTheAngularMomentum) {
   // half a period: e3 is the mirror image of e3_0 across L-hat
   Simulation h = free_clump({-d * a, {0, 0, 0}, d * a}, {r, r, r}, {50.0, -20.0, 80.0});
   h.initialize();
-  h.set_time_step(period / n);
+  h.set_time_step(period / n, "test");
   h.run(n / 2);
   const Vec3 Lh = normalized(L);
   const Vec3 expected = 2 * dot(e3_0, Lh) * Lh - e3_0;
@@ -98,7 +98,7 @@ TEST(Clumps, AsymmetricBodyConservesMomentumAndEnergy) {
   s.initialize();
   const Vec3 P = s.clumps.mass[0] * s.clumps.velocity[0], L = s.clumps.angular_momentum[0];
   const double ke0 = s.energy().kinetic();
-  s.set_time_step(2e-5);
+  s.set_time_step(2e-5, "test");
   s.run(20000);  // ~ 10 rotations
   EXPECT_LT(norm(s.clumps.mass[0] * s.clumps.velocity[0] - P), 1e-14 * norm(P));
   EXPECT_LT(norm(s.clumps.angular_momentum[0] - L), 1e-12 * norm(L));
@@ -117,30 +117,30 @@ TEST(Clumps, DroppedClumpComesToRestOnAPlane) {
   base.name = "base";
   base.normal = {0, 0, 1};
   base.friction = 0.5;
-  s.walls.push_back(base);
+  const WallHandle base_wall = s.add_wall(base);
   s.settings.gravity = {0, 0, -9.81};
   s.settings.local_damping = 0.7;
-  s.settings.time_step = 1.0;
+  s.set_time_step(1.0, "test");
   s.initialize();
-  s.set_time_step(0.3 * s.critical_time_step().critical);
+  s.set_time_step(0.3 * s.critical_time_step().critical, "test");
   long steps = 0;
   for (; steps < 400000; steps += 1000) {
     s.run(1000);
-    if (s.walls[0].contacts >= 3 && s.energy().kinetic() < 1e-18) break;
+    if (s.wall(base_wall).contacts >= 3 && s.energy().kinetic() < 1e-18) break;
   }
   const double weight = s.clumps.mass[0] * 9.81;
   std::printf("clump at rest after %ld steps: KE %.3e J, base force %.6e N, weight %.6e N\n", steps,
-              s.energy().kinetic(), -s.walls[0].force.z, weight);
-  EXPECT_GE(s.walls[0].contacts, 3);
+              s.energy().kinetic(), -s.wall(base_wall).force.z, weight);
+  EXPECT_GE(s.wall(base_wall).contacts, 3);
   EXPECT_LT(s.energy().kinetic(), 1e-18);
-  EXPECT_NEAR(-s.walls[0].force.z, weight, 1e-3 * weight);
+  EXPECT_NEAR(-s.wall(base_wall).force.z, weight, 1e-3 * weight);
   EXPECT_LT(s.energy().relative_error(), 0.01);
 }
 
 TEST(Clumps, ReleaseHandsOverMomentumAndAngularMomentum) {
   Simulation s = free_clump({{0, 0, 0}, {2.5e-3, 0, 0}, {0, 2.5e-3, 0}}, {1e-3, 1e-3, 1e-3}, {10.0, 20.0, -30.0});
   s.initialize();
-  s.set_time_step(1e-5);
+  s.set_time_step(1e-5, "test");
   s.run(100);
   const Vec3 P = s.clumps.mass[0] * s.clumps.velocity[0], L = s.clumps.angular_momentum[0], X = s.clumps.position[0];
   s.clumps.release(s.particles, 0);

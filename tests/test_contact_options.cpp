@@ -40,11 +40,11 @@ ImpactResult impact(const ContactModel& model, const Vec3& v, double restitution
   const double beta = damping_ratio_from_restitution(restitution, 1.5);
   Simulation sim;
   sim.materials = {make_material(E, nu, rho, 0.0, beta)};
-  sim.walls.push_back(make_wall("plane", {0, 0, 0}, {0, 0, 1}, mu));
+  const WallHandle plane = sim.add_wall(make_wall("plane", {0, 0, 0}, {0, 0, 1}, mu));
   sim.particles.add_sphere({0, 0, r * 1.0001}, r, rho, 0, v);
   sim.settings.model = model;
   sim.settings.gravity = {};
-  sim.settings.time_step = 1.0;
+  sim.set_time_step(1.0, "test");
   sim.initialize();
   TimeStepPolicy policy;
   if (dt_fixed > 0) {
@@ -59,7 +59,7 @@ ImpactResult impact(const ContactModel& model, const Vec3& v, double restitution
   for (long s = 0; s < 10000000; ++s) {
     sim.step();
     if (s % 100 == 0) apply_time_step_policy(sim, policy, "time_step");
-    const bool in = sim.walls[0].contacts > 0;
+    const bool in = sim.wall(plane).contacts > 0;
     out.steps_in_contact += in;
     touched = touched || in;
     if (touched && !in && sim.particles.position[0].z > r) break;

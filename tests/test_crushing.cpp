@@ -261,12 +261,14 @@ TEST(CrushTest, SampleObserverSeesTheRecordAndCanEndTheTest) {
   double mzz = 0, external = 0, lever = 0;
   const CrushSampleObserver observe = [&](const Simulation& sim, double e, const Vec3&) {
     strain.push_back(e);
-    force.push_back(-dot(sim.walls[1].force, sim.walls[1].normal));
+    const CrushPlatens P = crush_platens(sim);
+    const Wall &top = sim.wall(P.top), &base = sim.wall(P.base);
+    force.push_back(-dot(top.force, top.normal));
     if (e < stop_at) return false;
     for (const Sym3& m : love_weber_moments(sim)) mzz += m.zz;
-    const double fb = -dot(sim.walls[0].force, sim.walls[0].normal);
-    external = -force.back() * sim.walls[1].point.z + fb * sim.walls[0].point.z;
-    lever = force.back() * (sim.walls[1].point.z - sim.walls[0].point.z);
+    const double fb = -dot(base.force, base.normal);
+    external = -force.back() * top.point.z + fb * base.point.z;
+    lever = force.back() * (top.point.z - base.point.z);
     return true;
   };
   const CrushTestResult r = run_crushing_test(c.test, 0, seed, observe);

@@ -37,18 +37,20 @@ Simulation make_pack(unsigned seed) {
   const double L = (nx + 1) * a;
   for (int d = 0; d < 3; ++d) {
     Wall lo, hi;
+    lo.name = std::string(1, "xyz"[d]) + "_lo";
+    hi.name = std::string(1, "xyz"[d]) + "_hi";
     lo.normal[d] = 1.0;
     hi.normal[d] = -1.0;
     hi.point[d] = L;
     lo.friction = hi.friction = 0.3;
-    s.walls.push_back(lo);
-    s.walls.push_back(hi);
+    s.add_wall(lo);
+    s.add_wall(hi);
   }
-  s.walls[5].velocity = {0, 0, -0.05};
+  s.wall(s.find_wall("z_hi")).velocity = {0, 0, -0.05};
   s.settings.model = {NormalLaw::kHertz, TangentialLaw::kMindlin, DampingLaw::kViscous};
   s.settings.gravity = {0, 0, -9.81};
   s.settings.local_damping = 0.3;
-  s.settings.time_step = 2e-9;
+  s.set_time_step(2e-9, "test");
   s.settings.skin = 0.02 * r;  // small skin: several neighbour rebuilds during the run
   return s;
 }
@@ -79,7 +81,7 @@ TEST(Determinism, BitIdenticalForOneAndTwoThreads) {
   EXPECT_EQ(ea.dissipated_viscous, eb.dissipated_viscous);
   EXPECT_EQ(ea.dissipated_slip, eb.dissipated_slip);
   EXPECT_EQ(ea.strain_contacts, eb.strain_contacts);
-  EXPECT_EQ(a.walls[5].work, b.walls[5].work);
+  EXPECT_EQ(a.wall(a.find_wall("z_hi")).work, b.wall(b.find_wall("z_hi")).work);
   omp_set_num_threads(1);
 }
 

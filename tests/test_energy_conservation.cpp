@@ -71,10 +71,10 @@ TEST(EnergyConservation, FrictionlessUndampedPackInClosedBox) {
     Simulation pilot;
     build_pack(pilot, 0.0, 0.0, 0.0, v);
     pilot.settings.model = {NormalLaw::kHertz, TangentialLaw::kMindlin, DampingLaw::kNone};
-    pilot.settings.time_step = 1.0;
+    pilot.set_time_step(1.0, "test");
     pilot.initialize();
     dt_crit = pilot.critical_time_step().critical;  // Rayleigh bound, no contact yet
-    pilot.set_time_step(0.1 * dt_crit);
+    pilot.set_time_step(0.1 * dt_crit, "test");
     bool contacts = false;
     for (int s = 0; s < 50; ++s) {
       pilot.run(100);
@@ -90,7 +90,7 @@ TEST(EnergyConservation, FrictionlessUndampedPackInClosedBox) {
   sim.settings.model = {NormalLaw::kHertz, TangentialLaw::kMindlin, DampingLaw::kNone};
   sim.settings.gravity = {0, 0, 0};
   sim.settings.local_damping = 0.0;
-  sim.settings.time_step = 0.1 * dt_crit;
+  sim.set_time_step(0.1 * dt_crit, "test");
   sim.initialize();
   const double e0 = sim.energy().stored();
   ASSERT_GT(e0, 0.0);
@@ -113,7 +113,7 @@ TEST(EnergyConservation, FrictionlessUndampedPackInClosedBox) {
       max_dev = std::max(max_dev, std::abs(e.stored() - e0) / e0);
       max_strain_fraction = std::max(max_strain_fraction, e.strain_contacts / e0);
       long wall_contacts = 0;
-      for (const Wall& w : sim.walls) wall_contacts += w.contacts;
+      for (const Wall& w : sim.walls()) wall_contacts += w.contacts;
       contact_sum += sim.ball_ball_contacts() + wall_contacts;
       ++samples;
     }
@@ -122,7 +122,7 @@ TEST(EnergyConservation, FrictionlessUndampedPackInClosedBox) {
   const EnergyLedger e = sim.energy();
   const double final_dev = std::abs(e.stored() - e0) / e0;
   std::printf("closed box: %zu spheres, %ld steps of %.3g s (0.1 x critical %.3g s; min critical seen %.3g s)\n",
-              sim.particles.size(), steps, sim.settings.time_step, dt_crit, min_crit);
+              sim.particles.size(), steps, sim.time_step(), dt_crit, min_crit);
   std::printf("  ball-ball contact onsets %ld (%.1f per sphere), mean contacts %.1f, max strain/E0 %.3g\n", onsets,
               2.0 * onsets / sim.particles.size(), double(contact_sum) / samples, max_strain_fraction);
   std::printf("  max |E - E0|/E0 %.3e, final %.3e (tol %.0e); dissipated %.3g J\n", max_dev, final_dev,
@@ -134,7 +134,7 @@ TEST(EnergyConservation, FrictionlessUndampedPackInClosedBox) {
   // the pack really collided: every sphere took part in many collisions
   EXPECT_GT(onsets, 20 * static_cast<long>(sim.particles.size()));
   // and the step stayed a small fraction of the critical one
-  EXPECT_LT(sim.settings.time_step, 0.2 * min_crit);
+  EXPECT_LT(sim.time_step(), 0.2 * min_crit);
 }
 
 TEST(EnergyConservation, LedgerClosesWithFrictionViscousLocalDampingAndGravity) {
@@ -143,13 +143,13 @@ TEST(EnergyConservation, LedgerClosesWithFrictionViscousLocalDampingAndGravity) 
   sim.settings.model = {NormalLaw::kHertz, TangentialLaw::kMindlin, DampingLaw::kViscous};
   sim.settings.gravity = {0, 0, -9.81};
   sim.settings.local_damping = 0.3;
-  sim.settings.time_step = 1.0;
+  sim.set_time_step(1.0, "test");
   sim.initialize();
   // The usual 0.1 x critical. Viscous work is booked over both half kicks a damping force acts
   // in (matching the integrator); slip is still booked with the mid-step estimate, an O(dt)
   // error (measured on this pack, all mechanisms together: 0.33% at 0.1 x critical, 0.17% at
   // 0.05 x; before the viscous booking was made two-sided: 0.84% / 0.25%).
-  sim.set_time_step(0.1 * sim.critical_time_step().critical);
+  sim.set_time_step(0.1 * sim.critical_time_step().critical, "test");
 
   double worst = 0;
   const long steps = 80000;
@@ -158,7 +158,7 @@ TEST(EnergyConservation, LedgerClosesWithFrictionViscousLocalDampingAndGravity) 
     if (s % 100 == 0) worst = std::max(worst, sim.energy().relative_error());
   }
   const EnergyLedger e = sim.energy();
-  std::printf("damped settling: %ld steps of %.3g s\n", steps, sim.settings.time_step);
+  std::printf("damped settling: %ld steps of %.3g s\n", steps, sim.time_step());
   std::printf("  input %.4g J (initial %.4g, gravity %.4g); kinetic %.3g, strain %.3g; dissipated local %.4g,"
               " viscous %.4g, slip %.4g\n",
               e.input(), e.initial, e.work_gravity, e.kinetic(), e.strain_contacts, e.dissipated_local,
@@ -217,13 +217,13 @@ CycleResult run_load_cycle(TangentialLaw law) {
 
   Simulation sim;
   sim.materials = {mat};
-  sim.walls.push_back(make_wall("mover", {0, 0, 0}, {0, 0, 1}, mu));
+  const WallHandle mover = sim.add_wall(make_wall("mover", {0, 0, 0}, {0, 0, 1}, mu));
   sim.particles.add_sphere({0, 0, r - U_h}, r, rho, 0, {}, {}, kFixedTranslation | kFixedRotation);
   sim.settings.model = {NormalLaw::kHertz, law, DampingLaw::kNone};
-  sim.settings.time_step = dt;
+  sim.set_time_step(dt, "test");
   sim.settings.skin = 2e-8;  // the contact lists are rebuilt every 1e-8 m of wall motion
   sim.initialize();
-  Wall& wall = sim.walls[0];
+  Wall& wall = sim.wall(mover);
   auto phase = [&](const Vec3& v, long n) {
     wall.velocity = v;
     sim.run(n);

@@ -96,7 +96,7 @@ void run_pair_impact(const char* label, double r1, double r2, double v1, double 
   const double gap = 0.2 * th.delta_max;
   sim.particles.add_sphere({0, 0, 0}, r1, mat.density, 0, {v1, 0, 0});
   sim.particles.add_sphere({r1 + r2 + gap, 0, 0}, r2, mat.density, 0, {v2, 0, 0});
-  sim.settings.time_step = th.t_c / kStepsPerContact;
+  sim.set_time_step(th.t_c / kStepsPerContact, "test");
   sim.initialize();
 
   ImpactRecord rec;
@@ -142,16 +142,16 @@ TEST(HertzImpact, SphereOnRigidWall) {
 
   Simulation sim;
   setup_elastic(sim, mat);
-  sim.walls.push_back(make_wall("base", {0, 0, 0}, {0, 0, 1}, 0.0));
+  const WallHandle base = sim.add_wall(make_wall("base", {0, 0, 0}, {0, 0, 1}, 0.0));
   sim.particles.add_sphere({0, 0, r + 0.2 * th.delta_max}, r, mat.density, 0, {0, 0, -v});
-  sim.settings.time_step = th.t_c / kStepsPerContact;
+  sim.set_time_step(th.t_c / kStepsPerContact, "test");
   sim.initialize();
 
   ImpactRecord rec;
   const long max_steps = 3 * static_cast<long>(kStepsPerContact);
   for (long s = 0; s < max_steps && !rec.done(); ++s) {
     sim.step();
-    const Wall& w = sim.walls[0];
+    const Wall& w = sim.wall(base);
     const double overlap = r - w.distance(sim.particles.position[0]);
     const double force = -w.force.z;  // the ball pushes the wall down
     rec.sample(sim.time(), overlap, w.contacts > 0 ? overlap : 0.0, force);

@@ -54,11 +54,11 @@ Outcome impact(const ContactModel& model, const Vec3& v, const Vec3& w, bool two
   if (two_balls)
     sim.particles.add_sphere({0, 0, -r * 1.0001}, r, rho, 0, {});
   else
-    sim.walls.push_back(make_wall("plane", {0, 0, 0}, {0, 0, 1}, mu));
+    sim.add_wall(make_wall("plane", {0, 0, 0}, {0, 0, 1}, mu));
   sim.particles.angular_velocity[first] = w;
   sim.settings.model = model;
   sim.settings.gravity = {};
-  sim.settings.time_step = 1.0;
+  sim.set_time_step(1.0, "test");
   sim.initialize();
   TimeStepPolicy policy;  // the default: automatic
   apply_time_step_policy(sim, policy, "time_step");
@@ -80,7 +80,7 @@ Outcome impact(const ContactModel& model, const Vec3& v, const Vec3& w, bool two
     const std::vector<Vec3> x0(p.position.begin(), p.position.end());
     sim.step();
     if (s % 100 == 0) apply_time_step_policy(sim, policy, "time_step");
-    const double dt = sim.settings.time_step;
+    const double dt = sim.time_step();
     for (std::size_t i = 0; i < n; ++i) {
       // the force and torque of step s-1 over x_{s} - x_{s-2} / 2: half of it now (x_s - x_{s-1}),
       // half of the current ones over the same displacement
@@ -93,7 +93,7 @@ Outcome impact(const ContactModel& model, const Vec3& v, const Vec3& w, bool two
     }
     const EnergyLedger led = sim.energy();
     out.max_residual = std::max(out.max_residual, std::abs(led.residual()) / ke0);
-    const bool in = two_balls ? norm(p.position[0] - p.position[1]) < 2 * r : sim.walls[0].contacts > 0;
+    const bool in = two_balls ? norm(p.position[0] - p.position[1]) < 2 * r : sim.wall(sim.find_wall("plane")).contacts > 0;
     touched = touched || in;
     if (touched && !in) {
       // the last forces (zero: apart) are complete; one step more books nothing
@@ -186,11 +186,11 @@ TEST(LedgerOptions, BallTorqueArmOptionsSpinBothSpheresByTheirArmTimesTheTangent
     sim.settings.model = {NormalLaw::kHertz, TangentialLaw::kMindlin, DampingLaw::kNone};
     sim.settings.model.ball_torque_arm = arm;
     sim.settings.gravity = {};
-    sim.settings.time_step = 1.0;
+    sim.set_time_step(1.0, "test");
     sim.initialize();
     TimeStepPolicy policy;
     apply_time_step_policy(sim, policy, "time_step");  // once: a constant step
-    const double dt = sim.settings.time_step;
+    const double dt = sim.time_step();
     Particles& p = sim.particles;
     Vec3 angular_impulse;  // sum dt a n x F on the upper ball (the first of the pair)
     bool touched = false;

@@ -296,7 +296,7 @@ std::vector<Vec3> carried_contact(bool wall_case, double U, long* rebuilds) {
   if (wall_case) {
     Wall w = make_wall("conveyor", {0, 0, 0}, {0, 0, 1}, 0.5);
     w.velocity = v;
-    sim.walls.push_back(w);
+    sim.add_wall(w);
     sim.particles.add_sphere({0, 0, r - u0}, r, rho, 0, v, {}, kFixedRotation);
   } else {
     sim.particles.add_sphere({0, 0, 0}, r, rho, 0, v, {}, kFixedTranslation | kFixedRotation);
@@ -304,14 +304,14 @@ std::vector<Vec3> carried_contact(bool wall_case, double U, long* rebuilds) {
   }
   sim.settings.model = {NormalLaw::kHertz, TangentialLaw::kMindlin, DampingLaw::kNone};
   sim.settings.gravity = {0.1 * g, 0, -g};
-  sim.settings.time_step = 2e-7;
+  sim.set_time_step(2e-7, "test");
   sim.settings.skin = 1e-5;  // rebuild after 5 um of travel: every ~13 steps at 2 m/s
   sim.initialize();
   std::vector<Vec3> forces;
   const long builds0 = sim.neighbors().builds;
   for (int s = 0; s < 4000; ++s) {
     sim.step();
-    forces.push_back(wall_case ? -sim.walls[0].force : sim.pair_state(1, 0).force_on_first);
+    forces.push_back(wall_case ? -sim.wall(sim.find_wall("conveyor")).force : sim.pair_state(1, 0).force_on_first);
   }
   *rebuilds = sim.neighbors().builds - builds0;
   return forces;

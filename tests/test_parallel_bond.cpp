@@ -58,7 +58,7 @@ struct TwoBalls {
     sim.particles.add_sphere({2 * R, 0, 0}, R, rho, 0, {}, {}, fixed);
     sim.bonds.add(sim.particles, 0, 1, b);
     sim.settings.gravity = {};
-    sim.settings.time_step = dt;
+    sim.set_time_step(dt, "test");
     sim.initialize();
     sec = bond_section(0.5 * R);
   }
@@ -76,7 +76,7 @@ double rel(double a, double b) { return std::abs(a - b) / std::abs(b); }
 
 TEST(ParallelBond, PureTension) {
   TwoBalls t(strong_bond());
-  const double v = 1e-3, dt = t.sim.settings.time_step;
+  const double v = 1e-3, dt = t.sim.time_step();
   const long n = 1000;
   t.move({v, 0, 0}, {}, n);
   const double d = v * dt * n;
@@ -89,7 +89,7 @@ TEST(ParallelBond, PureTension) {
 
 TEST(ParallelBond, PureShear) {
   TwoBalls t(strong_bond());
-  const double v = 1e-4, dt = t.sim.settings.time_step;
+  const double v = 1e-4, dt = t.sim.time_step();
   const long n = 1000;
   t.move({0, v, 0}, {}, n);
   const double d = v * dt * n;  // 1e-9 m: the bond axis turns by d / 2R = 2e-6 rad
@@ -99,7 +99,7 @@ TEST(ParallelBond, PureShear) {
 
 TEST(ParallelBond, PureBending) {
   TwoBalls t(strong_bond());
-  const double w = 0.1, dt = t.sim.settings.time_step;
+  const double w = 0.1, dt = t.sim.time_step();
   const long n = 1000;
   t.move({}, {0, 0, w}, n);
   const double theta = w * dt * n;
@@ -109,7 +109,7 @@ TEST(ParallelBond, PureBending) {
 
 TEST(ParallelBond, PureTwist) {
   TwoBalls t(strong_bond());
-  const double w = 0.1, dt = t.sim.settings.time_step;
+  const double w = 0.1, dt = t.sim.time_step();
   const long n = 1000;
   t.move({}, {w, 0, 0}, n);
   const double theta = w * dt * n;
@@ -127,7 +127,7 @@ TEST(ParallelBond, BreaksInTensionExactlyAtTheStrength) {
   BondProperties b = strong_bond();
   b.tensile_strength = 465e6;
   TwoBalls t(b);
-  const double v = 1e-3, dt = t.sim.settings.time_step;
+  const double v = 1e-3, dt = t.sim.time_step();
   const long expected = steps_to(b.tensile_strength, kn, v, dt);  // sigma = k_n d
   t.move({v, 0, 0}, {}, expected - 1);
   EXPECT_EQ(t.sim.bonds.failure[0], BondFailure::kIntact);
@@ -145,7 +145,7 @@ TEST(ParallelBond, BreaksInShearExactlyAtTheStrength) {
   BondProperties b = strong_bond();
   b.shear_strength = 1e6;  // small: the bond axis turns by only 1e-5 rad until it breaks
   TwoBalls t(b);
-  const double v = 1e-3, dt = t.sim.settings.time_step;
+  const double v = 1e-3, dt = t.sim.time_step();
   const long expected = steps_to(b.shear_strength, ks, v, dt);  // tau = k_s d
   t.move({0, v, 0}, {}, expected - 1);
   EXPECT_EQ(t.sim.bonds.failure[0], BondFailure::kIntact);
@@ -157,7 +157,7 @@ TEST(ParallelBond, BendingBreaksInTension) {
   BondProperties b = strong_bond();
   b.tensile_strength = 465e6;
   TwoBalls t(b);
-  const double w = 10.0, dt = t.sim.settings.time_step;
+  const double w = 10.0, dt = t.sim.time_step();
   // sigma_max = |M_s| R_b / I = k_n theta R_b; ball 1 spins about z around its own centre, which
   // also shears the bond (its surface moves), but the shear strength is infinite here.
   const long expected = steps_to(b.tensile_strength, kn * t.sec.radius, w, dt);
@@ -170,7 +170,7 @@ TEST(ParallelBond, BendingBreaksInTension) {
 TEST(ParallelBond, RigidRotationCreatesNoForceAndCarriesTheShearAlong) {
   TwoBalls t(strong_bond());
   // preload: shear along +y
-  const double v = 1e-4, dt = t.sim.settings.time_step;
+  const double v = 1e-4, dt = t.sim.time_step();
   t.move({0, v, 0}, {}, 100);
   const double fs0 = norm(t.state().shear_force);
   const double fn0 = t.state().normal_force;
@@ -215,9 +215,9 @@ TEST(ParallelBond, CantileverChainDeflectsAsTheDiscreteBeam) {
   sim.particles.applied_force[N - 1] = {0, 0, -F};
   sim.settings.gravity = {};
   sim.settings.local_damping = 0.7;
-  sim.settings.time_step = 1.0;
+  sim.set_time_step(1.0, "test");
   sim.initialize();
-  sim.set_time_step(0.5 * sim.critical_time_step().critical);
+  sim.set_time_step(0.5 * sim.critical_time_step().critical, "test");
   for (int it = 0; it < 400; ++it) {
     sim.run(1000);
     if (it > 10 && sim.equilibrium().max_unbalanced < 1e-12 * F) break;
@@ -326,14 +326,14 @@ TEST(TimeStepBound, ExactForTwoBallsOnABond) {
     sim.particles.add_sphere({2 * R + gap, 0, 0}, R, rho, 0, {}, {}, kFixedRotation);
     sim.bonds.add(sim.particles, 0, 1, strong_bond());
     sim.settings.gravity = {};
-    sim.settings.time_step = 1e-9;
+    sim.set_time_step(1e-9, "test");
     sim.initialize();
     const double m = sim.particles.mass[0], K = kn * bond_section(0.5 * R).area;
     const double omega = std::sqrt(2.0 * K / m), exact = 2.0 / omega;
     const TimeStepEstimate est = sim.critical_time_step();
     EXPECT_NEAR(est.stability, exact, 1e-12 * exact);
     EXPECT_DOUBLE_EQ(est.critical, std::min(est.stability, est.rayleigh));
-    sim.set_time_step(factor * exact);
+    sim.set_time_step(factor * exact, "test");
     const double v = 1e-6, x0 = sim.particles.position[1].x;
     sim.particles.velocity[1] = {v, 0, 0};
     double amp = 0.0;
@@ -361,11 +361,11 @@ double max_energy_residual(double dt_factor, double& dt_used) {
     sim.particles.angular_velocity[i] = {3.0 * u(rng), 3.0 * u(rng), 3.0 * u(rng)};
   }
   sim.settings.gravity = {};
-  sim.settings.time_step = 1e-9;
+  sim.set_time_step(1e-9, "test");
   sim.initialize();
   const TimeStepEstimate est = sim.critical_time_step();
   dt_used = dt_factor * est.stability;
-  sim.set_time_step(dt_used);
+  sim.set_time_step(dt_used, "test");
   double worst = 0.0;
   for (int s = 0; s < 200; ++s) {
     sim.run(100);

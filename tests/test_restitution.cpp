@@ -46,12 +46,12 @@ double impact_restitution(NormalLaw law, Target target, double beta, double v) {
   sim.settings.model = {law, law == NormalLaw::kHertz ? TangentialLaw::kMindlin : TangentialLaw::kLinear,
                         DampingLaw::kViscous};
   sim.settings.gravity = {0, 0, 0};
-  sim.settings.time_step = t_c / kStepsPerContact;
+  sim.set_time_step(t_c / kStepsPerContact, "test");
   // the contact starts in the middle of a step (step 100): the onset of the linear law's damping
   // force c v is a jump, and its timing within the step would otherwise add an O(dt) scatter
-  const double gap = 100.5 * v * sim.settings.time_step;
+  const double gap = 100.5 * v * sim.time_step();
   if (target == Target::kWall) {
-    sim.walls.push_back(make_wall("base", {0, 0, 0}, {0, 0, 1}, 0.0));
+    sim.add_wall(make_wall("base", {0, 0, 0}, {0, 0, 1}, 0.0));
     sim.particles.add_sphere({0, 0, r + gap}, r, rho, 0, {0, 0, -v});
   } else {
     sim.particles.add_sphere({0, 0, 0}, r, rho, 0, {0, 0, 0.5 * v});

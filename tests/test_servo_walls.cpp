@@ -34,9 +34,9 @@ TEST(ServoWalls, PackReachesAndHoldsIsotropicTargetStress) {
   ServoBox::add_walls(s, {0, 0, 0}, {L, L, L}, target, 0.05);
   s.settings.gravity = {};
   s.settings.local_damping = 0.7;
-  s.settings.time_step = 1.0;
+  s.set_time_step(1.0, "test");
   s.initialize();
-  s.set_time_step(0.5 * s.critical_time_step().critical);
+  s.set_time_step(0.5 * s.critical_time_step().critical, "test");
   const long reached = ServoBox::run_to_target(s, 0.01, 200, 50, 400000);
   ASSERT_GT(reached, 0) << "servo did not reach the target; deviation " << ServoBox::max_deviation(s);
   // and it holds: 20,000 more steps, every 100 steps within 1%
@@ -50,7 +50,7 @@ TEST(ServoWalls, PackReachesAndHoldsIsotropicTargetStress) {
   }
   std::printf("servo: reached 1%% after %ld steps; worst deviation afterwards %.3e\n", reached, worst);
   EXPECT_LT(worst, 0.01);
-  for (int k = 0; k < 6; ++k) EXPECT_GT(s.walls[k].contacts, 5);
+  for (WallHandle h : ServoBox::walls(s)) EXPECT_GT(s.wall(h).contacts, 5);
 }
 
 }  // namespace

@@ -32,18 +32,18 @@ TEST(Settling, BaseCarriesTheWeightOfASettledPack) {
   sim.materials = {make_material(1e7, 0.3, rho, 0.5)};
   add_lattice_pack(sim, {0, 0, 0}, a, nx, ny, nz, r_min, r_max, rho, 0.05, 7);
   const double Lx = nx * a, Ly = ny * a;
-  sim.walls.push_back(make_wall("x-", {0, 0, 0}, {1, 0, 0}));
-  sim.walls.push_back(make_wall("x+", {Lx, 0, 0}, {-1, 0, 0}));
-  sim.walls.push_back(make_wall("y-", {0, 0, 0}, {0, 1, 0}));
-  sim.walls.push_back(make_wall("y+", {0, Ly, 0}, {0, -1, 0}));
-  sim.walls.push_back(make_wall("base", {0, 0, 0}, {0, 0, 1}));
+  sim.add_wall(make_wall("x-", {0, 0, 0}, {1, 0, 0}));
+  sim.add_wall(make_wall("x+", {Lx, 0, 0}, {-1, 0, 0}));
+  sim.add_wall(make_wall("y-", {0, 0, 0}, {0, 1, 0}));
+  sim.add_wall(make_wall("y+", {0, Ly, 0}, {0, -1, 0}));
+  sim.add_wall(make_wall("base", {0, 0, 0}, {0, 0, 1}));
   sim.settings.model = {NormalLaw::kHertz, TangentialLaw::kMindlin, DampingLaw::kNone};
   sim.settings.gravity = {0, 0, -g};
   sim.settings.local_damping = 0.7;
-  sim.settings.time_step = 1.0;
+  sim.set_time_step(1.0, "test");
   sim.initialize();
   // Rayleigh bound before contacts; once settled the contact estimate is checked below
-  sim.set_time_step(0.2 * sim.critical_time_step().critical);
+  sim.set_time_step(0.2 * sim.critical_time_step().critical, "test");
 
   double weight = 0;
   for (double m : sim.particles.mass) weight += m * g;
@@ -56,18 +56,19 @@ TEST(Settling, BaseCarriesTheWeightOfASettledPack) {
     eq = sim.equilibrium();
     if (steps > 5000 && eq.max_ratio() < kEquilibriumRatio) break;
   }
-  const Wall& base = sim.walls[4];
+  const Wall& base = sim.wall(sim.find_wall("base"));
   double side_z = 0, side_max = 0;
-  for (int w = 0; w < 4; ++w) {
-    side_z += std::abs(sim.walls[w].force.z);
-    side_max = std::max(side_max, std::abs(sim.walls[w].force.x) + std::abs(sim.walls[w].force.y));
+  for (const char* name : {"x-", "x+", "y-", "y+"}) {
+    const Wall& w = sim.wall(sim.find_wall(name));
+    side_z += std::abs(w.force.z);
+    side_max = std::max(side_max, std::abs(w.force.x) + std::abs(w.force.y));
   }
   double zmax = 0;
   for (std::size_t i = 0; i < sim.particles.size(); ++i)
     zmax = std::max(zmax, sim.particles.position[i].z + sim.particles.radius[i]);
   const TimeStepEstimate crit = sim.critical_time_step();
   std::printf("settling: %zu spheres, %ld steps of %.3g s (critical now %.3g s, %s); pack height %.2f mm\n",
-              sim.particles.size(), steps, sim.settings.time_step, crit.critical,
+              sim.particles.size(), steps, sim.time_step(), crit.critical,
               crit.from_contacts ? "contacts" : "Rayleigh", zmax * 1e3);
   std::printf("  equilibrium: max ratio %.2e, mean ratio %.2e, %ld contacts (base %d)\n", eq.max_ratio(),
               eq.mean_ratio(), eq.contacts, base.contacts);
@@ -78,7 +79,7 @@ TEST(Settling, BaseCarriesTheWeightOfASettledPack) {
   EXPECT_EQ(side_z, 0.0);  // frictionless walls: their forces are along their normals exactly
   EXPECT_EQ(std::abs(base.force.x) + std::abs(base.force.y), 0.0);
   EXPECT_GT(side_max, 0.0);  // the pack does lean on the side walls
-  EXPECT_LT(sim.settings.time_step, 0.5 * crit.critical);
+  EXPECT_LT(sim.time_step(), 0.5 * crit.critical);
   // settled: no ball is floating (every ball's lowest point below the initial lattice's top)
   EXPECT_LT(zmax, nz * a);
 }

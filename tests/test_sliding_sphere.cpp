@@ -50,20 +50,20 @@ TEST(SlidingSphere, DeceleratesAtMuGThenRollsAtFiveSevenths) {
 
   Simulation sim;
   sim.materials = {mat};
-  sim.walls.push_back(make_wall("plane", {0, 0, 0}, {0, 0, 1}, mu));
+  const WallHandle plane = sim.add_wall(make_wall("plane", {0, 0, 0}, {0, 0, 1}, mu));
   sim.particles.add_sphere({0, 0, r - u_static}, r, rho, 0, {v0, 0, 0});
   sim.settings.model = {NormalLaw::kHertz, TangentialLaw::kMindlin, DampingLaw::kNone};
   sim.settings.gravity = {0, 0, -g};
   sim.settings.local_damping = 0.0;
-  sim.settings.time_step = 1e-7;  // provisional: only to query the critical step
+  sim.set_time_step(1e-7, "test");  // provisional: only to query the critical step
   sim.initialize();
   // min of the resting contact's sqrt(m/k), sqrt(I/k r^2) and the Rayleigh bound (which is the
   // smaller here); re-initialise with a tenth of it
-  sim.settings.time_step = 0.1 * sim.critical_time_step().critical;
+  sim.set_time_step(0.1 * sim.critical_time_step().critical, "test");
   sim.initialize();
   // the static overlap carries the weight from the start; the overlap r - z of ~1.7e-8 m is
   // known to ulp(1e-3 m) = 2e-19 m, i.e. ~1e-11 relative: tolerance 1e-9
-  ASSERT_LT(rel_err(-sim.walls[0].force.z, m * g), 1e-9);
+  ASSERT_LT(rel_err(-sim.wall(plane).force.z, m * g), 1e-9);
 
   const double t_slide = 2.0 * v0 / (7.0 * mu * g);
   const double t_end = 2.5 * t_slide;
@@ -82,7 +82,7 @@ TEST(SlidingSphere, DeceleratesAtMuGThenRollsAtFiveSevenths) {
   }
   const double decel = -slope(ts, vs), spin_up = slope(ts, ws);
   std::printf("sliding sphere: %ld steps of %.3g s, %ld neighbour/wall rebuilds\n", sim.step_count(),
-              sim.settings.time_step, sim.neighbors().builds);
+              sim.time_step(), sim.neighbors().builds);
   report("sliding deceleration [m/s^2]", decel, mu * g, kTol);
   report("spin-up rate [rad/s^2]", spin_up, 2.5 * mu * g / r, kTol);
   report("end of slipping [s]", t_stop, t_slide, kTol);
@@ -92,7 +92,7 @@ TEST(SlidingSphere, DeceleratesAtMuGThenRollsAtFiveSevenths) {
 
   // rolling: average the last 40% of the run over the shear spring's small oscillation
   double v_roll = 0, w_roll = 0, v_min = 1e9, v_max = -1e9;
-  const long n_avg = static_cast<long>(0.4 * t_end / sim.settings.time_step);
+  const long n_avg = static_cast<long>(0.4 * t_end / sim.time_step());
   for (long s = 0; s < n_avg; ++s) {
     sim.step();
     v_roll += sim.particles.velocity[0].x;

@@ -51,7 +51,7 @@ void set_up_fixture(const PackingFile& pk, Simulation& sim, bool viscous) {
     w.point = point;
     w.normal = normal;
     w.velocity = vel;
-    sim.walls.push_back(w);
+    sim.add_wall(w);
   };
   const Vec3 L = pk.box;
   wall("x-", {0, 0, 0}, {1, 0, 0}, {});
@@ -83,10 +83,10 @@ double time_and_report(const char* name, Simulation& sim, const ContactBenchOpti
   const double n = static_cast<double>(sim.particles.size());
   const double rate = n * o.steps / wall_s;
   long wall_contacts = 0;
-  for (const Wall& w : sim.walls) wall_contacts += w.contacts;
+  for (const Wall& w : sim.walls()) wall_contacts += w.contacts;
   const auto eq = sim.equilibrium();
   std::printf("crushlab bench %s: %zu spheres, %ld steps (after %ld warm-up), %d thread(s), time step %.3g s\n", name,
-              sim.particles.size(), o.steps, o.warmup, o.threads, sim.settings.time_step);
+              sim.particles.size(), o.steps, o.warmup, o.threads, sim.time_step());
   std::printf("  wall time            %.3f s\n", wall_s);
   std::printf("  particle-steps/s     %.3e\n", rate);
   std::printf("  contacts/particle    %.3f  (ball-ball %ld, ball-wall %ld; listed pairs %zu)\n",
@@ -105,7 +105,7 @@ double time_and_report(const char* name, Simulation& sim, const ContactBenchOpti
               1e9 * (ph.bonds - t_ph0.bonds) / (n * o.steps), 1e9 * (ph.integration - t_ph0.integration) / (n * o.steps));
   std::printf("  memory per particle  %.0f bytes (resident set growth over the set-up and run)\n",
               (resident_bytes() - bytes_before) / n);
-  std::printf("  top wall force       %.4e N, mean contact force %.4e N\n", sim.walls[5].force.z, eq.mean_contact);
+  std::printf("  top wall force       %.4e N, mean contact force %.4e N\n", sim.wall(sim.find_wall("top")).force.z, eq.mean_contact);
   return rate;
 }
 
@@ -117,7 +117,7 @@ double run_contact_bench(const ContactBenchOptions& o) {
   const double bytes0 = resident_bytes();
   Simulation sim;
   set_up_fixture(pk, sim, true);
-  sim.settings.time_step = 5e-8;
+  sim.set_time_step(5e-8, "benchmark: fixed");
   sim.settings.local_damping = 0.0;
   sim.sort_spatially();
   sim.initialize();
@@ -140,7 +140,7 @@ double run_bond_bench(const ContactBenchOptions& o) {
   b.tensile_strength = b.shear_strength = 465e6;
   sim.bonds.install_at_contacts(sim.particles, 1e-3 * rmean, b);
   sim.settings.local_damping = 0.7;  // as the crushing tests
-  sim.settings.time_step = 1.0;
+  sim.set_time_step(1.0, "provisional: replaced once contacts are known");
   sim.initialize();
   TimeStepPolicy policy;  // auto: 0.8 x the stability bound, as the crushing cases
   apply_time_step_policy(sim, policy, "time_step");

@@ -34,7 +34,11 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-constexpr int kBase = 0, kTop = 1;
+// The platens "base" and "top" (set_up adds them), found by name.
+struct Platens {
+  WallHandle base, top;
+};
+Platens platens(const Simulation& sim) { return {sim.find_wall("base"), sim.find_wall("top")}; }
 
 // What the analysis needs of the specimen as the platens found it.
 struct Geometry {
@@ -132,16 +136,15 @@ void build_specimen(const CalibrationCase& c, Simulation& sim, Geometry& G) {
     w.name = name;
     w.normal = n;
     w.friction = c.platen_friction;
-    sim.walls.push_back(w);
+    return sim.add_wall(w);
   };
-  wall("base", {0, 0, 1});
-  wall("top", {0, 0, -1});
+  const WallHandle base = wall("base", {0, 0, 1}), top = wall("top", {0, 0, -1});
   double lo = 1e300, hi = -1e300;
   for (std::size_t i = 0; i < sim.particles.size(); ++i)
     lo = std::min(lo, sim.particles.position[i].z), hi = std::max(hi, sim.particles.position[i].z);
-  sim.walls[kBase].point = {0, 0, lo - 10 * (hi - lo)};  // away until the platens are placed
-  sim.walls[kTop].point = {0, 0, hi + 10 * (hi - lo)};
-  sim.settings.time_step = c.time_step.automatic ? 1e-12 : c.time_step.fixed;  // provisional: the policy sets it
+  sim.wall(base).point = {0, 0, lo - 10 * (hi - lo)};  // away until the platens are placed
+  sim.wall(top).point = {0, 0, hi + 10 * (hi - lo)};
+  sim.set_time_step(c.time_step.automatic ? 1e-12 : c.time_step.fixed, "provisional: the policy sets it");
   sim.initialize();
   apply_test_time_step(c, sim);
 }
@@ -173,9 +176,10 @@ void place_platens(const CalibrationCase& c, Simulation& sim, Geometry& G) {
     hi = std::max(hi, p.position[i].z + p.radius[i]);
     m += p.position[i] / double(p.size());
   }
-  sim.walls[kBase].point = {0, 0, lo};
-  sim.walls[kTop].point = {0, 0, hi};
-  sim.walls[kTop].velocity = {0, 0, -c.platen_velocity};
+  const Platens P = platens(sim);
+  sim.wall(P.base).point = {0, 0, lo};
+  sim.wall(P.top).point = {0, 0, hi};
+  sim.wall(P.top).velocity = {0, 0, -c.platen_velocity};
   sim.refresh_contacts();
   G.h0 = hi - lo;
   G.z_top0 = hi;
@@ -256,7 +260,8 @@ Profile brazilian_profile(const CalibrationCase& c, const Simulation& sim, const
   Profile P;
   const std::vector<Sym3> m = love_weber_moments(sim);
   const double r = std::min(0.5 * G.thickness, G.diameter / 6);
-  const double mid = 0.5 * (sim.walls[kTop].point.z + sim.walls[kBase].point.z);
+  const Platens W = platens(sim);
+  const double mid = 0.5 * (sim.wall(W.top).point.z + sim.wall(W.base).point.z);
   for (long k = 0; k < c.profile_points; ++k) {
     const double z = c.profile_points == 1 ? 0.0 : -0.25 * G.diameter + 0.5 * G.diameter * k / (c.profile_points - 1);
     const Sym3 s = sphere_stress(sim.particles.position, sim.particles.radius, m, {G.centre.x, G.centre.y, mid + z}, r);
@@ -267,9 +272,10 @@ Profile brazilian_profile(const CalibrationCase& c, const Simulation& sim, const
 
 void record(const CalibrationCase& c, const Simulation& sim, const Geometry& G, Records& R, std::vector<Profile>& profiles) {
   const bool tension = c.test == CalibrationTest::kTension;  // forces: the grips' pull; else the platens' push
-  const double ft = tension ? grip_pull(sim, G.top_grip, -1.0) : -dot(sim.walls[kTop].force, sim.walls[kTop].normal);
-  const double fb = tension ? grip_pull(sim, G.base_grip, 1.0) : -dot(sim.walls[kBase].force, sim.walls[kBase].normal);
-  const double disp = tension ? c.platen_velocity * (sim.time() - G.t0) : G.z_top0 - sim.walls[kTop].point.z;
+  const Platens P = platens(sim);
+  const double ft = tension ? grip_pull(sim, G.top_grip, -1.0) : -dot(sim.wall(P.top).force, sim.wall(P.top).normal);
+  const double fb = tension ? grip_pull(sim, G.base_grip, 1.0) : -dot(sim.wall(P.base).force, sim.wall(P.base).normal);
+  const double disp = tension ? c.platen_velocity * (sim.time() - G.t0) : G.z_top0 - sim.wall(P.top).point.z;
   const Vec3 e = affine_strain(sim, G);
   const double nb = std::max<double>(1, sim.bonds.size());
   const EnergyLedger en = sim.energy();
@@ -291,7 +297,7 @@ void record(const CalibrationCase& c, const Simulation& sim, const Geometry& G, 
     const std::vector<Sym3> m = love_weber_moments(sim);
     std::vector<std::uint32_t> all(sim.particles.size());
     for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<std::uint32_t>(i);
-    const double h = sim.walls[kTop].point.z - sim.walls[kBase].point.z;
+    const double h = sim.wall(P.top).point.z - sim.wall(P.base).point.z;
     R.add("love_weber_zz", "Pa", region_stress(m, all, G.area * h).zz);
   } else if (tension) {
     R.add("stress_axial", "Pa", ft / G.area);  // tension positive
@@ -455,7 +461,7 @@ std::string summary_json(const CalibrationCase& c, const Geometry& G, const Reco
     j.value("z_m", A.profile.z).value("sigma_xx_Pa", A.profile.sxx).value("sigma_zz_Pa", A.profile.szz);
     j.value("hondros_sigma_xx_Pa", hx).value("hondros_sigma_zz_Pa", hz).end_object();
   }
-  j.value("time_step_s", sim.settings.time_step).value("steps", sim.step_count()).value("wall_time_s", secs);
+  j.value("time_step_s", sim.time_step()).value("steps", sim.step_count()).value("wall_time_s", secs);
   j.value("threads", threads).end_object();
   return j.str();
 }
@@ -528,7 +534,7 @@ void check_calibration_run_length(const CalibrationCase& c) {
   Simulation sim;
   Geometry G;
   build_specimen(c, sim, G);
-  const double dt = sim.settings.time_step;
+  const double dt = sim.time_step();
   const auto g = short_number;
   check_run_steps(c.file, "test.settle_max_time = " + g(c.settle_max_time) + " s", c.settle_max_time / dt, dt,
                   "(test.time_step)", "settle_max_time <= " + g(kMaxRunSteps * dt) + " s");
@@ -558,7 +564,7 @@ std::string run_calibration(const CalibrationCase& c, const CalibrationOptions& 
   std::printf("calibration %s: %s test, %d thread(s)\n", c.name.c_str(), calibration_test_name(c.test), threads);
   build_specimen(c, sim, G);
   std::printf("specimen: %zu micrograins, %zu bonds%s; time step %.3g s\n", sim.particles.size(), sim.bonds.size(),
-              c.lattice ? " (simple cubic lattice)" : "", sim.settings.time_step);
+              c.lattice ? " (simple cubic lattice)" : "", sim.time_step());
   settle_free(c, sim);
   if (c.test == CalibrationTest::kTension) place_grips(c, sim, G);
   else place_platens(c, sim, G);

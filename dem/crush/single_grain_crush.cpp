@@ -20,6 +20,12 @@
 #include "setup/run_length.hpp"
 
 namespace crushlab {
+
+CrushPlatens crush_platens(const Simulation& sim) {
+  return {sim.find_wall("base"), sim.find_wall("top"), sim.find_wall("x_minus"), sim.find_wall("x_plus"),
+          sim.find_wall("y_minus"), sim.find_wall("y_plus")};
+}
+
 namespace {
 
 
@@ -109,7 +115,7 @@ void set_up_grain_and_platens(const CrushTestSpec& spec, const std::vector<Vec3>
     w.point = point;
     w.normal = normal;
     w.friction = spec.platen_friction;
-    sim.walls.push_back(w);
+    sim.add_wall(w);
   };
   const double far = 10 * D;  // walls not yet in use wait far away
   make_wall("base", {0, 0, 0}, {0, 0, 1});
@@ -137,9 +143,10 @@ double clump_time_step(const CrushTestSpec& spec, double M) {
 void drop_as_clump(const CrushTestSpec& spec, Simulation& sim, CrushTestResult& r) {
   const double D = spec.grain_diameter;
   const Quaternion q_init = sim.clumps.orientation[0];
+  const WallHandle base = crush_platens(sim).base;
   const double M = sim.clumps.mass[0];
   r.drop_time_step = clump_time_step(spec, M);
-  sim.settings.time_step = r.drop_time_step;
+  sim.set_time_step(r.drop_time_step, "drop: the clump's Hertz estimate");
   sim.initialize();
   const long chunk = 100;
   const double Mg = M * std::max(spec.gravity, 1e-12);
@@ -147,7 +154,7 @@ void drop_as_clump(const CrushTestSpec& spec, Simulation& sim, CrushTestResult& 
     sim.run(chunk);
     r.drop_steps += chunk;
     const double speed = norm(sim.clumps.velocity[0]) + norm(sim.clumps.angular_velocity[0]) * 0.5 * D;
-    const bool resting = sim.walls[0].contacts > 0 && speed < spec.settle_speed &&
+    const bool resting = sim.wall(base).contacts > 0 && speed < spec.settle_speed &&
                          norm(sim.clumps.force[0]) < spec.settle_force_ratio * Mg &&
                          norm(sim.clumps.torque[0]) < spec.settle_force_ratio * Mg * 0.5 * D;
     if (resting) {
@@ -174,14 +181,15 @@ double place_platens(const CrushTestSpec& spec, Simulation& sim) {
     ylo = std::min(ylo, p.position[i].y - p.radius[i]);
     yhi = std::max(yhi, p.position[i].y + p.radius[i]);
   }
-  Wall& top = sim.walls[1];
+  const CrushPlatens P = crush_platens(sim);
+  Wall& top = sim.wall(P.top);
   top.point = {0, 0, zt};
   top.velocity = {0, 0, -spec.platen_velocity};
   if (spec.lateral_walls) {
-    sim.walls[2].point = {xlo, 0, 0};
-    sim.walls[3].point = {xhi, 0, 0};
-    sim.walls[4].point = {0, ylo, 0};
-    sim.walls[5].point = {0, yhi, 0};
+    sim.wall(P.x_minus).point = {xlo, 0, 0};
+    sim.wall(P.x_plus).point = {xhi, 0, 0};
+    sim.wall(P.y_minus).point = {0, ylo, 0};
+    sim.wall(P.y_plus).point = {0, yhi, 0};
   }
   return zt;
 }
@@ -194,14 +202,15 @@ void release_grain(const CrushTestSpec& spec, Simulation& sim, CrushTestResult& 
   sim.settings.local_damping = spec.local_damping;
   sim.release_clump(0, true);
   apply_time_step_policy(sim, spec.time_step, "compression.time_step");
-  r.time_step_min = r.time_step_max = sim.settings.time_step;
+  r.time_step_min = r.time_step_max = sim.time_step();
 }
 
 // One sample of the record at `strain`.
 void record_sample(const Simulation& sim, double strain, double D, CrushRecord& s) {
   const double nbonds = std::max(1.0, static_cast<double>(sim.bonds.size()));
   const EnergyLedger e = sim.energy();
-  const double ft = compressive_force(sim.walls[1]), fb = compressive_force(sim.walls[0]);
+  const CrushPlatens P = crush_platens(sim);
+  const double ft = compressive_force(sim.wall(P.top)), fb = compressive_force(sim.wall(P.base));
   s.strain.push_back(strain);
   s.displacement.push_back(strain * D);
   s.time.push_back(sim.time());
@@ -219,7 +228,7 @@ void record_sample(const Simulation& sim, double strain, double D, CrushRecord& 
   s.kinetic.push_back(e.kinetic());
   s.dissipated_local.push_back(e.dissipated_local);
   s.dissipated_slip.push_back(e.dissipated_slip);
-  s.work_top.push_back(sim.walls[1].work);
+  s.work_top.push_back(sim.wall(P.top).work);
   s.energy_residual.push_back(e.residual());
 }
 
@@ -256,16 +265,17 @@ Vec3 grain_centroid(const Simulation& sim) {
 void capture_platen_contacts(const Simulation& sim, double strain, const Vec3& m, PlatenContacts& c) {
   c.clear();
   const Particles& p = sim.particles;
+  const CrushPlatens P = crush_platens(sim);
   const Simulation::WallContactList w = sim.wall_contact_list();
   for (std::size_t k = 0; k < w.wall.size(); ++k) {
-    if (w.wall[k] > 1) continue;
-    c.wall.push_back(w.wall[k]);
+    if (w.wall[k] != P.base && w.wall[k] != P.top) continue;
+    c.wall.push_back(w.wall[k] == P.top ? 1 : 0);
     c.centre.push_back(p.position[w.particle[k]] - m);
     c.point.push_back(w.point[k] - m);
     c.force.push_back(w.force_on_particle[k]);
     c.radius.push_back(p.radius[w.particle[k]]);
   }
-  c.force_top = compressive_force(sim.walls[1]);
+  c.force_top = compressive_force(sim.wall(P.top));
   c.strain = strain;
 }
 
@@ -281,9 +291,10 @@ void compress(const CrushTestSpec& spec, Simulation& sim, double z_top0, CrushTe
   std::vector<PlatenContacts> before_peak;
   PlatenContacts now;
   Vec3 centroid = grain_centroid(sim);
+  const Wall& top = sim.wall(crush_platens(sim).top);
   while (true) {
-    const double strain = (z_top0 - sim.walls[1].point.z) / D;
-    const double f = compressive_force(sim.walls[1]);
+    const double strain = (z_top0 - top.point.z) / D;
+    const double f = compressive_force(top);
     if (f > r.peak_force) {
       r.peak_force = f;
       r.peak_strain = strain;
@@ -307,8 +318,8 @@ void compress(const CrushTestSpec& spec, Simulation& sim, double z_top0, CrushTe
     ++steps;
     if (steps % 1000 == 0) {
       apply_time_step_policy(sim, spec.time_step, "compression.time_step");
-      r.time_step_min = std::min(r.time_step_min, sim.settings.time_step);
-      r.time_step_max = std::max(r.time_step_max, sim.settings.time_step);
+      r.time_step_min = std::min(r.time_step_min, sim.time_step());
+      r.time_step_max = std::max(r.time_step_max, sim.time_step());
     }
   }
   r.steps = steps;
@@ -375,7 +386,7 @@ void check_crushing_test_length(const CrushTestSpec& spec, std::uint64_t series_
   const auto g = short_number;
   check_run_steps(file, "[drop] max_time = " + g(spec.drop_max_time) + " s", spec.drop_max_time / drop_dt, drop_dt,
                   "of the clump", "max_time <= " + g(kMaxRunSteps * drop_dt) + " s");
-  sim.settings.time_step = drop_dt;
+  sim.set_time_step(drop_dt, "drop: the clump's Hertz estimate");
   sim.initialize();
   place_platens(spec, sim);
   try {
@@ -383,7 +394,7 @@ void check_crushing_test_length(const CrushTestSpec& spec, std::uint64_t series_
   } catch (const TimeStepError& e) {
     throw CaseError(file + ": [compression] " + e.what());
   }
-  const double dt = sim.settings.time_step;
+  const double dt = sim.time_step();
   const double travel = spec.max_strain * spec.grain_diameter;
   check_run_steps(file, "[compression] platen_velocity = " + g(spec.platen_velocity) + " m/s",
                   travel / (spec.platen_velocity * dt), dt, "(compression.time_step) to max_strain x D = " + g(travel) + " m",

@@ -86,6 +86,12 @@ class Simulation;
 // there (its result then holds the record so far). The bridge replays a test this way to read the
 // micrograin stresses at the sample of its half-peak contacts.
 using CrushSampleObserver = std::function<bool(const Simulation& sim, double strain, const Vec3& centroid)>;
+// The platens of a crushing test's simulation, found by name: "base", "top" and, with lateral
+// walls, "x_minus", "x_plus", "y_minus", "y_plus" (invalid handles without them).
+struct CrushPlatens {
+  WallHandle base, top, x_minus, x_plus, y_minus, y_plus;
+};
+CrushPlatens crush_platens(const Simulation& sim);
 
 CrushTestResult run_crushing_test(const CrushTestSpec& spec, long index, std::uint64_t seed,
                                   const CrushSampleObserver& observe = nullptr);

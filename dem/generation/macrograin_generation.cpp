@@ -100,14 +100,14 @@ void fill_and_grow(const GenerationSpec& g, double L, Simulation& s, GenerationR
     }
   }
   ServoBox::add_walls(s, {0, 0, 0}, {L, L, L}, g.isotropic_stress, 0.0);
-  for (Wall& w : s.walls) w.servo = false;  // fixed box while growing
+  for (Wall& w : s.walls()) w.servo = false;  // fixed box while growing
   s.settings.model = {NormalLaw::kHertz, TangentialLaw::kMindlin, DampingLaw::kNone};
   s.settings.gravity = {};
   s.settings.local_damping = 0.7;
-  s.settings.time_step = 1.0;
+  s.set_time_step(1.0, "provisional: replaced once contacts are known");
   s.settings.skin = 0.05 * g.d_min;
   s.initialize();
-  s.set_time_step(0.5 * s.critical_time_step().critical);
+  s.set_time_step(0.5 * s.critical_time_step().critical, "generation: 0.5 x critical estimate");
   const int stages = 100;
   for (int k = 1; k <= stages; ++k) {
     const double f = 0.5 + 0.5 * k / stages;
@@ -116,19 +116,13 @@ void fill_and_grow(const GenerationSpec& g, double L, Simulation& s, GenerationR
     s.run(100);
     rep.steps += 100;
   }
-  s.set_time_step(0.5 * s.critical_time_step().critical);
+  s.set_time_step(0.5 * s.critical_time_step().critical, "generation: 0.5 x critical estimate");
   rep.steps += equilibrate(s, 1e-3, 100000, false);
   say(g.progress, "  step 1: %.0f balls in a %.3g mm box, grown and equilibrated\n", double(n_balls), L * 1e3);
 }
 
-// Mean stress of the two walls of each axis.
-Vec3 axis_stresses(const Simulation& s) {
-  return {0.5 * (s.walls[0].stress() + s.walls[1].stress()), 0.5 * (s.walls[2].stress() + s.walls[3].stress()),
-          0.5 * (s.walls[4].stress() + s.walls[5].stress())};
-}
-
 void report_box(const Simulation& s, GenerationReport& rep) {
-  rep.axis_stress = axis_stresses(s);
+  rep.axis_stress = ServoBox::axis_stresses(s);
   const Vec3 e = ServoBox::extents(s);
   double vs = 0;
   for (double r : s.particles.radius) vs += 4.0 / 3.0 * M_PI * r * r * r;
@@ -137,9 +131,9 @@ void report_box(const Simulation& s, GenerationReport& rep) {
 
 // --- step 2 (walls): isotropic compression to the target stress with six servo walls.
 void compress_with_walls(const GenerationSpec& g, Simulation& s, GenerationReport& rep) {
-  for (Wall& w : s.walls) {
+  for (Wall& w : s.walls()) {
     w.servo = true;
-    w.max_speed = 1e-3 * g.d_min / s.settings.time_step;  // at most 0.1% of d_min per step
+    w.max_speed = 1e-3 * g.d_min / s.time_step();  // at most 0.1% of d_min per step
   }
   long n2 = ServoBox::run_to_target(s, 0.01, 200, 20, 2000000);
   rep.steps += std::abs(n2);
@@ -157,7 +151,7 @@ void compress_with_walls(const GenerationSpec& g, Simulation& s, GenerationRepor
 double scale_radii_once(const GenerationSpec& g, Simulation& s, double& factor) {
   constexpr double kRelax = 0.5, kEpsMax = 2e-4;
   double sigma = 0, area = 0, K = 0;
-  for (const Wall& w : s.walls) {
+  for (const Wall& w : s.walls()) {
     sigma += w.stress() / 6.0;
     area += w.area;
     K += w.stiffness_sum;
@@ -257,7 +251,8 @@ void eliminate_floaters(const GenerationSpec& g, Simulation& s, GenerationReport
 // the grain is centred on the sphere's centre.
 void bond_and_trim(const GenerationSpec& g, const Simulation& s, GrainGeometry& out, GenerationReport& rep) {
   const Vec3 e = ServoBox::extents(s);
-  const Vec3 centre{s.walls[0].point.x + 0.5 * e.x, s.walls[2].point.y + 0.5 * e.y, s.walls[4].point.z + 0.5 * e.z};
+  const Vec3 lo = ServoBox::low_corner(s);
+  const Vec3 centre{lo.x + 0.5 * e.x, lo.y + 0.5 * e.y, lo.z + 0.5 * e.z};
   const double R = 0.5 * g.diameter;
   const double half_height = g.height_box ? 0.5 * e.z * (1 + 1e-9) : 0.5 * g.height;  // the box: every ball is inside
   const Particles& p = s.particles;

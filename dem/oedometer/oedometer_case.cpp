@@ -104,7 +104,7 @@ double largest_automatic_step(const Material& m, double r_min) {
   Simulation one;
   one.materials = {m};
   one.particles.add_sphere({}, r_min, m.density, 0);
-  one.settings.time_step = 1.0;
+  one.set_time_step(1.0, "provisional: the check initializes one grain");
   one.initialize();
   return kRayleighFraction * one.critical_time_step().rayleigh;
 }

@@ -92,7 +92,14 @@ struct State {
   }
 };
 
-constexpr int kXMin = 0, kXMax = 1, kYMin = 2, kYMax = 3, kBase = 4, kTop = 5;
+// The six walls of the cell (add_walls), found by name: the same after a checkpoint was read.
+struct CellWalls {
+  WallHandle x_min, x_max, y_min, y_max, base, top;
+};
+CellWalls cell_walls(const Simulation& sim) {
+  return {sim.find_wall("x_min"), sim.find_wall("x_max"), sim.find_wall("y_min"),
+          sim.find_wall("y_max"), sim.find_wall("base"),  sim.find_wall("top")};
+}
 const char kMagic[8] = {'O', 'E', 'D', 'O', 'C', 'K', '0', '2'};
 
 double extent(const GrainGeometry& g) {
@@ -139,7 +146,7 @@ void add_walls(const OedometerCase& c, Simulation& sim, double top_z) {
     w.point = point;
     w.normal = normal;
     w.friction = mu;
-    sim.walls.push_back(w);
+    sim.add_wall(w);
   };
   const double L = c.side;
   wall("x_min", {0, 0, 0}, {1, 0, 0}, c.side_wall_friction);
@@ -279,7 +286,7 @@ void start_sedimentation(const OedometerCase& c, State& s) {
       dt = std::min(dt, clump_time_step(c.material, sim.clumps.mass[k], rmax, c.gravity, 0.5));
     }
   }
-  sim.settings.time_step = dt;
+  sim.set_time_step(dt, "sedimentation: sedimentation.time_step or the clumps' Hertz estimate");
   sim.initialize();
   std::printf("sedimentation: clumps under gravity, time step %.3g s, local damping %.2f, viscous %.2f\n", dt,
               c.sedimentation_local_damping, c.sedimentation_damping_ratio);
@@ -333,7 +340,10 @@ double solid_volume(const Particles& p) {
   return v;
 }
 
-double height(const Simulation& sim) { return sim.walls[kTop].point.z - sim.walls[kBase].point.z; }
+double height(const Simulation& sim) {
+  const CellWalls W = cell_walls(sim);
+  return sim.wall(W.top).point.z - sim.wall(W.base).point.z;
+}
 
 double core_void_ratio(const OedometerCase& c, const Simulation& sim) {
   const double h = height(sim);
@@ -348,7 +358,8 @@ void measure_settled(const OedometerCase& c, State& s) {
   double m = 0;
   for (double x : sim.particles.mass) m += x;
   s.weight = m * c.gravity;
-  s.settled_base_force = -dot(sim.walls[kBase].force, sim.walls[kBase].normal);
+  const Wall& base = sim.wall(cell_walls(sim).base);
+  s.settled_base_force = -dot(base.force, base.normal);
   const EquilibriumMeasures q = sim.equilibrium();
   s.settled_max_ratio = q.max_ratio();
   s.settled_mean_ratio = q.mean_ratio();
@@ -362,7 +373,7 @@ void place_top_platen(const OedometerCase& c, State& s) {
   double zt = 0;
   for (std::size_t i = 0; i < sim.particles.size(); ++i)
     zt = std::max(zt, sim.particles.position[i].z + sim.particles.radius[i]);
-  sim.walls[kTop].point = {0, 0, zt};
+  sim.wall(cell_walls(sim).top).point = {0, 0, zt};
   sim.refresh_contacts();
   s.h0 = zt;
   s.solid_volume = solid_volume(sim.particles);
@@ -384,7 +395,7 @@ void release_grains(const OedometerCase& c, State& s) {
   sim.settings.model.damping = c.compression_damping_ratio > 0 ? DampingLaw::kViscous : DampingLaw::kNone;
   sim.settings.local_damping = c.compression_local_damping;
   sim.materials_changed();
-  if (c.time_step > 0) sim.set_time_step(c.time_step);
+  if (c.time_step > 0) sim.set_time_step(c.time_step, "fixed: compression.time_step");
   if (c.inertia_scaling) sim.set_inertia_scaling(sim.inertia_factors_for(c.time_step, c.scaling_safety));
   else if (!(c.time_step > 0)) apply_time_step_policy(sim, TimeStepPolicy{}, "compression.time_step");
   else {
@@ -401,10 +412,11 @@ void release_grains(const OedometerCase& c, State& s) {
 void record(const OedometerCase& c, State& s, long load_step, bool loading) {
   Simulation& sim = s.sim;
   const double A = c.side * c.side, h = height(sim);
-  const double f_top = -dot(sim.walls[kTop].force, sim.walls[kTop].normal);
-  const double f_bottom = -dot(sim.walls[kBase].force, sim.walls[kBase].normal);
-  const double sx = 0.5 * (-dot(sim.walls[kXMin].force, sim.walls[kXMin].normal) - dot(sim.walls[kXMax].force, sim.walls[kXMax].normal)) / (h * c.side);
-  const double sy = 0.5 * (-dot(sim.walls[kYMin].force, sim.walls[kYMin].normal) - dot(sim.walls[kYMax].force, sim.walls[kYMax].normal)) / (h * c.side);
+  const CellWalls W = cell_walls(sim);
+  const double f_top = -dot(sim.wall(W.top).force, sim.wall(W.top).normal);
+  const double f_bottom = -dot(sim.wall(W.base).force, sim.wall(W.base).normal);
+  const double sx = 0.5 * (-dot(sim.wall(W.x_min).force, sim.wall(W.x_min).normal) - dot(sim.wall(W.x_max).force, sim.wall(W.x_max).normal)) / (h * c.side);
+  const double sy = 0.5 * (-dot(sim.wall(W.y_min).force, sim.wall(W.y_min).normal) - dot(sim.wall(W.y_max).force, sim.wall(W.y_max).normal)) / (h * c.side);
   const double sz = (f_top + f_bottom) / (2 * A);
   const EnergyLedger e = sim.energy();
   const EquilibriumMeasures q = sim.equilibrium();
@@ -432,8 +444,8 @@ void record(const OedometerCase& c, State& s, long load_step, bool loading) {
   v[kCoreVoidRatio] = core_void_ratio(c, sim);
   v[kBrokenTension] = sim.bonds.broken(BondFailure::kTension) / nb;
   v[kBrokenShear] = sim.bonds.broken(BondFailure::kShear) / nb;
-  v[kTopContacts] = sim.walls[kTop].contacts;
-  v[kWorkTop] = sim.walls[kTop].work;
+  v[kTopContacts] = sim.wall(W.top).contacts;
+  v[kWorkTop] = sim.wall(W.top).work;
   v[kKinetic] = e.kinetic();
   v[kStrainContacts] = e.strain_contacts;
   v[kStrainBonds] = e.strain_bonds;
@@ -462,7 +474,7 @@ bool advance(const OedometerCase& c, State& s, double duration, double h_stop, l
   const bool fixed = c.time_step > 0;
   const long n = fixed ? std::lround(duration / c.time_step) : 0;
   const double t_end = sim.time() + duration;
-  for (long k = 0; fixed ? k < n : sim.time() < t_end - 0.5 * sim.settings.time_step; ++k) {
+  for (long k = 0; fixed ? k < n : sim.time() < t_end - 0.5 * sim.time_step(); ++k) {
     sim.step();
     const long step = sim.step_count();
     if (c.inertia_scaling && step % c.scaling_interval == 0)
@@ -638,7 +650,7 @@ void write_results(const OedometerCase& c, const State& s, const std::string& di
       j.value("final_broken_ratio", r.col[kBrokenTension][last] + r.col[kBrokenShear][last]);
       j.value("inertia_factor_median_final", r.col[kFactorMedian][last]);
     }
-    j.value("time_step_s", s.sim.settings.time_step).value("inertia_scaling", c.inertia_scaling);
+    j.value("time_step_s", s.sim.time_step()).value("inertia_scaling", c.inertia_scaling);
     j.begin_object("sedimentation").value("steps", s.sedimentation_steps);
     if (!s.sed_time.empty())
       j.value("time_s", s.sed_time.back()).value("final_max_ratio", s.sed_max_ratio.back()).value("final_mean_ratio", s.sed_mean_ratio.back());
@@ -670,14 +682,15 @@ void compress(const OedometerCase& c, State& s, const std::string& ck, const Oed
                       std::to_string(c.max_load_steps) + " load steps");
     }
     const long k = s.load_steps_done + 1;
-    sim.walls[kTop].velocity = {0, 0, -c.platen_velocity};
+    const CellWalls W = cell_walls(sim);
+    sim.wall(W.top).velocity = {0, 0, -c.platen_velocity};
     const bool more = advance(c, s, c.loading_time, h_stop, k, true);
-    sim.walls[kTop].velocity = {};
+    sim.wall(W.top).velocity = {};
     advance(c, s, c.rest_time, h_stop, k, false);
     (void)more;
     s.load_steps_done = k;
     const double A = c.side * c.side, h = height(sim);
-    const double sz = (-dot(sim.walls[kTop].force, sim.walls[kTop].normal) - dot(sim.walls[kBase].force, sim.walls[kBase].normal)) / (2 * A);
+    const double sz = (-dot(sim.wall(W.top).force, sim.wall(W.top).normal) - dot(sim.wall(W.base).force, sim.wall(W.base).normal)) / (2 * A);
     const double broken = double(sim.bonds.broken(BondFailure::kTension) + sim.bonds.broken(BondFailure::kShear)) / std::max<double>(1, sim.bonds.size());
     s.step_sigma_z.push_back(sz);
     s.step_void_ratio.push_back(A * h / s.solid_volume - 1.0);
@@ -754,7 +767,7 @@ std::string run_oedometer(const OedometerCase& c, const OedometerOptions& o) {
     write_vtp(ck + "/" + step_name(0) + ".vtp", s);
     write_checkpoint(ck, s);
     std::printf("compression: %s time step %.3g s%s, load steps of %.4g s at %.4g mm/s and %.4g s at rest, to h = %.3f h0\n",
-                c.time_step > 0 ? "fixed" : "automatic", s.sim.settings.time_step,
+                c.time_step > 0 ? "fixed" : "automatic", s.sim.time_step(),
                 c.inertia_scaling ? " with inertia scaling" : "", c.loading_time, c.platen_velocity * 1e3, c.rest_time,
                 c.final_height_ratio);
   }

@@ -212,7 +212,7 @@ void read_simulation(CheckedTable& top, SceneCase& c) {
   if (!st) top.fail("", "missing required table [simulation]");
   c.duration = st->number("duration", positive());
   c.time_step = read_time_step_policy(*st);
-  if (!c.time_step.automatic) c.sim.settings.time_step = c.time_step.fixed;
+  if (!c.time_step.automatic) c.sim.set_time_step(c.time_step.fixed, "fixed: simulation.time_step");
   if (!c.time_step.automatic && c.time_step.fixed > c.duration)
     st->fail("time_step", "the time step " + exact_number(c.time_step.fixed) + " s is longer than simulation.duration = " +
                               exact_number(c.duration) + " s (allowed: (0, duration])");
@@ -311,7 +311,7 @@ void read_walls(CheckedTable& top, SceneCase& c) {
   std::map<std::string, int> wall_names;
   for (CheckedTable& wt : top.array_of_tables("wall")) {
     Wall w;
-    w.name = wt.string("name", "wall" + std::to_string(c.sim.walls.size()));
+    w.name = wt.string("name", "wall" + std::to_string(c.sim.walls().size()));
     if (wall_names.count(w.name)) wt.fail("name", "wall \"" + w.name + "\" defined twice");
     // the name is a group of results.h5 (/series/walls/<name>/...) and a column name
     const bool plain = !w.name.empty() && w.name != "." && w.name != ".." &&
@@ -337,7 +337,7 @@ void read_walls(CheckedTable& top, SceneCase& c) {
       wt.fail("axis_u", "only for finite walls (give size = [length_u, length_v] too)");
     }
     wt.finish();
-    c.sim.walls.push_back(w);
+    c.sim.add_wall(w);
   }
 
 }

@@ -124,9 +124,9 @@ void write_dump(const std::string& path, const Simulation& s) {
     std::vector<std::int64_t> wi, pi;
     std::vector<Vec3> wn, wt;
     for (std::size_t k = 0; k < w.wall.size(); ++k) {
-      wi.push_back(w.wall[k]);
+      wi.push_back(w.wall[k].index());
       pi.push_back(p.id[w.particle[k]]);
-      const Vec3 n = s.walls[w.wall[k]].normal;
+      const Vec3 n = s.wall(w.wall[k]).normal;
       const Vec3 f = w.force_on_particle[k];
       wn.push_back(dot(f, n) * n);
       wt.push_back(f - dot(f, n) * n);
@@ -161,7 +161,7 @@ void sample(const SceneCase& c, const Simulation& s, double dt, Series& out) {
     out.add("energy/residual", e.residual(), "J");
   }
   if (c.output.walls) {
-    for (const Wall& w : s.walls) {
+    for (const Wall& w : s.walls()) {
       const std::string p = "walls/" + w.name + "/";
       out.add(p + "force_x", w.force.x, "N");
       out.add(p + "force_y", w.force.y, "N");
@@ -234,7 +234,7 @@ void write_results(const std::string& dir, const SceneCase& c, const Simulation&
   j.value("particles", static_cast<long>(s.particles.size()));
   j.value("steps", s.step_count());
   j.value("simulated_time_s", s.time());
-  j.value("time_step_s", s.settings.time_step);
+  j.value("time_step_s", s.time_step());
   j.value("time_step_mode", c.time_step.automatic ? "auto" : "fixed");
   j.value("critical_time_step_s", est.critical);
   j.value("critical_time_step_limited_by_particle", est.limiting_particle >= 0 ? static_cast<long>(s.particles.id[est.limiting_particle]) : -1L);
@@ -243,7 +243,7 @@ void write_results(const std::string& dir, const SceneCase& c, const Simulation&
   j.value("wall_torque_arm", to_string(s.settings.model.wall_torque_arm));
   j.value("ball_torque_arm", to_string(s.settings.model.ball_torque_arm));
   j.value("impact_duration_estimate_s", est.impact_duration);
-  j.value("steps_per_impact", std::isfinite(est.impact_duration) ? est.impact_duration / s.settings.time_step : -1.0);
+  j.value("steps_per_impact", std::isfinite(est.impact_duration) ? est.impact_duration / s.time_step() : -1.0);
   j.begin_object("energy_J");
   j.value("kinetic_translation", e.kinetic_translation).value("kinetic_rotation", e.kinetic_rotation);
   j.value("strain_contacts", e.strain_contacts).value("dissipated_local", e.dissipated_local);
@@ -255,7 +255,7 @@ void write_results(const std::string& dir, const SceneCase& c, const Simulation&
   j.value("ledger_closes", ledger_closes(e));
   j.end_object();
   j.begin_array("walls");
-  for (const Wall& w : s.walls) {
+  for (const Wall& w : s.walls()) {
     j.begin_object().value("name", w.name).value("force_N", std::vector<double>{w.force.x, w.force.y, w.force.z});
     j.value("work_J", w.work).value("contacts", w.contacts).end_object();
   }
@@ -294,7 +294,7 @@ void print_balance(const Simulation& s) {
   std::printf("  initial (kinetic + strain)       %12.5e\n", e.initial);
   std::printf("  work of gravity                  %12.5e\n", e.work_gravity);
   if (e.work_applied != 0.0) std::printf("  work of applied forces           %12.5e\n", e.work_applied);
-  for (const Wall& w : s.walls) std::printf("  work of wall %-19s %12.5e\n", w.name.c_str(), w.work);
+  for (const Wall& w : s.walls()) std::printf("  work of wall %-19s %12.5e\n", w.name.c_str(), w.work);
   std::printf("  shear stiffness change (Mindlin) %12.5e\n", e.work_shear_stiffness);
   std::printf("  residual (stored + dissipated - input) %.3e  = %.3f %% of the input\n", e.residual(),
               100 * e.relative_error());
@@ -333,7 +333,7 @@ void check_initial_overlaps(const SceneCase& c) {
       throw CaseError(c.file + b);
     }
   }
-  for (const Wall& w : s.walls)
+  for (const Wall& w : s.walls())
     for (std::size_t i = 0; i < p.size(); ++i) {
       const Vec3 r = p.position[i] - w.point;
       if (w.finite && (std::abs(dot(r, w.axis_u)) > w.half_u || std::abs(dot(r, w.axis_v)) > w.half_v)) continue;
@@ -353,7 +353,7 @@ TimeStepEstimate set_up(SceneCase& c, int threads) {
   // plain ball scenes are sorted.
   if (s.bonds.size() == 0 && c.clumps_to_make.empty()) s.sort_spatially();
   for (const auto& members : c.clumps_to_make) s.clumps.make_clump(s.particles, members);
-  if (c.time_step.automatic) s.settings.time_step = 1.0;  // replaced below, once contacts are known
+  if (c.time_step.automatic) s.set_time_step(1.0, "provisional: replaced once contacts are known");
   try {
     s.initialize();
   } catch (const std::invalid_argument& e) {
@@ -363,14 +363,14 @@ TimeStepEstimate set_up(SceneCase& c, int threads) {
   const TimeStepEstimate est = check_time_step(c);
   if (!std::isfinite(est.critical) && c.time_step.automatic)
     throw CaseError(c.file + ": simulation.time_step = \"auto\" needs contact stiffnesses; give a time step");
-  if (s.settings.time_step > c.duration)
-    throw CaseError(c.file + ": simulation.time_step: the automatic time step " + exact_number(s.settings.time_step) +
+  if (s.time_step() > c.duration)
+    throw CaseError(c.file + ": simulation.time_step: the automatic time step " + exact_number(s.time_step()) +
                     " s is longer than simulation.duration = " + exact_number(c.duration) +
                     " s: the run would be a single step (allowed: a duration of at least one time step)");
   std::printf("case %s: %zu particles, %zu walls, %zu materials, contact %s/%s/%s, %d thread(s)\n", c.name.c_str(),
-              s.particles.size(), s.walls.size(), s.materials.size(), to_string(s.settings.model.normal),
+              s.particles.size(), s.walls().size(), s.materials.size(), to_string(s.settings.model.normal),
               to_string(s.settings.model.tangential), to_string(s.settings.model.damping), threads);
-  std::printf("time step %g s (%s); %s\n", s.settings.time_step, c.time_step.automatic ? "auto" : "fixed",
+  std::printf("time step %g s (%s); %s\n", s.time_step(), c.time_step.automatic ? "auto" : "fixed",
               est.describe(s.particles).c_str());
   std::fflush(stdout);
   return est;
@@ -382,7 +382,7 @@ std::string run_loop(SceneCase& c, const RunOptions& o, RunState& state, const s
                      double& wall_seconds) {
   Simulation& s = c.sim;
   Series& series = state.series;
-  if (series.columns.empty()) sample(c, s, s.settings.time_step, series);
+  if (series.columns.empty()) sample(c, s, s.time_step(), series);
   const auto t0 = std::chrono::steady_clock::now();
   auto last_checkpoint = t0;
   auto last_print = t0;
@@ -411,7 +411,7 @@ std::string run_loop(SceneCase& c, const RunOptions& o, RunState& state, const s
       state.wall_seconds -= std::chrono::duration<double>(last_checkpoint - t0).count();
     }
     if (n % c.output.interval == 0) {
-      sample(c, s, s.settings.time_step, series);
+      sample(c, s, s.time_step(), series);
       if (const std::string bad = s.first_non_finite(); !bad.empty()) {
         stop_reason = "failed: non-finite " + bad;
         break;
@@ -440,7 +440,7 @@ std::string run_loop(SceneCase& c, const RunOptions& o, RunState& state, const s
                    format_duration(elapsed * (1 - frac) / std::max(frac, 1e-9)).c_str());
     }
   }
-  if (s.step_count() % c.output.interval != 0) sample(c, s, s.settings.time_step, series);
+  if (s.step_count() % c.output.interval != 0) sample(c, s, s.time_step(), series);
   if (c.stop_at_equilibrium > 0 && stop_reason == "duration reached") stop_reason = kEquilibriumNotReached;  // say so
   wall_seconds = state.wall_seconds + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return stop_reason;
@@ -455,7 +455,7 @@ void print_summary(const Simulation& s, const std::string& stop_reason, double w
   if (s.bonds.size() > 0)
     std::printf("bonds: %zu, intact %ld, broken in tension %ld, in shear %ld\n", s.bonds.size(), s.bonds.intact(),
                 s.bonds.broken(BondFailure::kTension), s.bonds.broken(BondFailure::kShear));
-  for (const Wall& w : s.walls)
+  for (const Wall& w : s.walls())
     std::printf("wall %-10s force (%.5e, %.5e, %.5e) N, %d contacts\n", w.name.c_str(), w.force.x, w.force.y, w.force.z, w.contacts);
   print_balance(s);
 }
