@@ -116,8 +116,9 @@ class Simulation {
   // ---- walls -------------------------------------------------------------------------------------
   // Adds a wall (before initialize()) and returns its handle.
   WallHandle add_wall(const Wall& w);
-  Wall& wall(WallHandle h) { return walls_[h.index_]; }
-  const Wall& wall(WallHandle h) const { return walls_[h.index_]; }
+  // The wall of a handle (std::out_of_range for an invalid one, e.g. a name find_wall did not find).
+  Wall& wall(WallHandle h) { return walls_.at(h.index_); }
+  const Wall& wall(WallHandle h) const { return walls_.at(h.index_); }
   // The wall of that name (the first if several), or an invalid handle.
   WallHandle find_wall(std::string_view name) const;
   // Every wall, in the order they were added (for loops over all walls).

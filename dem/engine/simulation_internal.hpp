@@ -4,6 +4,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "core/particles.hpp"
+#include "walls/wall.hpp"
 
 namespace crushlab::sim_detail {
 
@@ -53,5 +58,20 @@ inline void for_each_index(std::size_t n, bool parallel, F&& f) {
 }
 
 inline double sign(double v) { return (v > 0.0) - (v < 0.0); }
+
+// f(wall index, candidate index c, ball i, distance s, radius r) for every ball touching a wall at
+// its current position (s < r, inside a finite wall's rectangle), walls in order, candidates in order.
+template <class F>
+void for_each_wall_contact(const std::vector<Wall>& walls, const Particles& p, F&& f) {
+  for (std::size_t wi = 0; wi < walls.size(); ++wi) {
+    const Wall& w = walls[wi];
+    for (std::size_t c = 0; c < w.candidates.size(); ++c) {
+      const std::uint32_t i = w.candidates[c];
+      const double s = w.distance(p.position[i]), r = p.radius[i];
+      if (s >= r || !w.covers(p.position[i])) continue;
+      f(wi, c, i, s, r);
+    }
+  }
+}
 
 }  // namespace crushlab::sim_detail

@@ -75,16 +75,10 @@ double Simulation::contact_strain_energy() const {
     strain += block;
   }
   const std::size_t nmat = materials.size();
-  for (std::size_t wi = 0; wi < walls_.size(); ++wi) {
-    const Wall& w = walls_[wi];
-    for (std::size_t c = 0; c < w.candidates.size(); ++c) {
-      const std::uint32_t i = w.candidates[c];
-      const double s = w.distance(p.position[i]), r = p.radius[i];
-      if (s >= r || !w.covers(p.position[i])) continue;
-      const ContactHistory& h = w.history[c];
-      strain += normal_response(model, wall_props_[wi * nmat + p.material[i]], r, r - s).energy + shear_spring_energy(h);
-    }
-  }
+  for_each_wall_contact(walls_, p, [&](std::size_t wi, std::size_t c, std::uint32_t i, double s, double r) {
+    const ContactHistory& h = walls_[wi].history[c];
+    strain += normal_response(model, wall_props_[wi * nmat + p.material[i]], r, r - s).energy + shear_spring_energy(h);
+  });
   return strain;
 }
 
@@ -215,19 +209,14 @@ Simulation::BondForceList Simulation::bond_force_list() const {
 Simulation::WallContactList Simulation::wall_contact_list() const {
   WallContactList c;
   const Particles& p = particles;
-  for (std::size_t wi = 0; wi < walls_.size(); ++wi) {
+  for_each_wall_contact(walls_, p, [&](std::size_t wi, std::size_t k, std::uint32_t i, double s, double r) {
     const Wall& w = walls_[wi];
-    for (std::size_t k = 0; k < w.candidates.size(); ++k) {
-      const std::uint32_t i = w.candidates[k];
-      const double s = w.distance(p.position[i]), r = p.radius[i];
-      if (s >= r || !w.covers(p.position[i])) continue;
-      c.wall.push_back(WallHandle(static_cast<std::uint32_t>(wi)));
-      c.particle.push_back(i);
-      c.force_on_particle.push_back(w.contact_force[k]);
-      c.point.push_back(p.position[i] - s * w.normal);
-      c.overlap.push_back(r - s);
-    }
-  }
+    c.wall.push_back(WallHandle(static_cast<std::uint32_t>(wi)));
+    c.particle.push_back(i);
+    c.force_on_particle.push_back(w.contact_force[k]);
+    c.point.push_back(p.position[i] - s * w.normal);
+    c.overlap.push_back(r - s);
+  });
   return c;
 }
 

@@ -93,18 +93,13 @@ void Simulation::for_each_spring(F&& f) const {
   }
   // wall contacts: stiffness from the current overlap
   const std::size_t nmat = materials.size();
-  for (std::size_t wi = 0; wi < walls_.size(); ++wi) {
-    const Wall& w = walls_[wi];
-    for (std::uint32_t i : w.candidates) {
-      const double s = w.distance(p.position[i]), r = p.radius[i];
-      if (s >= r || !w.covers(p.position[i])) continue;
-      const PairProperties& pp = wall_props_[wi * nmat + p.material[i]];
-      const double U = r - s;
-      const double arm = settings.model.wall_torque_arm == WallTorqueArm::kContactPoint ? s : r;
-      f(Spring{i, kWallSpring, normal_response(settings.model, pp, r, U).stiffness, shear_stiffness(settings.model, pp, r, U), arm,
-               0.0, 0.0, 0.0, &pp});
-    }
-  }
+  for_each_wall_contact(walls_, p, [&](std::size_t wi, std::size_t, std::uint32_t i, double s, double r) {
+    const PairProperties& pp = wall_props_[wi * nmat + p.material[i]];
+    const double U = r - s;
+    const double arm = settings.model.wall_torque_arm == WallTorqueArm::kContactPoint ? s : r;
+    f(Spring{i, kWallSpring, normal_response(settings.model, pp, r, U).stiffness, shear_stiffness(settings.model, pp, r, U), arm,
+             0.0, 0.0, 0.0, &pp});
+  });
 }
 
 void Simulation::accumulate_stiffness(std::vector<double>& k_trans, std::vector<double>& k_rot, bool& any) const {
