@@ -12,6 +12,7 @@ endfunction()
 # --- engine physics (contact kernels, impacts, restitution, friction, energy, settling) ---
 crushlab_test(test_contact_kernels)
 crushlab_test(test_simd_kernels)
+crushlab_test(test_simulation_api)
 crushlab_test(test_hertz_impact)
 crushlab_test(test_restitution)
 crushlab_test(test_sliding_sphere)
