@@ -5,6 +5,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <array>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -20,7 +22,9 @@
 #include "io/checked_table.hpp"
 #include "io/json_reader.hpp"
 #include "io/json_writer.hpp"
+#include "io/mpi_ranks.hpp"
 #include "io/results_folder.hpp"
+#include "io/run_control.hpp"
 #include "io/svg_plot.hpp"
 #include "oedometer/oedometer_case.hpp"
 #include "setup/provenance.hpp"
@@ -327,18 +331,33 @@ std::string same_file(const std::string& root, const std::string& a) {
   return fs::weakly_canonical(p, ec).string();
 }
 
+// The text of a file ("" if it cannot be read).
+std::string file_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream t;
+  t << in.rdbuf();
+  return in ? t.str() : "";
+}
+
 // Crushing series: particle-steps ~ tests x micrograins x simulated compression time (max strain
-// x D / platen velocity), per simulated second as in the committed run of the same grain file
-// and preferably of the same case file (else of the nearest grain diameter); stiffness and time-step
-// changes are not taken into account.
+// x D / platen velocity), per simulated second as in the committed run that resembles the variant
+// most. In order: a run that names its build (its rate is today's kernels'; runs before issue 26's
+// provenance are slower per particle-step), the same number of micrograins (grain files were
+// regenerated under the same names), the same case text as run (its case.toml; a case file edited
+// since — e.g. its time step — makes the old run's steps per simulated second wrong), then the
+// nearest grain diameter. Stiffness and time-step changes of the variant itself are not taken into
+// account.
 Cost crush_cost(const CrushCase& c, const std::string& root) {
   Cost k;
-  double best = 1e300;
+  const std::string case_text = file_text(c.file);
+  std::array<double, 4> best{1e300, 1e300, 1e300, 1e300};
   for (const auto& [dir, s] : committed_runs(root, "docs/crush_runs")) {
     if (!s.has("performance") || !s.has("case_file") || !s.has("grain_diameter_m")) continue;
-    const double d = std::fabs(member(s, "grain_diameter_m") - c.test.grain_diameter) +
-                     (same_file(root, s["grain_file"].str()) == same_file("", c.test.grain_file) ? 0 : 1) +
-                     (same_file(root, s["case_file"].str()) == same_file("", c.file) ? 0 : 0.5);
+    const std::string run_case = file_text(root + "/" + dir + "/case.toml");
+    const std::array<double, 4> d{s.has("build") ? 0.0 : 1.0,
+                                  member(s, "micrograins") == double(c.test.grain.centres.size()) ? 0.0 : 1.0,
+                                  !run_case.empty() && run_case == case_text ? 0.0 : 1.0,
+                                  std::fabs(member(s, "grain_diameter_m") - c.test.grain_diameter)};
     if (!(d < best)) continue;
     try {
       const CrushCase ref = read_crush_case(root + "/" + s["case_file"].str());
@@ -527,7 +546,46 @@ struct Child {
   int step;  // 0: the run, 1: its report (oedometer)
 };
 
+// The environment of a variant's process: this one's without the MPI launcher's variables, so
+// that a study spread over ranks starts plain one-process runs (a child that found its parent's
+// rank variables would try to join the parent's MPI job).
+std::vector<std::string> child_environment() {
+  std::vector<std::string> env;
+  for (char** e = environ; *e; ++e) {
+    const std::string v = *e;
+    bool launcher = false;
+    for (const char* p : {"OMPI_", "PMI_", "PMIX_", "SLURM_STEP_NUM_TASKS=", "MPI_LOCALNRANKS="})
+      launcher = launcher || v.rfind(p, 0) == 0;
+    if (!launcher) env.push_back(v);
+  }
+  return env;
+}
+
+// The next of `running` to end (its status in `status`); -1 when none is left. Only the study's
+// own children are waited for (in the Python package other children of the process are not
+// ours). A stop requested by an in-process run (io/run_control.hpp) ends the running variants
+// with SIGTERM — as a killed CLI study: their checkpoints stay — and throws Interrupted.
+pid_t wait_for_child(const std::map<pid_t, Child>& running, int& status) {
+  while (!running.empty()) {
+    for (const auto& [pid, c] : running) {
+      const pid_t r = waitpid(pid, &status, WNOHANG);
+      if (r == pid || (r < 0 && errno != EINTR)) return r < 0 ? -1 : r;
+    }
+    if (stop_requested()) {
+      for (const auto& [pid, c] : running) kill(pid, SIGTERM);
+      for (const auto& [pid, c] : running) waitpid(pid, &status, 0);
+      throw Interrupted{"study: stopped; unfinished variants continue with resume"};
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return -1;
+}
+
 pid_t start_child(const std::vector<std::string>& args, const std::string& log) {
+  const std::vector<std::string> env = child_environment();
+  std::vector<char*> envp;
+  for (const std::string& e : env) envp.push_back(const_cast<char*>(e.c_str()));
+  envp.push_back(nullptr);
   const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid < 0) throw std::runtime_error("study: cannot start a child process (fork)");
@@ -539,7 +597,7 @@ pid_t start_child(const std::vector<std::string>& args, const std::string& log) 
     std::vector<char*> argv;
     for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
-    execv(argv[0], argv.data());
+    execve(argv[0], argv.data(), envp.data());
     _exit(127);
   }
   return pid;
@@ -579,11 +637,9 @@ void check_study(const std::string& file, const std::string& self, int jobs) {
               all ? "" : " (without the variants not estimated)", format_duration(total_h * 3600 / n).c_str(), n);
 }
 
-void run_study(const std::string& file, const StudyOptions& o) {
-  const Study s = read_study(file, o.output);
-  validate(s, "");
-  const std::string dir = results_folder_path(s.output);
-  // The study folder: ours (its study.toml is this study's text), or new.
+// The study folder, checked and made ready: ours (its study.toml is this study's text: --resume),
+// another study's (--overwrite), or new (it appears whole: its study.toml and variants/).
+void prepare_study_folder(const Study& s, const std::string& file, const std::string& dir, const StudyOptions& o) {
   std::error_code ec;
   if (fs::exists(dir, ec)) {
     if (!fs::is_directory(dir, ec)) throw CaseError(dir + ": is a file, not a study folder");
@@ -603,16 +659,35 @@ void run_study(const std::string& file, const StudyOptions& o) {
   }
   check_output_location(dir, "study folder");
   if (fs::exists(dir, ec) && fs::is_empty(dir, ec)) fs::remove(dir);
-  if (!fs::exists(dir, ec)) {  // a new study folder appears whole: its study.toml, marker and variants/
+  if (!fs::exists(dir, ec)) {
     StagedFolder staged(dir, false);
     write_text_file(staged.path() + "/study.toml", s.text);
     fs::create_directories(staged.path() + "/variants");
     staged.commit();
-  } else {  // ours (--resume), or another study's (--overwrite)
+  } else {
     write_text_file(dir + "/study.toml.tmp", s.text);
     fs::rename(dir + "/study.toml.tmp", dir + "/study.toml");
     fs::create_directories(dir + "/variants");
   }
+}
+
+void run_study(const std::string& file, const StudyOptions& o) {
+  const Study s = read_study(file, o.output);
+  validate(s, "");
+  const std::string dir = results_folder_path(s.output);
+  // Under mpirun / srun the variants are spread over the ranks (variant i on rank i % size): rank 0
+  // makes the folder (its refusal is every rank's), each rank runs its share, rank 0 tabulates.
+  const int rank = ranks::rank(), size = ranks::size();
+  std::string refused;
+  if (rank == 0) {
+    try {
+      prepare_study_folder(s, file, dir, o);
+    } catch (const CaseError& e) {
+      refused = e.what();
+    }
+  }
+  refused = ranks::broadcast(refused);
+  if (!refused.empty()) throw CaseError(refused);
 
   const StudyProtocol& p = *s.protocol;
   const int jobs = default_jobs(o.jobs);
@@ -628,12 +703,13 @@ void run_study(const std::string& file, const StudyOptions& o) {
   for (std::size_t i = 0; i < s.variants.size(); ++i) {
     int first = 0;
     while (first < steps && !o.overwrite && finished(i, first)) ++first;
-    if (first < steps) queue.push_back({i, first});
+    if (first < steps && static_cast<int>(i % static_cast<std::size_t>(size)) == rank) queue.push_back({i, first});
     queue_first.push_back(first);
   }
+  const std::string who = size > 1 ? " (rank " + std::to_string(rank) + " of " + std::to_string(size) + ")" : "";
   if (o.progress)
-    std::printf("study %s: %zu variants of %s (%zu to run, %d at a time) in %s\n", s.name.c_str(), s.variants.size(),
-                s.base.c_str(), queue.size(), jobs, dir.c_str());
+    std::printf("study %s%s: %zu variants of %s (%zu to run, %d at a time) in %s\n", s.name.c_str(), who.c_str(),
+                s.variants.size(), s.base.c_str(), queue.size(), jobs, dir.c_str());
   std::fflush(stdout);
 
   std::map<pid_t, Child> running;
@@ -657,10 +733,9 @@ void run_study(const std::string& file, const StudyOptions& o) {
       running[start_child(args, folder(i) + (step == 0 ? ".log" : ".report.log"))] = {i, step};
     }
     int status = 0;
-    const pid_t pid = waitpid(-1, &status, 0);
+    const pid_t pid = wait_for_child(running, status);
     if (pid < 0) break;
     const auto it = running.find(pid);
-    if (it == running.end()) continue;
     const Child c = it->second;
     running.erase(it);
     const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
@@ -671,9 +746,11 @@ void run_study(const std::string& file, const StudyOptions& o) {
     ++done;
     const std::string why = ok ? "" : last_error(folder(c.variant) + (c.step == 0 ? ".log" : ".report.log"));
     failed += ok ? 0 : 1;
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double eta = el / double(done) * double(to_run - done);
+    report_progress({"variant", static_cast<long>(done), static_cast<long>(to_run),
+                     s.variants[c.variant].label + (ok ? ": done" : ": FAILED (" + why + ")"), el, eta});
     if (o.progress) {
-      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      const double eta = el / double(done) * double(to_run - done);
       std::printf("  [%zu/%zu] %s: %s in %s; study ETA %s\n", done, to_run, s.variants[c.variant].label.c_str(),
                   ok ? "done" : ("FAILED (" + why + ")").c_str(),
                   format_duration(std::chrono::duration<double>(std::chrono::steady_clock::now() - started[c.variant]).count()).c_str(),
@@ -682,15 +759,22 @@ void run_study(const std::string& file, const StudyOptions& o) {
     }
     if (!ok) rows[c.variant].status = "failed: " + why;
   }
+  // several ranks: every rank's share done (a collective), then rank 0 tabulates them all
+  failed = static_cast<std::size_t>(ranks::sum_all(static_cast<double>(failed)));
+  const std::size_t ran = static_cast<std::size_t>(ranks::sum_all(static_cast<double>(to_run)));
+  if (rank > 0) return;
   for (std::size_t i = 0; i < rows.size(); ++i) {
     if (rows[i].status.rfind("failed", 0) == 0) continue;
-    if (!finished(i, 0)) continue;
+    if (!finished(i, steps - 1)) {  // another rank's variant that failed
+      if (fs::exists(folder(i) + ".log")) rows[i].status = "failed: " + last_error(folder(i) + ".log");
+      continue;
+    }
     rows[i].status = "done";
     rows[i].values = read_headlines(p, folder(i));
   }
   write_tables(s, rows, dir);
   if (o.progress) std::printf("  written: %s/{study.md, study.csv, summary.json}\n", dir.c_str());
-  if (failed) throw RunFailed("study " + s.name + ": " + std::to_string(failed) + " of " + std::to_string(to_run) + " variants failed (see study.md)");
+  if (failed) throw RunFailed("study " + s.name + ": " + std::to_string(failed) + " of " + std::to_string(ran) + " variants failed (see study.md)");
 }
 
 }  // namespace crushlab
