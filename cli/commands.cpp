@@ -77,7 +77,7 @@ std::string check_scene_case(const std::string& file, const CaseOverrides& set) 
   check_scene(c);
   char b[512];
   std::snprintf(b, sizeof b, ": valid — %zu particles, %zu walls, %zu materials, duration %g s, output ", c.sim.particles.size(),
-                c.sim.walls.size(), c.sim.materials.size(), c.duration);
+                c.sim.walls().size(), c.sim.materials.size(), c.duration);
   return c.file + b + c.output.directory;
 }
 
