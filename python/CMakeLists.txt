@@ -3,7 +3,7 @@
 # python/crushlab/ (copied at every build) and the C++ module _crushlab, which runs the CLI's
 # commands in-process. Use: PYTHONPATH=build/python /usr/bin/python3 -c "import crushlab".
 set(CRUSHLAB_PY_DIR ${CMAKE_BINARY_DIR}/python/crushlab)
-pybind11_add_module(_crushlab MODULE module.cpp)
+pybind11_add_module(_crushlab MODULE module.cpp simulation.cpp)
 target_link_libraries(_crushlab PRIVATE crushlab_cli)
 target_compile_definitions(_crushlab PRIVATE CRUSHLAB_CLI_EXECUTABLE="$<TARGET_FILE:crushlab>")
 set_target_properties(_crushlab PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CRUSHLAB_PY_DIR})

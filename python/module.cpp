@@ -132,6 +132,8 @@ std::string run_command(const std::vector<std::string>& argv_in, const py::objec
 
 }  // namespace
 
+void bind_simulation(py::module_& m);  // simulation.cpp: crushlab.Simulation
+
 PYBIND11_MODULE(_crushlab, m) {
   m.doc() = "crushlab's C++ side: the CLI's commands in-process (see the crushlab package)";
   g_case_error = PyErr_NewExceptionWithDoc("crushlab.CaseError",
@@ -206,4 +208,5 @@ PYBIND11_MODULE(_crushlab, m) {
   });
   m.def("run", &run_command, py::arg("argv"), py::arg("progress") = py::none(),
         "Runs `crushlab <argv...>` in this process; returns the results folder it wrote.");
+  bind_simulation(m);
 }

@@ -1,4 +1,5 @@
-"""crushlab from Python: cases, in-process runs of the CLI's commands, results as NumPy arrays.
+"""crushlab from Python: cases, in-process runs of the CLI's commands, results as NumPy arrays,
+and the engine itself (Simulation: spheres, walls, a callback every N steps, the state as NumPy views).
 
     PYTHONPATH=build/python /usr/bin/python3 -c "import crushlab; print(crushlab.build)"
 
@@ -23,13 +24,16 @@ from . import results  # noqa: E402
 CaseError = _crushlab.CaseError
 OutputError = _crushlab.OutputError
 RunFailed = _crushlab.RunFailed
+#: the DEM engine scripted from Python (python/simulation.cpp; docs/python.md, Simulation)
+Simulation = _crushlab.Simulation
+Wall = _crushlab.Wall
 
 __version__ = _crushlab.version()
 #: what `crushlab version` prints: version, git state, compiler, flags, SIMD target
 build = _crushlab.build()
 build_info = _crushlab.build_info()
 
-__all__ = ["Case", "CaseError", "OutputError", "RunFailed", "results", "crush", "oedometer", "study", "calibrate",
+__all__ = ["Case", "CaseError", "OutputError", "RunFailed", "Simulation", "Wall", "results", "crush", "oedometer", "study", "calibrate",
            "bridge", "generate", "scene", "oedometer_report", "size_effect", "command", "keys", "check"]
 
 
