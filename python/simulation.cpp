@@ -28,6 +28,7 @@ struct PySimulation {
   Simulation sim;
   bool initialized = false;
   bool frozen = false;  // a view was handed out or the run started: the particle arrays must not move
+  bool provisional_dt = false;  // auto_time_step initialised with a stand-in step and found no estimate
 
   void require_setup(const char* what) const {
     if (frozen)
@@ -39,9 +40,11 @@ struct PySimulation {
     if (initialized) return;
     if (!(sim.time_step() > 0.0))
       throw std::runtime_error("Simulation.run: no time step; call set_time_step(dt, reason) or auto_time_step()");
-    frozen = true;
     sim.initialize();
-    initialized = true;
+    frozen = initialized = true;
+  }
+  void check_time_step() const {
+    if (provisional_dt) throw std::runtime_error("Simulation.run: no time step (auto_time_step found nothing to estimate from); call set_time_step(dt, reason)");
   }
 };
 
@@ -113,6 +116,7 @@ void run(py::object self, py::object steps_obj, py::object until_obj, long every
     throw py::value_error("Simulation.run: give exactly one of steps=N or until=t");
   if (!callback.is_none() && every <= 0) throw py::value_error("Simulation.run: a callback needs every=N > 0 steps");
   if (!callback.is_none() && !PyCallable_Check(callback.ptr())) throw py::type_error("Simulation.run: callback is not callable");
+  p.check_time_step();
   p.ensure_initialized();
   Simulation& sim = p.sim;
   long total;
@@ -216,7 +220,11 @@ void bind_simulation(py::module_& m) {
           py::arg("point"), py::arg("normal"), py::arg("friction") = 0.0, py::arg("velocity") = py::make_tuple(0.0, 0.0, 0.0),
           py::arg("name") = "", "Adds an infinite plane wall (the normal points to the particles); returns a Wall.")
       .def(
-          "set_time_step", [](PySimulation& p, double dt, const std::string& reason) { p.sim.set_time_step(dt, reason); },
+          "set_time_step",
+          [](PySimulation& p, double dt, const std::string& reason) {
+            p.sim.set_time_step(dt, reason);
+            p.provisional_dt = false;
+          },
           py::arg("dt"), py::arg("reason") = "fixed: python", "Sets the time step [s]; `reason` is kept (time_step_reason).")
       .def(
           "auto_time_step",
@@ -229,7 +237,8 @@ void bind_simulation(py::module_& m) {
             policy.safety = safety;
             policy.steps_per_impact = steps_per_impact;
             const TimeStepEstimate e = apply_time_step_policy(p.sim, policy, "python");
-            if (p.sim.time_step_reason() == "provisional")
+            p.provisional_dt = p.sim.time_step_reason() == "provisional";
+            if (p.provisional_dt)
               throw std::runtime_error("Simulation.auto_time_step: no stiffness to estimate from; set_time_step(dt, reason)");
             return e.critical;
           },
