@@ -10,7 +10,9 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -34,7 +36,7 @@ struct PySimulation {
     if (frozen)
       throw std::runtime_error(std::string("Simulation.") + what + ": the set-up is frozen (" +
                                (initialized ? "the simulation has run" : "a state array was taken") +
-                               "); add every material, sphere and wall first");
+                               "); add every material, sphere, bond and wall first");
   }
   void ensure_initialized() {
     if (initialized) return;
@@ -219,6 +221,36 @@ void bind_simulation(py::module_& m) {
           },
           py::arg("point"), py::arg("normal"), py::arg("friction") = 0.0, py::arg("velocity") = py::make_tuple(0.0, 0.0, 0.0),
           py::arg("name") = "", "Adds an infinite plane wall (the normal points to the particles); returns a Wall.")
+      .def(
+          "add_bond",
+          [](PySimulation& p, std::uint32_t i, std::uint32_t j, double kn, double ks, double tensile_strength,
+             double shear_strength, double radius_multiplier) {
+            p.require_setup("add_bond");
+            const std::size_t n = p.sim.particles.size();
+            if (i >= n || j >= n || i == j)
+              throw py::value_error("Simulation.add_bond: particles " + std::to_string(i) + " and " + std::to_string(j) +
+                                    " are not two of the " + std::to_string(n) + " spheres");
+            if (!(kn > 0) || !(ks > 0) || !(tensile_strength > 0) || !(shear_strength > 0) || !(radius_multiplier > 0))
+              throw py::value_error("Simulation.add_bond: stiffnesses, strengths and radius_multiplier must be > 0");
+            BondProperties b;
+            b.radius_multiplier = radius_multiplier, b.normal_stiffness = kn, b.shear_stiffness = ks;
+            b.tensile_strength = tensile_strength, b.shear_strength = shear_strength;
+            return p.sim.bonds.add(p.sim.particles, i, j, b);
+          },
+          py::arg("i"), py::arg("j"), py::arg("normal_stiffness"), py::arg("shear_stiffness"),
+          py::arg("tensile_strength") = std::numeric_limits<double>::infinity(),
+          py::arg("shear_strength") = std::numeric_limits<double>::infinity(), py::arg("radius_multiplier") = 0.5,
+          "Adds a parallel bond between spheres i and j at their present distance (stiffnesses per unit area [Pa/m], "
+          "strengths [Pa], infinite: unbreakable; bond radius = radius_multiplier x the smaller radius); returns its index.")
+      .def_property_readonly(
+          "bond_failures",
+          [](const PySimulation& p) {
+            const std::vector<std::uint8_t> codes = p.sim.bonds.failure_codes();
+            py::array_t<std::uint8_t> out(codes.size());
+            std::copy(codes.begin(), codes.end(), out.mutable_data());
+            return out;
+          },
+          "Per bond: 0 intact, 1 broken in tension, 2 in shear (a copy).")
       .def(
           "set_time_step",
           [](PySimulation& p, double dt, const std::string& reason) {

@@ -73,6 +73,33 @@ def test_hertz_impact_of_two_spheres():
     assert sim.velocities[:, 0] == pytest.approx([-v, v], rel=1e-3)
 
 
+def test_bonded_pair_oscillates_axially():
+    # Two equal spheres (mass m) bonded at touch by a parallel bond of normal stiffness k_n per unit
+    # area and section A = pi (R/2)^2, pulled apart at +-u: the relative motion is a harmonic
+    # oscillator of stiffness K = k_n A and reduced mass m/2, so the gap returns to zero after
+    # pi / omega, omega = sqrt(2 K / m), with the largest stretch 2 u / omega. 200 steps per half
+    # period: tolerance 1e-3 on both (Verlet's period error is ~(omega dt)^2 / 24 = 1e-5).
+    R, u, kn = 1e-3, 0.05, 4.75e14
+    m = RHO * 4 / 3 * math.pi * R ** 3
+    omega = math.sqrt(2 * kn * math.pi * (0.5 * R) ** 2 / m)
+    sim = crushlab.Simulation()
+    sim.add_material(E=E, nu=NU, density=RHO)
+    sim.add_sphere((0, 0, 0), R, velocity=(-u, 0, 0))
+    sim.add_sphere((2 * R, 0, 0), R, velocity=(u, 0, 0))
+    assert sim.add_bond(0, 1, normal_stiffness=kn, shear_stiffness=kn / 2) == 0
+    sim.set_time_step(math.pi / omega / 200, "test: 200 steps per half period")
+    x = sim.positions
+    samples = []
+    sim.run(steps=300, every=1, callback=lambda s: samples.append((s.time, x[1, 0] - x[0, 0] - 2 * R)))
+    stretch = max(g for _, g in samples)
+    back = next(t0 + (t1 - t0) * g0 / (g0 - g1) for (t0, g0), (t1, g1) in zip(samples, samples[1:]) if g0 > 0 >= g1)
+    assert back == pytest.approx(math.pi / omega, rel=1e-3)
+    assert stretch == pytest.approx(2 * u / omega, rel=1e-3)
+    assert list(sim.bond_failures) == [0]
+    with pytest.raises(RuntimeError, match="frozen"):
+        sim.add_bond(0, 1, normal_stiffness=kn, shear_stiffness=kn)
+
+
 def small_sim(n=3):
     sim = crushlab.Simulation(gravity=(0, 0, -9.81))
     sim.add_material(E=E, nu=NU, density=RHO, friction=0.3)
@@ -143,6 +170,8 @@ def test_bad_shapes_and_arguments_are_refused():
         sim.add_sphere((0, 0), 1e-3)
     with pytest.raises(ValueError, match="material 5 is not defined"):
         sim.add_sphere((0, 0, 0), 1e-3, material=5)
+    with pytest.raises(ValueError, match="are not two of the 3 spheres"):
+        sim.add_bond(0, 7, normal_stiffness=1e14, shear_stiffness=1e14)
     with pytest.raises(ValueError, match="exactly one of"):
         sim.run(steps=1, until=1.0)
     with pytest.raises(ValueError, match="every=N"):
