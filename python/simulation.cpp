@@ -30,6 +30,7 @@ struct PySimulation {
   Simulation sim;
   bool initialized = false;
   bool frozen = false;  // a view was handed out or the run started: the particle arrays must not move
+  bool stepping = false;  // the engine steps with the GIL released: another thread must not step it too
   bool provisional_dt = false;  // auto_time_step initialised with a stand-in step and found no estimate
 
   void require_setup(const char* what) const {
@@ -135,7 +136,12 @@ void run(py::object self, py::object steps_obj, py::object until_obj, long every
   const long chunk = callback.is_none() ? 1000 : every;  // Ctrl-C is checked between chunks
   for (long done = 0; done < total;) {
     const long n = std::min(chunk, total - done);
+    if (p.stepping) throw std::runtime_error("Simulation.run: this simulation is already stepping in another thread");
     {
+      struct Stepping {
+        bool& flag;
+        ~Stepping() { flag = false; }
+      } stepping{p.stepping = true};
       py::gil_scoped_release nogil;
       sim.run(n);
     }
