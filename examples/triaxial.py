@@ -17,12 +17,12 @@ ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
 ap.add_argument("--grain", default="cases/grains/grain_2mm_normal.txt", help="ball x y z r / bond i j lines")
 ap.add_argument("--case", default="cases/crush/crush_2mm_reference.toml", help="[material] and [bond] (report Table 3)")
 ap.add_argument("--copies", type=int, default=2, help="grains per box side (copies^3 grains)")
-ap.add_argument("--pressure", type=float, default=2e6, help="confining pressure [Pa]")
-ap.add_argument("--strain-rate", type=float, default=5.0, help="axial strain rate of the shearing [1/s]")
-ap.add_argument("--iso-steps", type=int, default=20000, help="most steps of the isotropic stage")
-ap.add_argument("--shear-steps", type=int, default=40000, help="steps of the deviatoric stage")
+ap.add_argument("--pressure", type=float, default=1e6, help="confining pressure [Pa]")
+ap.add_argument("--strain-rate", type=float, default=20.0, help="axial strain rate of the shearing [1/s]")
+ap.add_argument("--iso-steps", type=int, default=100000, help="most steps of the isotropic stage")
+ap.add_argument("--shear-steps", type=int, default=150000, help="steps of the deviatoric stage")
 ap.add_argument("--every", type=int, default=50, help="servo update and record every N steps")
-ap.add_argument("--gain", type=float, default=1e-7, help="servo gain G [m/(s Pa)]")
+ap.add_argument("--gain", type=float, default=3e-6, help="servo gain G [m/(s Pa)]")
 ap.add_argument("--max-speed", type=float, default=0.2, help="servo: cap of the wall speed [m/s]")
 ap.add_argument("--tolerance", type=float, default=0.02, help="isotropic stage: all |sigma/p - 1| below it")
 ap.add_argument("--out", default="results/triaxial", help="output folder")
@@ -53,19 +53,19 @@ for c in np.ndindex(a.copies, a.copies, a.copies):
                      shear_stiffness=bond["shear_stiffness"], tensile_strength=bond["tensile_strength"],
                      shear_strength=bond["shear_strength"], radius_multiplier=bond["radius_multiplier"])
 size = a.copies * cell
-walls = []  # x-, x+, y-, y+, z-, z+ : normals towards the particles
+walls = []  # x-, x+, y-, y+, z-, z+ : normals towards the particles; with the platens' friction (frictionless
+# walls let a lone grain roll and lose contact)
 for axis in range(3):
     for side in (0, 1):
         n = np.zeros(3)
         n[axis] = 1.0 if side == 0 else -1.0
-        walls.append(sim.add_wall(point=tuple(size * side), normal=tuple(n), friction=0.0))
+        walls.append(sim.add_wall(point=tuple(size * side), normal=tuple(n), friction=case["compression"]["platen_friction"]))
 sim.auto_time_step(safety=0.8)
-dt = sim.time_step
 
-# --- the servo: inward wall speed G (sigma_target - sigma), capped -----------------------------------
-# stable while G * (specimen stiffness [Pa/m]) * dt * every < 1; the cap keeps the walls quasi-static.
-gain = a.gain
-v_cap = a.max_speed
+
+# --- the servo: inward wall speed G (sigma_target - sigma), capped at max-speed ----------------------
+# Stable while G * (specimen stiffness [Pa/m]) * dt * every < 1: the 2 mm grain between walls, about
+# 5e10 Pa/m (1 MPa for ~20 um of wall travel), dt ~ 1.6e-8 s, every 50 -> G < 2.5e-5.
 
 
 def box():
@@ -77,12 +77,10 @@ def box():
     return edge, sigma
 
 
-def servo(sigma, targets, moving):
-    for i, w in enumerate(walls):
-        if i in moving:
-            continue
-        v = float(np.clip(gain * (targets[i] - sigma[i]), -v_cap, v_cap))
-        w.velocity = tuple(v * np.array(w.normal))
+def servo(sigma, controlled):
+    for i in controlled:
+        v = float(np.clip(a.gain * (a.pressure - sigma[i]), -a.max_speed, a.max_speed))
+        walls[i].velocity = tuple(v * np.array(walls[i].normal))
 
 
 rows, state = [], {"stage": "isotropic", "ref": None}
@@ -90,10 +88,7 @@ rows, state = [], {"stage": "isotropic", "ref": None}
 
 def record(s):
     edge, sigma = box()
-    if state["stage"] == "isotropic":
-        servo(sigma, [a.pressure] * 6, ())
-    else:
-        servo(sigma, [a.pressure] * 6, (4, 5))
+    servo(sigma, range(6) if state["stage"] == "isotropic" else range(4))  # shearing: lateral walls only
     sx, sy, sz = sigma[0:2].mean(), sigma[2:4].mean(), sigma[4:6].mean()
     ref = state["ref"] if state["ref"] is not None else edge
     rows.append(dict(step=s.step_count, time=s.time, stage=state["stage"],
@@ -112,7 +107,7 @@ while done < a.iso_steps:
     if np.abs(state["sigma"] / a.pressure - 1).max() < a.tolerance:
         break
 converged = np.abs(state["sigma"] / a.pressure - 1).max() < a.tolerance
-print(f"isotropic: {done} steps, converged {converged}, stresses/p = {np.round(state['sigma'] / a.pressure, 3)}")
+print(f"isotropic: {done} steps of {sim.time_step:.3g} s, converged {converged}, stresses/p = {np.round(state['sigma'] / a.pressure, 3)}")
 
 # --- stage 2: deviatoric, top and bottom walls at constant strain rate, lateral walls servo-controlled
 state["stage"], state["ref"] = "deviatoric", box()[0]
