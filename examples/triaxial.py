@@ -24,7 +24,7 @@ ap.add_argument("--shear-steps", type=int, default=150000, help="steps of the de
 ap.add_argument("--every", type=int, default=50, help="servo update and record every N steps")
 ap.add_argument("--gain", type=float, default=3e-6, help="servo gain G [m/(s Pa)]")
 ap.add_argument("--max-speed", type=float, default=0.2, help="servo: cap of the wall speed [m/s]")
-ap.add_argument("--tolerance", type=float, default=0.02, help="isotropic stage: all |sigma/p - 1| below it")
+ap.add_argument("--tolerance", type=float, default=0.02, help="isotropic stage: |sigma_axis/p - 1| below it")
 ap.add_argument("--out", default="results/triaxial", help="output folder")
 a = ap.parse_args()
 
@@ -77,10 +77,13 @@ def box():
     return edge, sigma
 
 
-def servo(sigma, controlled):
-    for i in controlled:
-        v = float(np.clip(a.gain * (a.pressure - sigma[i]), -a.max_speed, a.max_speed))
-        walls[i].velocity = tuple(v * np.array(walls[i].normal))
+def servo(sigma, axes):
+    """Both walls of each controlled axis at the speed from the axis stress (the mean of its pair): the
+    box stays symmetric, and a loose fragment pushed by one wall cannot drag the specimen along."""
+    for k in axes:
+        v = float(np.clip(a.gain * (a.pressure - sigma[2 * k:2 * k + 2].mean()), -a.max_speed, a.max_speed))
+        for w in walls[2 * k:2 * k + 2]:
+            w.velocity = tuple(v * np.array(w.normal))
 
 
 rows, state = [], {"stage": "isotropic", "ref": None}
@@ -88,18 +91,18 @@ rows, state = [], {"stage": "isotropic", "ref": None}
 
 def record(s):
     edge, sigma = box()
-    servo(sigma, range(6) if state["stage"] == "isotropic" else range(4))  # shearing: lateral walls only
+    servo(sigma, (0, 1, 2) if state["stage"] == "isotropic" else (0, 1))  # shearing: the lateral axes only
     sx, sy, sz = sigma[0:2].mean(), sigma[2:4].mean(), sigma[4:6].mean()
     ref = state["ref"] if state["ref"] is not None else edge
     rows.append(dict(step=s.step_count, time=s.time, stage=state["stage"],
                      axial_strain=1 - edge[2] / ref[2], volumetric_strain=1 - np.prod(edge) / np.prod(ref),
                      sigma_x=sx, sigma_y=sy, sigma_z=sz, p=(sx + sy + sz) / 3, q=sz - (sx + sy) / 2,
-                     lateral_error=np.abs(sigma[0:4] / a.pressure - 1).max(),
+                     lateral_error=max(abs(sx / a.pressure - 1), abs(sy / a.pressure - 1)),
                      broken_bonds=int(np.count_nonzero(s.bond_failures))))
-    state["sigma"] = sigma
+    state["sigma"] = np.array([sx, sy, sz])
 
 
-# --- stage 1: isotropic, until all six stresses are within the tolerance (or iso-steps) --------------
+# --- stage 1: isotropic, until the three axis stresses are within the tolerance (or iso-steps) --------
 done = 0
 while done < a.iso_steps:
     sim.run(steps=a.every, every=a.every, callback=record)
