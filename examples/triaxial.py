@@ -62,11 +62,9 @@ for axis in range(3):
         walls.append(sim.add_wall(point=tuple(size * side), normal=tuple(n), friction=case["compression"]["platen_friction"]))
 sim.auto_time_step(safety=0.8)
 
-
 # --- the servo: inward wall speed G (sigma_target - sigma), capped at max-speed ----------------------
 # Stable while G * (specimen stiffness [Pa/m]) * dt * every < 1: the 2 mm grain between walls, about
 # 5e10 Pa/m (1 MPa for ~20 um of wall travel), dt ~ 1.6e-8 s, every 50 -> G < 2.5e-5.
-
 
 def box():
     """Edge lengths and the six wall stresses (force / current face area, compression positive)."""
