@@ -648,7 +648,7 @@ void write_report(const BridgeCase& c, const DemSeries& S, const MaterialData& m
 }  // namespace
 
 std::string run_bridge(const BridgeCase& c, const BridgeOptions& o) {
-  const std::string dir = o.output_dir.empty() ? c.output_directory : o.output_dir;
+  const std::string dir = o.output.empty() ? c.output_directory : o.output;
   const std::string ck = checkpoint_folder_path(dir);
   const bool resume = settle_checkpoint_folder(ck, dir, c.text, c.file, o.overwrite, o.resume, {}, "this bridge");
   check_output_location(dir, "results folder");

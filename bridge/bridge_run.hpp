@@ -37,12 +37,11 @@
 #include "core/vec3.hpp"
 
 #include "bridge_case.hpp"
+#include "io/run_options.hpp"
 
 namespace crushlab {
 
-struct BridgeOptions {
-  bool overwrite = false, resume = false, progress = true;
-  std::string output_dir;      // non-empty overrides the case
+struct BridgeOptions : RunOptions {
   std::string fem_executable;  // crushlab-fem
 };
 

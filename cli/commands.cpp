@@ -81,16 +81,25 @@ std::string check_scene_case(const std::string& file, const CaseOverrides& set) 
   return c.file + b + c.output.directory;
 }
 
+// A protocol's options (Options derives from RunOptions, io/run_options.hpp) with the part every
+// run shares filled from the command line; the command then sets the protocol's own.
+template <class Options>
+Options run_options(const Args& a) {
+  Options o;
+  RunOptions& r = o;
+  r.output = a.output;
+  r.overwrite = a.overwrite;
+  r.resume = a.resume;
+  r.progress = !a.quiet;
+  r.threads = a.threads > 0 ? a.threads : 0;
+  r.workers = a.workers;
+  return o;
+}
+
 int cmd_run(const Args& a) {
   if (a.positional.size() != 1) throw CaseError("command line: run expects exactly one case file");
   SceneCase c = read_scene_case(a.positional[0], a.set);
-  RunOptions o;
-  o.overwrite = a.overwrite;
-  o.threads = a.threads;
-  o.output_dir = a.output;
-  o.progress = !a.quiet;
-  o.resume = a.resume;
-  run_scene(c, o);
+  run_scene(c, run_options<RunOptions>(a));
   return 0;
 }
 
@@ -144,13 +153,8 @@ const std::string& the_case(const Args& a, const std::string& cmd) {
 
 int cmd_crush(const Args& a) {
   const CrushCase c = read_crush_case(the_case(a, "crush"), a.set);
-  CrushOptions o;
-  o.overwrite = a.overwrite;
-  o.workers = a.workers;
+  CrushOptions o = run_options<CrushOptions>(a);
   o.tests = a.tests;
-  o.resume = a.resume;
-  o.output_dir = a.output;
-  o.progress = !a.quiet;
   run_crush_series(c, o);
   return 0;
 }
@@ -159,34 +163,22 @@ int cmd_generate(const Args& a) {
   namespace fs = std::filesystem;
   GenerationCase c = read_generation_case(the_case(a, "generate"), a.set);
   if (!a.study.empty()) {
-    GenerationStudyOptions o;
+    GenerationStudyOptions o = run_options<GenerationStudyOptions>(a);
+    o.output = a.study;  // --study DIR (parse refuses --output beside it)
     o.seeds = a.seeds;
-    o.workers = a.workers;
-    o.output = a.study;
-    o.overwrite = a.overwrite;
-    o.progress = !a.quiet;
     std::printf("generation study %s: seeds 1-%ld, walls and radius scaling, trims inside and centre\n",
                 c.spec.name.c_str(), o.seeds);
     run_generation_study(c.spec, c.file, o);
     std::printf("  written: %s/{grains.csv, summary.json}\n", o.output.c_str());
     return 0;
   }
-  GenerationRunOptions o;
-  o.output = a.output;
-  o.overwrite = a.overwrite;
-  o.progress = !a.quiet;
-  run_generation(c, o);
+  run_generation(c, run_options<GenerationRunOptions>(a));
   return 0;
 }
 
 int cmd_oedometer(const Args& a) {
   const OedometerCase c = read_oedometer_case(the_case(a, "oedometer"), a.set);
-  OedometerOptions o;
-  o.overwrite = a.overwrite;
-  o.resume = a.resume;
-  o.progress = !a.quiet;
-  o.threads = a.threads > 0 ? a.threads : 0;
-  o.output_dir = a.output;
+  OedometerOptions o = run_options<OedometerOptions>(a);
   o.max_load_steps = a.load_steps;
   run_oedometer(c, o);
   return 0;
@@ -194,22 +186,13 @@ int cmd_oedometer(const Args& a) {
 
 int cmd_calibrate(const Args& a) {
   const CalibrationCase c = read_calibration_case(the_case(a, "calibrate"), a.set);
-  CalibrationOptions o;
-  o.overwrite = a.overwrite;
-  o.progress = !a.quiet;
-  o.threads = a.threads > 0 ? a.threads : 0;
-  o.output_dir = a.output;
-  run_calibration(c, o);
+  run_calibration(c, run_options<CalibrationOptions>(a));
   return 0;
 }
 
 int cmd_bridge(const Args& a) {
   const BridgeCase c = read_bridge_case(the_case(a, "bridge"), a.set);
-  BridgeOptions o;
-  o.overwrite = a.overwrite;
-  o.resume = a.resume;
-  o.progress = !a.quiet;
-  o.output_dir = a.output;
+  BridgeOptions o = run_options<BridgeOptions>(a);
   o.fem_executable = (std::filesystem::path(cli_executable()).parent_path() / "crushlab-fem").string();
   run_bridge(c, o);
   return 0;
@@ -229,12 +212,8 @@ int cmd_oedometer_report(const Args& a) {
 
 int cmd_study(const Args& a) {
   if (a.positional.size() != 1) throw CaseError("command line: study expects exactly one study file");
-  StudyOptions o;
+  StudyOptions o = run_options<StudyOptions>(a);
   o.jobs = a.jobs;
-  o.resume = a.resume;
-  o.overwrite = a.overwrite;
-  o.progress = !a.quiet;
-  o.output = a.output;
   o.self = cli_executable();
   run_study(a.positional[0], o);
   return 0;

@@ -12,15 +12,14 @@
 #include <toml++/toml.h>
 
 #include "io/key_docs.hpp"
+#include "io/run_options.hpp"
 
 namespace crushlab {
 
-struct StudyOptions {
+// RunOptions: resume continues unfinished variants and keeps finished ones, overwrite runs every
+// variant afresh, an empty output is the study's output key.
+struct StudyOptions : RunOptions {
   int jobs = 0;            // runs at a time; 0: the core count
-  bool resume = false;     // continue unfinished variants, keep finished ones
-  bool overwrite = false;  // run every variant afresh
-  bool progress = true;
-  std::string output;      // empty: the study's output key
   std::string self;        // this executable (the variants run as its child processes)
 };
 

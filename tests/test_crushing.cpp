@@ -147,7 +147,7 @@ TEST(CrushSeries, ShortSeriesOfThe2mmGrainEndToEnd) {
   const std::string dir = (fs::temp_directory_path() / ("crushlab_test_crush_" + std::to_string(::getpid()))).string();
   fs::remove_all(dir);
   CrushOptions o;
-  o.output_dir = dir;
+  o.output = dir;
   o.workers = 2;
   o.progress = false;
   const CrushSeriesResult s = run_crush_series(c, o);
@@ -369,7 +369,7 @@ TEST(CrushSeries, ResumesFromCheckpointsOfFinishedTests) {
     fs::remove(ck + "/broken.bin");
   }
   CrushOptions o;
-  o.output_dir = dir;
+  o.output = dir;
   o.tests = 2;
   o.workers = 1;
   o.progress = false;

@@ -550,7 +550,7 @@ void check_calibration_run_length(const CalibrationCase& c) {
 }
 
 std::string run_calibration(const CalibrationCase& c, const CalibrationOptions& o) {
-  const std::string dir = o.output_dir.empty() ? c.output_directory : o.output_dir;
+  const std::string dir = o.output.empty() ? c.output_directory : o.output;
   check_results_folder(dir, o.overwrite);
   check_output_location(dir, "results folder");
   remove_stale_partials(dir);

@@ -25,15 +25,11 @@
 #include <string>
 
 #include "calibration/calibration_case.hpp"
+#include "io/run_options.hpp"
 
 namespace crushlab {
 
-struct CalibrationOptions {
-  bool overwrite = false;
-  bool progress = true;
-  int threads = 0;         // > 0 overrides all cores
-  std::string output_dir;  // non-empty overrides the case
-};
+struct CalibrationOptions : RunOptions {};  // threads > 0 overrides all cores
 
 // Returns the results folder. Throws CaseError / OutputError / RunFailed.
 std::string run_calibration(const CalibrationCase& c, const CalibrationOptions& o);

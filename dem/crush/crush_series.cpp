@@ -370,7 +370,7 @@ CrushSeriesResult run_crush_series(const CrushCase& c, const CrushOptions& o_in)
   const bool root = ranks::rank() == 0, several = ranks::size() > 1;
   if (!root) o.progress = false;
   CrushSeriesResult out;
-  const std::string dir = o.output_dir.empty() ? c.output_directory : o.output_dir;
+  const std::string dir = o.output.empty() ? c.output_directory : o.output;
   const std::string ck = checkpoint_folder_path(dir);
   const long n = o.tests > 0 ? o.tests : c.tests;
   out.tests.resize(n);

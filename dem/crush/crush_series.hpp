@@ -15,16 +15,12 @@
 
 #include "crush/single_grain_crush.hpp"
 #include "crush/crush_case.hpp"
+#include "io/run_options.hpp"
 
 namespace crushlab {
 
-struct CrushOptions {
-  bool overwrite = false;
-  int workers = 0;          // > 0 overrides the case
+struct CrushOptions : RunOptions {  // workers > 0 overrides the case
   long tests = 0;           // > 0 overrides the case
-  std::string output_dir;   // non-empty overrides the case
-  bool progress = true;
-  bool resume = false;      // continue an interrupted series from its checkpoint folder
 };
 
 struct CrushSeriesResult {

@@ -8,14 +8,11 @@
 #include <string>
 
 #include "generation/generation_case.hpp"
+#include "io/run_options.hpp"
 
 namespace crushlab {
 
-struct GenerationRunOptions {
-  std::string output;   // non-empty overrides the case's [output] file
-  bool overwrite = false;
-  bool progress = true;
-};
+struct GenerationRunOptions : RunOptions {};  // output non-empty overrides the case's [output] file
 
 // Returns the grain file written. Throws CaseError / OutputError.
 std::string run_generation(GenerationCase c, const GenerationRunOptions& o);

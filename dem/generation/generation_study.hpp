@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "generation/macrograin_generation.hpp"
+#include "io/run_options.hpp"
 
 namespace crushlab {
 
@@ -20,12 +21,8 @@ struct GenerationStudyRow {
   double d_eq = 0;  // [m]
 };
 
-struct GenerationStudyOptions {
+struct GenerationStudyOptions : RunOptions {  // output: the results folder; workers 0: all cores
   long seeds = 5;       // seeds 1..seeds
-  int workers = 0;      // 0: all cores
-  std::string output;   // results folder
-  bool overwrite = false;
-  bool progress = true;
 };
 
 std::vector<GenerationStudyRow> run_generation_study(const GenerationSpec& spec, const std::string& case_file,

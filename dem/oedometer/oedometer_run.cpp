@@ -655,7 +655,7 @@ void compress(const OedometerCase& c, State& s, const std::string& ck, const Oed
 }  // namespace
 
 std::string run_oedometer(const OedometerCase& c, const OedometerOptions& o) {
-  const std::string dir = o.output_dir.empty() ? c.output_directory : o.output_dir;
+  const std::string dir = o.output.empty() ? c.output_directory : o.output;
   const std::string ck = checkpoint_folder_path(dir);
   // limits may change on --resume (a long sedimentation that reached its max_time continues)
   const bool resume = settle_checkpoint_folder(ck, dir, c.text, c.file, o.overwrite, o.resume, {"state.bin"}, "this test",

@@ -26,16 +26,12 @@
 #pragma once
 #include <string>
 
+#include "io/run_options.hpp"
 #include "oedometer/oedometer_case.hpp"
 
 namespace crushlab {
 
-struct OedometerOptions {
-  bool overwrite = false;
-  bool resume = false;
-  bool progress = true;
-  int threads = 0;          // > 0 overrides all cores
-  std::string output_dir;   // non-empty overrides the case
+struct OedometerOptions : RunOptions {  // threads > 0 overrides all cores
   long max_load_steps = 0;  // > 0: stop after this many load steps (for tests and trials)
 };
 

@@ -468,7 +468,7 @@ void check_scene(SceneCase& c) {
 }
 
 std::string run_scene(SceneCase& c, const RunOptions& o) {
-  const std::string dir = o.output_dir.empty() ? c.output.directory : o.output_dir;
+  const std::string dir = o.output.empty() ? c.output.directory : o.output;
   const std::string ck = checkpoint_folder_path(dir);
   const bool resume = settle_checkpoint_folder(ck, dir, c.text, c.file, o.overwrite, o.resume, {"state.bin"}, "this case");
   check_results_folder(dir, o.overwrite);

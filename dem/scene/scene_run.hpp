@@ -4,17 +4,13 @@
 #pragma once
 #include <string>
 
+#include "io/run_options.hpp"
 #include "scene/scene_case.hpp"
 
 namespace crushlab {
 
-struct RunOptions {
-  bool overwrite = false;    // replace an existing results folder
-  int threads = -1;          // > 0 overrides the case's threads
-  std::string output_dir;    // non-empty overrides [output] directory
-  bool progress = true;      // progress and ETA on stderr
-  bool resume = false;       // continue an interrupted run from its checkpoint
-};
+// RunOptions (io/run_options.hpp): threads > 0 overrides the case's threads, output its [output]
+// directory.
 
 // Returns the results folder. Throws CaseError for problems of the user's making.
 std::string run_scene(SceneCase& c, const RunOptions& o);
