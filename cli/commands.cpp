@@ -154,7 +154,7 @@ const std::string& the_case(const Args& a, const std::string& cmd) {
 int cmd_crush(const Args& a) {
   const CrushCase c = read_crush_case(the_case(a, "crush"), a.set);
   CrushOptions o = run_options<CrushOptions>(a);
-  o.tests = a.tests;
+  o.tests = a.tests;  // > 0: this many tests instead of the case's
   run_crush_series(c, o);
   return 0;
 }
