@@ -468,6 +468,12 @@ const std::vector<Command>& commands() {
              "      print every case key of that case kind (type, default, allowed, meaning) as Markdown\n",
           {},
           cmd_keys),
+      cmd("version",
+             "  crushlab version\n"
+             "      the version and the build that every results folder records (git state, compiler, flags,\n"
+             "      SIMD target)\n",
+          {},
+          nullptr),
       cmd("help",
              "  crushlab help\n",
           {},
