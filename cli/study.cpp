@@ -647,8 +647,7 @@ void prepare_study_folder(const Study& s, const std::string& file, const std::st
       if (!fs::is_empty(dir, ec))
         throw CaseError(dir + ": exists and holds no study (no study.toml): not a study folder of crushlab; choose another output");
     } else {
-      std::ifstream in(dir + "/study.toml");
-      const std::string theirs((std::istreambuf_iterator<char>(in)), {});
+      const std::string theirs = file_text(dir + "/study.toml");
       if (theirs != s.text && !o.overwrite)
         throw CaseError(dir + ": holds the results of another study (its study.toml differs from " + file +
                         "); choose another output, or --overwrite to replace them");
