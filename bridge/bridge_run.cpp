@@ -1,32 +1,23 @@
 #include "bridge_run.hpp"
 #include "setup/provenance.hpp"
 
-#include <fcntl.h>
-#include <signal.h>
-#include <sys/prctl.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <Eigen/Dense>
 #include <algorithm>
-#include <atomic>
 #include <chrono>
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <mutex>
 #include <optional>
-#include <thread>
 
 #include "analysis/stress_average.hpp"
 #include "analysis/weibull.hpp"
 #include "crush/crush_case.hpp"
+#include "crush/crush_results.hpp"
 #include "crush/single_grain_crush.hpp"
 #include "engine/simulation.hpp"
+#include "fem_check/fem_command.hpp"
+#include "fem_check/grain_problem.hpp"
 #include "io/case_error.hpp"
-#include "io/hdf5_file.hpp"
 #include "io/json_reader.hpp"
 #include "io/json_writer.hpp"
 #include "io/results_folder.hpp"
@@ -68,11 +59,7 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 // "test_0007": a test's name in the crushing series' results.h5 and in fem/.
-std::string test_name(long index) {
-  char b[32];
-  std::snprintf(b, sizeof b, "test_%04ld", index);
-  return b;
-}
+std::string test_name(long index) { return crush_test_name(index); }
 
 struct DemContact {
   int wall;
@@ -104,46 +91,36 @@ struct TestResult {
   std::vector<FemContact> loads;
   long dropped = 0;             // contacts left out (pulling or negligible)
   double correction = 0;        // largest |delta F_i| / largest |F_i|
+  fem::GrainResults fem;        // the FEM of the loads
   double c_centre = NAN, c_axis = NAN, c_away = NAN, dofs = 0, seconds = 0;
   double jaeger = NAN, fem_strength = NAN, f_pred = NAN;
 };
 
 // --- step 1 -----------------------------------------------------------------------------------------
-// The platen contacts of one test at `at` ("peak" or "half_peak").
-DemTest read_dem_test(const BridgeCase& c, const Hdf5Reader& h5, long index, double peak_force, const std::string& at) {
+// The platen contacts of one test at `at` ("peak" or "half_peak"), through crush's reader.
+DemTest read_dem_test(const CrushResultsReader& crush, long index, double peak_force, const std::string& at) {
+  const PlatenContacts pc = crush.platen_contacts(index, at);
   DemTest t;
   t.index = index;
   t.peak_force = peak_force;
-  const std::string q = "/tests/" + test_name(t.index) + "/platen_contacts/" + at + "/";
-  if (!h5.has(q + "wall"))
-    throw CaseError(c.dem_results + "/results.h5: " + q + "wall missing (a series run before the platen contacts were recorded: run it again with this crushlab)");
-  const auto wall = h5.integers(q + "wall");
-  const auto point = h5.vectors(q + "point"), force = h5.vectors(q + "force");
-  const auto radius = h5.doubles(q + "radius");
-  if (point.size() != wall.size() || force.size() != wall.size() || radius.size() != wall.size())
-    throw CaseError(c.dem_results + "/results.h5: " + q + " datasets differ in length");
-  t.force_top = std::stod(h5.attribute(q, "force_top_N"));
-  t.strain = std::stod(h5.attribute(q, "strain"));
-  for (std::size_t i = 0; i < wall.size(); ++i) t.contacts.push_back({int(wall[i]), point[i], force[i], radius[i]});
+  t.force_top = pc.force_top;
+  t.strain = pc.strain;
+  for (std::size_t i = 0; i < pc.wall.size(); ++i) t.contacts.push_back({int(pc.wall[i]), pc.point[i], pc.force[i], pc.radius[i]});
   return t;
 }
 
-DemSeries read_dem_series(const BridgeCase& c) {
+DemSeries read_dem_series(const BridgeCase& c, const CrushResultsReader& crush) {
   DemSeries S;
-  const JsonValue sum = read_json_file(c.dem_results + "/summary.json");
-  S.name = sum.has("name") ? sum["name"].str() : fs::path(c.dem_results).filename().string();
-  S.diameter = sum["grain_diameter_m"].num();
-  if (!(S.diameter > 0)) throw CaseError(c.dem_results + "/summary.json: grain_diameter_m is not positive");
-  Hdf5Reader h5(c.dem_results + "/results.h5");
-  const std::vector<double> valid = h5.doubles("/table/valid"), peak = h5.doubles("/table/peak_force");
-  const std::vector<std::int64_t> index = h5.has("/table/index") ? h5.integers("/table/index") : std::vector<std::int64_t>{};
-  S.total = static_cast<long>(valid.size());
-  for (std::size_t k = 0; k < valid.size(); ++k) {
-    if (valid[k] != 1) continue;
+  S.name = crush.name();
+  S.diameter = crush.grain_diameter();
+  const std::vector<CrushTableRow> rows = crush.table();
+  S.total = static_cast<long>(rows.size());
+  for (const CrushTableRow& row : rows) {
+    if (!row.valid) continue;
     ++S.valid;
-    S.valid_tests.emplace_back(index.empty() ? long(k) : long(index[k]), peak[k]);
+    S.valid_tests.emplace_back(row.index, row.peak_force);
     if (c.tests > 0 && static_cast<long>(S.tests.size()) >= c.tests) continue;
-    S.tests.push_back(read_dem_test(c, h5, index.empty() ? long(k) : long(index[k]), peak[k], c.at));
+    S.tests.push_back(read_dem_test(crush, row.index, row.peak_force, c.at));
   }
   if (S.tests.empty()) throw CaseError(c.dem_results + ": no valid test to compare");
   return S;
@@ -220,124 +197,92 @@ void contact_set(const BridgeCase& c, double D, TestResult& r) {
   });
 }
 
-std::string fem_case_text(const BridgeCase& c, const MaterialData& m, double D, const TestResult& r, bool vtu) {
-  char b[512];
-  std::string t = "# written by crushlab bridge: test " + std::to_string(r.dem.index) + " of " + c.dem_results + "\n";
-  std::snprintf(b, sizeof b, "name = \"%s\"\n[grain]\ndimension = 3\ndiameter = %.17g\nyoung_modulus = %.17g\npoisson_ratio = %.17g\n",
-                test_name(r.dem.index).c_str(), D, m.E, m.nu);
-  t += b;
-  std::snprintf(b, sizeof b, "[mesh]\nfe_degree = %ld\nglobal_refinements = %ld\nlocal_refinements = %ld\n[load]\ntype = \"contacts\"\n",
-                c.fe_degree, c.global_refinements, c.local_refinements);
-  t += b;
+// The FEM problem of a test's loads (the typed contract of fem_check/fem_command.hpp).
+fem::ContactsCase fem_case(const BridgeCase& c, const MaterialData& m, double D, const TestResult& r, bool vtu) {
+  fem::ContactsCase f;
+  f.name = test_name(r.dem.index);
+  f.comment = "written by crushlab bridge: test " + std::to_string(r.dem.index) + " of " + c.dem_results;
+  f.diameter = D, f.young_modulus = m.E, f.poisson_ratio = m.nu;
+  f.fe_degree = unsigned(c.fe_degree), f.global_refinements = unsigned(c.global_refinements), f.local_refinements = unsigned(c.local_refinements);
   for (const FemContact& l : r.loads) {
+    fem::ContactLoad cl;
+    cl.direction = {l.direction.x, l.direction.y, l.direction.z};
+    cl.force = norm(l.force);
+    cl.contact_radius = l.radius;
+    cl.profile = c.profile == "hertz" ? fem::PressureProfile::hertz : fem::PressureProfile::uniform;
     const Vec3 u = l.force / norm(l.force);
-    std::snprintf(b, sizeof b, "[[load.contact]]\ndirection = [%.17g, %.17g, %.17g]\nforce = %.17g\nprofile = \"%s\"\ncontact_radius = %.17g\n",
-                  l.direction.x, l.direction.y, l.direction.z, norm(l.force), c.profile.c_str(), l.radius);
-    t += b;
-    if (norm(u + l.direction) > 1e-9) {  // not a normal load: the force direction as the DEM has it
-      std::snprintf(b, sizeof b, "force_direction = [%.17g, %.17g, %.17g]\n", u.x, u.y, u.z);
-      t += b;
-    }
+    if (norm(u + l.direction) > 1e-9) cl.force_direction = {u.x, u.y, u.z};  // not a normal load: the force direction as the DEM has it
+    f.loads.push_back(cl);
   }
-  std::snprintf(b, sizeof b, "[output]\nvtu = %s\nexclusion_distance = %.17g\n", vtu ? "true" : "false", c.exclusion_distance * D);
-  return t + b;
-}
-
-// Runs `exe case --output out` with stdout and stderr into `log` and returns its wait status. The
-// child dies with the bridge whatever signal ends it (PR_SET_PDEATHSIG: SIGKILL when the thread
-// that started it is gone; that thread waits for it), so a killed bridge leaves no orphan solving on.
-int run_fem_child(const std::string& exe, const std::string& case_file, const std::string& out, const std::string& log) {
-  const pid_t parent = ::getpid();
-  const pid_t pid = ::fork();
-  if (pid < 0) return -1;
-  if (pid == 0) {
-    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
-    if (::getppid() != parent) ::_exit(127);  // the parent died before the line above
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-    if (fd < 0) ::_exit(127);
-    ::dup2(fd, 1);
-    ::dup2(fd, 2);
-    const char* argv[] = {exe.c_str(), case_file.c_str(), "--output", out.c_str(), nullptr};
-    ::execv(exe.c_str(), const_cast<char* const*>(argv));
-    ::_exit(127);
-  }
-  int st = 0;
-  while (::waitpid(pid, &st, 0) < 0)
-    if (errno != EINTR) return -1;
-  return st;
+  f.exclusion_distance = c.exclusion_distance * D;
+  f.vtu = vtu;
+  return f;
 }
 
 // --- step 4 -----------------------------------------------------------------------------------------
+// One FEM problem per test, solved in this process one after the other (the verifier is linked in;
+// PETSc is not thread-safe). Each solved test is kept in <dir>.checkpoint/<sub>/test_NNNN/: its
+// result (result.bin, exact, written last: a killed run continues with --resume), the case file
+// that `crushlab fem` or `mpirun -np N crushlab-fem` solves again, the FEM's summary.json (+ VTU).
 void solve_fem(const BridgeCase& c, const BridgeOptions& o, const std::string& ck, const MaterialData& m, double D,
                std::vector<TestResult>& T, const std::string& sub = "fem") {
   fs::create_directories(ck + "/" + sub);
-  std::atomic<std::size_t> next{0};
-  std::atomic<long> done{0};
-  std::mutex io_mutex;
-  std::string first_error;
-  bool input_or_output = false;
   const auto t0 = Clock::now();
-  auto worker = [&]() {
-    while (true) {
-      const std::size_t k = next++;
-      if (k >= T.size()) return;
-      TestResult& r = T[k];
-      const std::string dir = ck + "/" + sub + "/" + test_name(r.dem.index), out = dir + "/fem";
-      if (!fs::exists(out + "/summary.json")) {
+  for (std::size_t k = 0; k < T.size(); ++k) {
+    TestResult& r = T[k];
+    const std::string dir = ck + "/" + sub + "/" + test_name(r.dem.index), out = dir + "/fem", kept = dir + "/result.bin";
+    const std::string test = "test " + std::to_string(r.dem.index) + ": ", kept_note = "; the solved tests are kept, continue with --resume";
+    if (fs::exists(kept)) {
+      r.fem = fem::read_grain_results_file(kept);
+    } else {
+      const fem::ContactsCase f = fem_case(c, m, D, r, k == 0);
+      fem::GrainProblemParameters p = fem::grain_problem(f);
+      p.output_directory = out;
+      try {
         fs::create_directories(dir);
-        write_text_file(dir + "/case.toml", fem_case_text(c, m, D, r, k == 0));
+        write_text_file(dir + "/case.toml", fem::case_text(f));
         fs::remove_all(out);
-        const int st = run_fem_child(o.fem_executable, dir + "/case.toml", out, dir + "/fem.log");
-        if (!WIFEXITED(st) || WEXITSTATUS(st) != 0) {
-          std::lock_guard<std::mutex> lock(io_mutex);
-          if (first_error.empty()) {
-            // exit 1: crushlab-fem could not write its output (a full disk) or refused its input:
-            // the bridge's exit 1 too, with the child's own message; anything else is a failed run
-            input_or_output = WIFEXITED(st) && WEXITSTATUS(st) == 1;
-            std::ifstream log(dir + "/fem.log");
-            std::string line, last;
-            while (std::getline(log, line))
-              if (!line.empty()) last = line;
-            first_error = "test " + std::to_string(r.dem.index) + ": crushlab-fem failed (" + dir + "/fem.log" +
-                          (last.empty() ? "" : ": " + last) + ")";
-          }
-          return;
+        fs::create_directories(out);
+        fem::start_fem_runtime();
+        try {
+          r.fem = fem::solve_grain_problem(p);
+        } catch (const std::exception& e) {
+          throw RunFailed(test + "the FEM solve failed: " + e.what() + kept_note);
         }
-      }
-      const long n = ++done;
-      if (o.progress) {
-        std::lock_guard<std::mutex> lock(io_mutex);
-        const double el = std::chrono::duration<double>(Clock::now() - t0).count();
-        std::fprintf(stderr, "  FEM %ld / %zu (test %ld, %zu contacts), elapsed %s, ETA %s\n", n, T.size(), r.dem.index, r.loads.size(),
-                     format_duration(el).c_str(), format_duration(el * (T.size() - n) / n).c_str());
+        fem::write_fem_summary(out + "/summary.json", dir + "/case.toml", f.name, p, r.fem);
+        fem::write_grain_results_file(kept, r.fem);
+      } catch (const OutputError& e) {
+        throw OutputError(test + e.what() + kept_note);
+      } catch (const fs::filesystem_error& e) {
+        throw OutputError(test + e.what() + kept_note);
       }
     }
-  };
-  std::vector<std::thread> pool;
-  for (long w = 0; w < std::min<long>(c.workers, static_cast<long>(T.size())); ++w) pool.emplace_back(worker);
-  for (auto& t : pool) t.join();
-  if (!first_error.empty() && input_or_output) throw OutputError(first_error + "; the solved tests are kept, continue with --resume");
-  if (!first_error.empty()) throw RunFailed(first_error + "; the solved tests are kept, continue with --resume");
+    if (o.progress) {
+      const long n = static_cast<long>(k) + 1;
+      const double el = std::chrono::duration<double>(Clock::now() - t0).count();
+      std::fprintf(stderr, "  FEM %ld / %zu (test %ld, %zu contacts), elapsed %s, ETA %s\n", n, T.size(), r.dem.index, r.loads.size(),
+                   format_duration(el).c_str(), format_duration(el * (T.size() - n) / n).c_str());
+    }
+  }
 }
 
 // --- step 5 -----------------------------------------------------------------------------------------
-double largest_principal(const std::vector<double>& v) {  // Voigt xx yy zz yz xz xy
+double largest_principal(const std::array<double, 6>& v) {  // Voigt xx yy zz yz xz xy
   Eigen::Matrix3d s;
   s << v[0], v[5], v[4], v[5], v[1], v[3], v[4], v[3], v[2];
   return Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(s).eigenvalues().maxCoeff();
 }
 
-void coefficients(const std::string& ck, double D, const MaterialData& m, std::vector<TestResult>& T) {
+void coefficients(double D, const MaterialData& m, std::vector<TestResult>& T) {
   for (TestResult& r : T) {
-    const JsonValue j = read_json_file(ck + "/fem/" + test_name(r.dem.index) + "/fem/summary.json");
-    const JsonValue& run = j["runs"].at(0);
+    const fem::GrainResults& f = r.fem;
     const double J = r.dem.force_top / (D * D);
     r.jaeger = J;
-    r.c_centre = largest_principal(run["centre"]["stress_voigt_xx_yy_zz_yz_xz_xy"].numbers()) / J;
-    r.c_axis = run["axis"]["max_sigma_transverse"].num() / J;
-    r.c_away = run["max_principal_away_from_loads"]["value"].num() / J;
-    r.dofs = run["mesh"]["dofs"].num();
-    r.seconds = run["solver"]["total_seconds"].num();
+    r.c_centre = largest_principal(f.centre_stress) / J;
+    r.c_axis = f.axis_max_transverse / J;
+    r.c_away = f.max_principal_away / J;
+    r.dofs = f.n_dofs;
+    r.seconds = f.total_seconds;
     r.fem_strength = r.c_away * J;
     if (std::isfinite(m.sigma_t)) r.f_pred = m.sigma_t * D * D / r.c_away;
   }
@@ -416,7 +361,7 @@ struct ProfilePlan {
   std::optional<CrushCase> cc;
 };
 
-ProfilePlan plan_profile(const BridgeCase& c, const DemSeries& S) {
+ProfilePlan plan_profile(const BridgeCase& c, const CrushResultsReader& crush, const DemSeries& S) {
   ProfilePlan plan;
   StressProfile& P = plan.P;
   if (c.crush_case.empty()) return P.note = "no DEM stress profile (profile.crush_case not given)", plan;
@@ -432,9 +377,8 @@ ProfilePlan plan_profile(const BridgeCase& c, const DemSeries& S) {
     std::sort(v.begin(), v.end(), [](const auto& a, const auto& b) { return a.second < b.second; });
     pick = v[(v.size() - 1) / 2];
   }
-  Hdf5Reader h5(c.dem_results + "/results.h5");
   TestResult& half = plan.half;
-  half.dem = read_dem_test(c, h5, pick.first, pick.second, "half_peak");
+  half.dem = read_dem_test(crush, pick.first, pick.second, "half_peak");
   contact_set(c, S.diameter, half);
   P.test = pick.first, P.force = half.dem.force_top, P.strain = half.dem.strain;
   P.axis = half.loads.front().direction;  // crushlab-fem's loading axis: its first load's direction
@@ -460,7 +404,7 @@ void replay_profile(const BridgeCase& c, const BridgeOptions& o, const DemSeries
   bool reached = false;
   const CrushSampleObserver observe = [&](const Simulation& sim, double strain, const Vec3& centroid) {
     if (m0.empty()) m0 = love_weber_moments(sim), x0 = sim.particles.position, c0 = centroid;
-    // the recorded strain has 6 decimals (std::to_string); samples lie sample_strain apart
+    // the recorded strain (older series: with 6 decimals, std::to_string); samples lie sample_strain apart
     if (strain < P.strain - 0.5 * cc.test.sample_strain) return false;
     m1 = love_weber_moments(sim), x1 = sim.particles.position, c1 = centroid;
     const Wall& top = sim.wall(crush_platens(sim).top);
@@ -469,7 +413,7 @@ void replay_profile(const BridgeCase& c, const BridgeOptions& o, const DemSeries
   };
   const CrushTestResult rr = run_crushing_test(cc.test, P.test, crush_test_seed(cc.seed, P.test), observe);
   if (!rr.error.empty()) throw RunFailed("stress profile: the replay of test " + std::to_string(P.test) + " failed: " + rr.error);
-  // the force is recorded with 6 decimals (std::to_string): 1e-9 relative + 1e-6 N
+  // the force is recorded as a number (older series: with 6 decimals, std::to_string): 1e-9 relative + 1e-6 N
   if (!reached || std::abs(P.replay_force - P.force) > 1e-9 * P.force + 1e-6)
     throw CaseError(c.file + ": profile.crush_case: the replay of test " + std::to_string(P.test) + " gives F_top = " +
                     std::to_string(P.replay_force) + " N at its half-peak record, the series recorded " + std::to_string(P.force) +
@@ -493,9 +437,8 @@ void profile_fem(const BridgeCase& c, const BridgeOptions& o, const std::string&
   StressProfile& P = plan.P;
   std::vector<TestResult> one{plan.half};
   solve_fem(c, o, ck, m, S.diameter, one, "profile");
-  const JsonValue j = read_json_file(ck + "/profile/" + test_name(P.test) + "/fem/summary.json");
-  const JsonValue& axis = j["runs"].at(0)["axis"];
-  P.fem_s_all = axis["s"].numbers(), P.fem_transverse_all = axis["sigma_transverse"].numbers(), P.fem_axial_all = axis["sigma_axial"].numbers();
+  for (const fem::ProfilePoint& q : one[0].fem.axis_profile)
+    P.fem_s_all.push_back(q.s), P.fem_transverse_all.push_back(q.sigma_transverse), P.fem_axial_all.push_back(q.sigma_axial);
   for (double s : P.s)
     P.fem_transverse.push_back(interpolate(P.fem_s_all, P.fem_transverse_all, s)), P.fem_axial.push_back(interpolate(P.fem_s_all, P.fem_axial_all, s));
   P.available = true;
@@ -652,10 +595,10 @@ std::string run_bridge(const BridgeCase& c, const BridgeOptions& o) {
   const std::string ck = checkpoint_folder_path(dir);
   const bool resume = settle_checkpoint_folder(ck, dir, c.text, c.file, o.overwrite, o.resume, {}, "this bridge");
   check_output_location(dir, "results folder");
-  if (!fs::exists(o.fem_executable)) throw CaseError(o.fem_executable + ": missing (crushlab-fem is built with the FEM part)");
   // every input read and checked first (the profile's too), so that an output holding one of them
   // is refused before anything is computed or written
-  const DemSeries S = read_dem_series(c);
+  const CrushResultsReader crush(c.dem_results);
+  const DemSeries S = read_dem_series(c, crush);
   const MaterialData m = read_material(c);
   std::vector<TestResult> T;
   for (const DemTest& t : S.tests) {
@@ -664,20 +607,20 @@ std::string run_bridge(const BridgeCase& c, const BridgeOptions& o) {
     contact_set(c, S.diameter, r);
     T.push_back(r);
   }
-  ProfilePlan plan = plan_profile(c, S);
+  ProfilePlan plan = plan_profile(c, crush, S);
   check_results_folder(dir, o.overwrite);
   remove_stale_partials(dir);
   replay_profile(c, o, S, plan);  // first: a replay that does not match fails fast, before any write
   if (!resume) {
     create_checkpoint_folder(ck, c.text);
   }
-  std::printf("bridge %s: %zu tests of %s (D = %.4g mm), E = %.4g GPa, nu = %.4f, %ld worker(s)%s\n", c.name.c_str(), T.size(),
-              S.name.c_str(), S.diameter * 1e3, m.E * 1e-9, m.nu, c.workers, resume ? ", resuming" : "");
+  std::printf("bridge %s: %zu tests of %s (D = %.4g mm), E = %.4g GPa, nu = %.4f%s\n", c.name.c_str(), T.size(), S.name.c_str(),
+              S.diameter * 1e3, m.E * 1e-9, m.nu, resume ? ", resuming" : "");
   std::fflush(stdout);
   profile_fem(c, o, ck, m, S, plan);
   const StressProfile& P = plan.P;
   solve_fem(c, o, ck, m, S.diameter, T);
-  coefficients(ck, S.diameter, m, T);
+  coefficients(S.diameter, m, T);
   const Fits F = weibull(c, T);
   write_results_folder(dir, o.overwrite, [&](const std::string& tmp) {
     write_report(c, S, m, T, F, P, ck, tmp);

@@ -2,7 +2,8 @@
 // the report's §1.5 question: what does Jaeger's σ = F/D² mean for a grain loaded through a few
 // micrograins?), as its steps:
 //
-//   read_dem_series     the valid tests of a crushlab crush results folder and, per test, the
+//   read_dem_series     the valid tests of a crushlab crush results folder (crush/crush_results.hpp,
+//                       crush's own reader) and, per test, the
 //                       platen contacts at the peak (or at half of it): contact point, force
 //                       vector, micrograin radius, relative to the grain's centroid
 //   read_material       E and ν of the continuum grain (a uniaxial calibrate folder, or given);
@@ -19,8 +20,11 @@
 //                       half-peak record (the replay must give the recorded platen force): the DEM
 //                       stress increment since the start of the compression in measurement spheres
 //                       on the loading axis (Love–Weber), against the FEM of the same contacts
-//   solve_fem           one crushlab-fem case per test (series.workers at a time); a killed run
-//                       continues with --resume, solved tests are kept in <dir>.checkpoint/fem/
+//   solve_fem           one FEM problem per test (fem_check/fem_command.hpp: ContactsCase ->
+//                       GrainResults), solved in this process one after the other (the verifier is
+//                       linked; no process, no text in between); a killed run continues with
+//                       --resume, solved tests are kept in <dir>.checkpoint/fem/; each test's case
+//                       file is kept for `crushlab fem` / `mpirun -np N crushlab-fem`
 //   coefficients        per test c = σ / (F/D²) with F the top platen force at that moment: the
 //                       largest principal stress at the centre, the largest transverse stress on
 //                       the axis of the largest top contact, the largest principal tension away
@@ -41,9 +45,7 @@
 
 namespace crushlab {
 
-struct BridgeOptions : RunOptions {
-  std::string fem_executable;  // crushlab-fem
-};
+struct BridgeOptions : RunOptions {};
 
 std::string run_bridge(const BridgeCase& c, const BridgeOptions& o);
 

@@ -192,8 +192,7 @@ int cmd_calibrate(const Args& a) {
 
 int cmd_bridge(const Args& a) {
   const BridgeCase c = read_bridge_case(the_case(a, "bridge"), a.set);
-  BridgeOptions o = run_options<BridgeOptions>(a);
-  o.fem_executable = (std::filesystem::path(cli_executable()).parent_path() / "crushlab-fem").string();
+  const BridgeOptions o = run_options<BridgeOptions>(a);
   run_bridge(c, o);
   return 0;
 }

@@ -22,7 +22,7 @@ endforeach()
 set(all_dem core io ${models} analysis engine setup scene generation crush bench oedometer calibration)
 set(allowed_cli cli ${all_dem})
 set(allowed_fem_check io core)
-set(allowed_bridge bridge ${all_dem})
+set(allowed_bridge bridge fem_check ${all_dem})
 set(allowed_python python cli bridge ${all_dem})  # the Python package: above cli, runs its commands
 
 file(GLOB_RECURSE sources RELATIVE ${ROOT}

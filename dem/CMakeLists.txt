@@ -107,7 +107,7 @@ crushlab_layer(crushlab_generation
 
 crushlab_layer(crushlab_crush
   SOURCES crush/crush_case.cpp crush/single_grain_crush.cpp crush/crush_validity.cpp
-          crush/crush_series.cpp crush/crush_checkpoint.cpp crush/crush_plots.cpp
+          crush/crush_series.cpp crush/crush_results.cpp crush/crush_checkpoint.cpp crush/crush_plots.cpp
           crush/size_effect_report.cpp
   LINKS crushlab_setup crushlab_analysis)
 

@@ -5,7 +5,8 @@ add_library(crushlab_fem STATIC
   analytic.cpp
   gmsh_mesh.cpp
   grain_problem.cpp
-  fem_command.cpp)
+  fem_command.cpp
+  fem_runtime.cpp)
 target_include_directories(crushlab_fem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # The gmsh .geo files (mesh.generator = "gmsh") are read from the source tree.
 set_source_files_properties(gmsh_mesh.cpp PROPERTIES COMPILE_DEFINITIONS "CRUSHLAB_MESHES_DIR=\"${PROJECT_SOURCE_DIR}/meshes\"")

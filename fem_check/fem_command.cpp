@@ -133,6 +133,10 @@ PressureProfile profile_of(const std::string& s) {
   return PressureProfile::uniform;
 }
 
+const char* profile_name(PressureProfile p) {
+  return p == PressureProfile::uniform ? "uniform" : p == PressureProfile::hertz ? "hertz" : "point";
+}
+
 LoadSpec read_load(CheckedTable& t, double radius, bool need_direction) {
   LoadSpec l;
   l.profile = profile_of(t.string("profile", "uniform", {"uniform", "hertz", "point"}));
@@ -353,7 +357,7 @@ void write_run(JsonWriter& j, const RunSpec& run, const GrainResults& r, const R
   for (const auto& l : p.loads) {
     j.begin_object().value("direction", vec(l.direction)).value("force", l.force).value("contact_radius", l.contact_radius);
     if (l.force_direction[0] != 0 || l.force_direction[1] != 0 || l.force_direction[2] != 0) j.value("force_direction", vec(l.force_direction));
-    j.value("profile", l.profile == PressureProfile::uniform ? "uniform" : l.profile == PressureProfile::hertz ? "hertz" : "point");
+    j.value("profile", profile_name(l.profile));
     j.end_object();
   }
   j.end_array();
@@ -393,6 +397,19 @@ void write_run(JsonWriter& j, const RunSpec& run, const GrainResults& r, const R
   j.end_object();
 }
 
+// summary.json up to its list of runs
+void begin_summary(JsonWriter& j, const std::string& case_file, const std::string& name, const CaseOverrides& overrides, std::size_t runs) {
+  j.begin_object().value("case", fs::absolute(case_file).string()).value("name", name).value("tool", "crushlab fem (deal.II + PETSc)");
+  write_build_json(j, "n/a (FEM verifier, no DEM kernels)");
+  if (!overrides.empty()) j.value("overrides", override_list(overrides));
+  j.value("mode", runs > 1 ? "study" : "single").begin_array("runs");
+}
+
+// The cap half-angle of the first load [deg] (0: a point load).
+double first_cap_angle_deg(const GrainProblemParameters& p) {
+  return p.loads[0].contact_radius > 0 ? std::asin(p.loads[0].contact_radius / (p.diameter / 2)) * 180 / pi : 0.0;
+}
+
 void usage(std::ostream& o) {
   o << "usage: crushlab fem <case.toml> [--output DIR] [--overwrite] [--set key.path=value ...]\n"
        "       crushlab fem --keys      (list every case key)\n";
@@ -401,6 +418,55 @@ void usage(std::ostream& o) {
 }  // namespace
 
 void check_fem_case(const std::string& file) { read_case(file); }
+
+GrainProblemParameters grain_problem(const ContactsCase& c) {
+  GrainProblemParameters p;  // the struct's defaults are the case keys' (solver, output, mesh factor)
+  p.dim = 3;
+  p.diameter = c.diameter, p.young_modulus = c.young_modulus, p.poisson_ratio = c.poisson_ratio;
+  p.thickness = 1e-3;  // grain.thickness's default (unused in 3D)
+  p.fe_degree = p.mapping_degree = c.fe_degree;
+  p.global_refinements = c.global_refinements, p.local_refinements = c.local_refinements;
+  p.loads = c.loads;
+  p.exclusion_distance = c.exclusion_distance;
+  p.write_vtu = c.vtu;
+  return p;
+}
+
+std::string case_text(const ContactsCase& c) {
+  char b[512];
+  std::string t = "# " + c.comment + "\n";
+  std::snprintf(b, sizeof b, "name = \"%s\"\n[grain]\ndimension = 3\ndiameter = %.17g\nyoung_modulus = %.17g\npoisson_ratio = %.17g\n",
+                c.name.c_str(), c.diameter, c.young_modulus, c.poisson_ratio);
+  t += b;
+  std::snprintf(b, sizeof b, "[mesh]\nfe_degree = %u\nglobal_refinements = %u\nlocal_refinements = %u\n[load]\ntype = \"contacts\"\n",
+                c.fe_degree, c.global_refinements, c.local_refinements);
+  t += b;
+  for (const ContactLoad& l : c.loads) {
+    const auto& d = l.direction;
+    std::snprintf(b, sizeof b, "[[load.contact]]\ndirection = [%.17g, %.17g, %.17g]\nforce = %.17g\nprofile = \"%s\"\ncontact_radius = %.17g\n",
+                  d[0], d[1], d[2], l.force, profile_name(l.profile), l.contact_radius);
+    t += b;
+    const auto& u = l.force_direction;
+    if (u[0] != 0 || u[1] != 0 || u[2] != 0) {
+      std::snprintf(b, sizeof b, "force_direction = [%.17g, %.17g, %.17g]\n", u[0], u[1], u[2]);
+      t += b;
+    }
+  }
+  std::snprintf(b, sizeof b, "[output]\nvtu = %s\nexclusion_distance = %.17g\n", c.vtu ? "true" : "false", c.exclusion_distance);
+  return t + b;
+}
+
+void write_fem_summary(const std::string& path, const std::string& case_file, const std::string& name, const GrainProblemParameters& p,
+                       const GrainResults& r) {
+  JsonWriter j;
+  begin_summary(j, case_file, name, {}, 1);
+  RunSpec run;
+  run.prm = p;
+  run.alpha_deg = first_cap_angle_deg(p);
+  write_run(j, run, r, Reference{});  // no closed form for a set of contacts
+  j.end_array().end_object();
+  write_text_file(path, j.str());
+}
 
 int run_fem_command(const std::vector<std::string>& args) {
   const bool root = MpiSession::rank() == 0;
@@ -492,7 +558,7 @@ int run_fem_command(const std::vector<std::string>& args) {
                                                                           : s.contact_radius;
               run.prm.loads.push_back(cl);
             }
-            run.alpha_deg = run.prm.loads[0].contact_radius > 0 ? std::asin(run.prm.loads[0].contact_radius / R) * 180 / pi : 0.0;
+            run.alpha_deg = first_cap_angle_deg(run.prm);
             runs.push_back(run);
           }
 
@@ -522,10 +588,7 @@ int run_fem_command(const std::vector<std::string>& args) {
   }
 
   JsonWriter j;
-  j.begin_object().value("case", fs::absolute(case_file).string()).value("name", c.name).value("tool", "crushlab fem (deal.II + PETSc)");
-  write_build_json(j, "n/a (FEM verifier, no DEM kernels)");
-  if (!overrides.empty()) j.value("overrides", override_list(overrides));
-  j.value("mode", runs.size() > 1 ? "study" : "single").begin_array("runs");
+  begin_summary(j, case_file, c.name, overrides, runs.size());
   try {
     for (size_t k = 0; k < runs.size(); ++k) {
       RunSpec& run = runs[k];

@@ -10,6 +10,7 @@
 // file (the caller strips the "fem" sub-command word).
 int crushlab_fem_main(int argc, char** argv);
 
+#include "grain_problem.hpp"
 #include "io/key_docs.hpp"
 
 namespace crushlab::fem {
@@ -19,4 +20,23 @@ const KeySchema& fem_case_keys();
 void check_fem_case(const std::string& file);
 // The command without MPI initialisation (for callers that hold an MpiSession, e.g. tests).
 int run_fem_command(const std::vector<std::string>& args);
+
+// A ball loaded by contact caps (load.type = "contacts"), every key not here at its case default:
+// the problem the DEM <-> FEM bridge hands to the verifier (bridge/bridge_run.cpp).
+struct ContactsCase {
+  std::string name, comment;  // the case's name; a comment line for its case file
+  double diameter = 0, young_modulus = 0, poisson_ratio = 0;
+  unsigned fe_degree = 3, global_refinements = 1, local_refinements = 0;
+  std::vector<ContactLoad> loads;  // force_direction zero: a normal load
+  double exclusion_distance = 0;   // [m]
+  bool vtu = false;
+};
+// The problem as crushlab-fem makes it of case_text(c) (the same numbers: no text in between).
+GrainProblemParameters grain_problem(const ContactsCase& c);
+// The FEM case file of c (numbers with 17 digits: crushlab-fem reads back the same problem): the
+// record beside a result, to solve it again with `crushlab fem` or `mpirun -np N crushlab-fem`.
+std::string case_text(const ContactsCase& c);
+// summary.json of one solved problem, as `crushlab fem <case_file>` writes it.
+void write_fem_summary(const std::string& path, const std::string& case_file, const std::string& name,
+                       const GrainProblemParameters& p, const GrainResults& r);
 }  // namespace crushlab::fem

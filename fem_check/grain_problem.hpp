@@ -77,7 +77,7 @@ struct GrainProblemParameters {
   SolverType solver_type = SolverType::automatic;
   unsigned int direct_solver_max_dofs = 60000;
   double solver_tolerance = 1e-10;  // relative residual of CG
-  unsigned int solver_max_iterations = 5000;
+  unsigned int solver_max_iterations = 10000;  // as the case key solver.max_iterations
   double amg_strong_threshold = 0.6;
   unsigned int profile_points = 101;
   // Points within contact_radius + exclusion_distance of a load point are excluded from the
@@ -127,9 +127,21 @@ struct GrainResults {
   std::string mesh_file;  // gmsh path: the .msh read (empty if it was in a temporary folder)
 };
 
-// Solve one grain problem. MPI (and PETSc) must be initialised (MpiSession or the command);
-// collective over MPI_COMM_WORLD. Throws std::runtime_error on invalid input or solver failure.
+// Solve one grain problem. MPI (and PETSc) must be initialised (MpiSession, the command, or
+// start_fem_runtime); collective over MPI_COMM_WORLD. Throws std::runtime_error on invalid input or
+// solver failure.
 GrainResults solve_grain_problem(const GrainProblemParameters& prm);
+
+// For a caller that links the verifier into a program of its own (the DEM <-> FEM bridge in
+// `crushlab`): MPI and PETSc once per process, as crushlab-fem starts them (one rank, one thread;
+// Open MPI's singleton without its support daemon, so no process is started), finished at exit.
+// Nothing when MPI is already running (an MpiSession holds it). Call from the main thread.
+void start_fem_runtime();
+
+// A result as a binary file (io/checkpoint_file.hpp: complete or absent, exact), for a caller
+// that keeps solved problems to continue later (the bridge's --resume). files_written is not kept.
+void write_grain_results_file(const std::string& path, const GrainResults& r);
+GrainResults read_grain_results_file(const std::string& path);  // std::runtime_error naming the file
 
 // RAII wrapper of deal.II's MPI_InitFinalize (one thread per rank); construct once per process.
 class MpiSession {

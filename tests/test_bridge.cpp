@@ -6,7 +6,10 @@
 //    the FEM diametral solution with uniform caps of radius r (the same mesh: centre stress to
 //    1e-6) and, within the FEM's discretisation error (3 %; Q3 ball: 0.2 %), the sphere series value;
 //  - a record with a tilted (frictional) pair of forces is balanced and solved; bad bridge cases
-//    exit 1 naming the key, nothing written.
+//    exit 1 naming the key, nothing written;
+//  - crush's reader of results.h5 reads the numbers of a committed series written with string
+//    attributes (6 decimals) within their rounding, and a new series' number attributes exactly;
+//  - the FEM solves inside the bridge: no process is started (issue 31).
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/mount.h>
@@ -28,6 +31,7 @@
 
 #include "bridge_case.hpp"
 #include "bridge_run.hpp"
+#include "crush/crush_results.hpp"
 #include "io/case_error.hpp"
 #include "io/hdf5_file.hpp"
 #include "io/json_reader.hpp"
@@ -55,8 +59,8 @@ void write_series(const fs::path& dir, double D, const std::vector<Vec3>& point,
   h5.write(q + "point", point, "m");
   h5.write(q + "force", force, "N");
   h5.write(q + "radius", std::vector<double>{r, r}, 1, "m");
-  h5.attribute(q, "force_top_N", std::to_string(-force[1].z));
-  h5.attribute(q, "strain", "0.01");
+  h5.number_attribute(q, "force_top_N", -force[1].z);
+  h5.number_attribute(q, "strain", 0.01);
   h5.close();
 }
 
@@ -215,10 +219,11 @@ bool alive(pid_t pid) {
 
 }  // namespace
 
-// Issue 30: a bridge killed while crushlab-fem solves takes the solver with it (whatever the
-// signal: the child's PR_SET_PDEATHSIG); it used to run on as an orphan. The wait for the child's
-// end is a bound on a kill, not a timing of the code (it ends at once when it works).
-TEST(Bridge, AKilledBridgeLeavesNoFemChildRunning) {
+// Issue 31: the FEM solves inside the bridge (it used to run crushlab-fem, and Open MPI's
+// singleton start adds an orted daemon): while a solve runs, the bridge has no child process. The
+// solve is running once the checkpoint holds the test's case file and the bridge has not ended;
+// the waits are bounds on reaching that point and on the kill, not timings of the code.
+TEST(Bridge, TheFemSolvesInTheBridgeWithNoChildProcess) {
   const fs::path d = fs::temp_directory_path() / ("crushlab_bridge_kill_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
@@ -234,31 +239,29 @@ TEST(Bridge, AKilledBridgeLeavesNoFemChildRunning) {
     ::execl(CRUSHLAB_BINARY, CRUSHLAB_BINARY, "bridge", c.c_str(), "--output", o.c_str(), "--quiet", static_cast<char*>(nullptr));
     ::_exit(127);
   }
-  std::vector<pid_t> children;
-  for (int k = 0; k < 6000 && children.empty(); ++k) {  // until the solver runs (at most 10 min)
-    for (pid_t c : descendants(pid)) {
-      std::ifstream comm("/proc/" + std::to_string(c) + "/comm");
-      std::string name;
-      if (std::getline(comm, name) && name == "crushlab-fem") children.push_back(c);
-    }
-    if (children.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  const fs::path case_file = d / "out.checkpoint" / "fem" / "test_0000" / "case.toml";
+  bool solving = false;
+  for (int k = 0; k < 6000 && !solving; ++k) {  // until the solve runs (at most 10 min)
+    solving = fs::exists(case_file) && alive(pid);
+    if (!solving) std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
-  ASSERT_FALSE(children.empty()) << "crushlab-fem never started: " << slurp(d / "log");
+  ASSERT_TRUE(solving) << "the FEM never started: " << slurp(d / "log");
+  std::vector<pid_t> children;
+  for (int k = 0; k < 20 && alive(pid); ++k) {  // two seconds of the solve (MPI and PETSc start, the mesh, ...)
+    for (pid_t c : descendants(pid)) children.push_back(c);
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
   ::kill(pid, SIGKILL);
   int st = 0;
   ::waitpid(pid, &st, 0);
-  bool gone = false;
-  for (int k = 0; k < 600 && !gone; ++k) {
-    gone = !alive(children[0]);
-    if (!gone) std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
-  EXPECT_TRUE(gone) << "crushlab-fem " << children[0] << " runs on after its bridge was killed";
-  if (!gone) ::kill(children[0], SIGKILL);  // do not leave it behind
+  EXPECT_TRUE(children.empty()) << children.size() << " child process(es) of the bridge, the first " << children[0];
+  for (pid_t c : children)
+    if (alive(c)) ::kill(c, SIGKILL);  // do not leave one behind
   fs::remove_all(d);
 }
 
 // Issue 30: with no space at all, neither `run` nor `bridge` leaves an empty case.toml checkpoint
-// behind (exit 1, nothing at the output); when crushlab-fem cannot write its results (a file-size
+// behind (exit 1, nothing at the output); when the FEM's results cannot be written (a file-size
 // limit), the bridge exits 1 like every command on a full disk (it was 4, "the run failed").
 TEST(Bridge, FullDiskIsExitOneAndLeavesNoEmptyCheckpoint) {
   const fs::path d = fs::temp_directory_path() / ("crushlab_bridge_disk_" + std::to_string(::getpid()));
@@ -275,7 +278,7 @@ TEST(Bridge, FullDiskIsExitOneAndLeavesNoEmptyCheckpoint) {
   EXPECT_EQ(std::system(("bash -c 'ulimit -f 4; " + std::string(CRUSHLAB_BINARY) + " bridge " + (d / "bridge.toml").string() +
                          " --output " + (d / "lim").string() + " --quiet > " + (d / "log0").string() + " 2>&1'").c_str()) >> 8, 1)
       << slurp(d / "log0");
-  EXPECT_NE(slurp(d / "log0").find("crushlab-fem failed"), std::string::npos) << slurp(d / "log0");
+  EXPECT_NE(slurp(d / "log0").find("continue with --resume"), std::string::npos) << slurp(d / "log0");
   EXPECT_FALSE(fs::exists(d / "lim"));
   if (::geteuid() != 0 || ::mount("tmpfs", (d / "disk").c_str(), "tmpfs", 0, "size=256k") != 0) {
     fs::remove_all(d);
@@ -334,6 +337,53 @@ TEST(Bridge, ReplayedTestGivesTheStressProfileAndRefusesAnotherCase) {
   EXPECT_EQ(run("bridge " + (d / "bad.toml").string() + " --output " + (d / "o3").string() + " --quiet", d / "log2"), 1);
   EXPECT_NE(slurp(d / "log2").find("is not the case of"), std::string::npos) << slurp(d / "log2");
   EXPECT_FALSE(fs::exists(d / "o3"));
+  // the series' platen contacts at the peak hold F_top and the strain as numbers: those of the
+  // table's peak, exactly (the same doubles of the run)
+  const CrushResultsReader crush((d / "series").string());
+  const std::vector<CrushTableRow> rows = crush.table();
+  ASSERT_EQ(rows.size(), 1u);
+  const PlatenContacts pc = crush.platen_contacts(rows[0].index, "peak");
+  EXPECT_EQ(pc.force_top, rows[0].peak_force);
+  EXPECT_EQ(pc.strain, Hdf5Reader((d / "series" / "results.h5").string()).doubles("/table/strain_at_peak")[0]);
+  fs::remove_all(d);
+}
+
+// A committed series written before the attributes were numbers (runs/, read only): F_top and the
+// strain of every test's peak contacts were strings with 6 decimals; read as numbers, they are the
+// table's peak force and strain (doubles) within that rounding (5e-7), and the contact sets are whole.
+TEST(Bridge, CrushReaderReadsACommittedSeriesWithStringAttributes) {
+  const std::string dir = std::string(CRUSHLAB_SOURCE_DIR) + "/runs/study_bond_strength_2mm/variants/reference";
+  const CrushResultsReader crush(dir);
+  EXPECT_EQ(crush.grain_diameter(), 2e-3);
+  const std::vector<CrushTableRow> rows = crush.table();
+  ASSERT_EQ(rows.size(), 96u);
+  const std::vector<double> strain = Hdf5Reader(dir + "/results.h5").doubles("/table/strain_at_peak");
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const PlatenContacts pc = crush.platen_contacts(rows[k].index, "peak");
+    EXPECT_NEAR(pc.force_top, rows[k].peak_force, 5e-7 * (1 + 1e-9)) << rows[k].index;
+    EXPECT_NEAR(pc.strain, strain[k], 5e-7 * (1 + 1e-9)) << rows[k].index;
+    EXPECT_GE(pc.wall.size(), 2u);
+    EXPECT_EQ(pc.point.size(), pc.wall.size());
+  }
+  // a string attribute that is not a number is an error naming the file and the attribute
+  const fs::path d = fs::temp_directory_path() / ("crushlab_bridge_attr_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  {
+    Hdf5File h5((d / "a.h5").string());
+    h5.write("/g/x", std::vector<double>{1.0});
+    h5.attribute("/g", "text", "12.5 N");
+    h5.number_attribute("/g", "number", 0.1);
+    h5.close();
+  }
+  const Hdf5Reader in((d / "a.h5").string());
+  EXPECT_EQ(in.number_attribute("/g", "number"), 0.1);
+  try {
+    in.number_attribute("/g", "text");
+    ADD_FAILURE() << "\"12.5 N\" read as a number";
+  } catch (const CaseError& e) {
+    EXPECT_NE(std::string(e.what()).find("/g@text"), std::string::npos) << e.what();
+  }
   fs::remove_all(d);
 }
 

@@ -19,7 +19,7 @@
 #include "io/case_error.hpp"
 #include "crush/crush_checkpoint.hpp"
 #include "crush/crush_plots.hpp"
-#include "io/hdf5_file.hpp"
+#include "crush/crush_results.hpp"
 #include "io/json_writer.hpp"
 #include "io/mpi_ranks.hpp"
 #include "io/results_folder.hpp"
@@ -30,88 +30,10 @@ namespace crushlab {
 namespace fs = std::filesystem;
 namespace {
 
-std::string test_name(long i) {
-  char b[32];
-  std::snprintf(b, sizeof b, "test_%04ld", i);
-  return b;
-}
-
 std::string csv_field(const std::string& s) {
   std::string o = "\"";
   for (char ch : s) o += ch == '"' ? std::string("\"\"") : std::string(1, ch);
   return o + "\"";
-}
-
-void write_h5(const std::string& path, const CrushCase& c, const std::vector<CrushTestResult>& tests) {
-  Hdf5File h5(path);
-  write_build(h5);
-  h5.attribute("/", "crushlab_case", c.text);
-  h5.attribute("/", "case_file", c.file);
-  h5.attribute("/", "grain_file", c.test.grain_file);
-  std::vector<double> peak, strain_peak, a0, b0, a, b, g, valid, nfrag, largest;
-  std::vector<std::int64_t> seed;
-  for (const CrushTestResult& r : tests) {
-    const std::string p = "/tests/" + test_name(r.index) + "/";
-    const CrushRecord& s = r.record;
-    h5.write(p + "strain", s.strain, 1, "-");
-    h5.write(p + "displacement", s.displacement, 1, "m");
-    h5.write(p + "time", s.time, 1, "s");
-    h5.write(p + "force_top", s.force_top, 1, "N");
-    h5.write(p + "force_bottom", s.force_bottom, 1, "N");
-    h5.write(p + "force_difference", s.force_difference, 1, "-");
-    h5.write(p + "broken_ratio_tension", s.broken_tension, 1, "-");
-    h5.write(p + "broken_ratio_shear", s.broken_shear, 1, "-");
-    h5.write(p + "broken_ratio", s.broken, 1, "-");
-    h5.write(p + "energy/strain_bonds", s.strain_bonds, 1, "J");
-    h5.write(p + "energy/released_bonds", s.released_bonds, 1, "J");
-    h5.write(p + "energy/strain_contacts", s.strain_contacts, 1, "J");
-    h5.write(p + "energy/kinetic", s.kinetic, 1, "J");
-    h5.write(p + "energy/dissipated_local", s.dissipated_local, 1, "J");
-    h5.write(p + "energy/dissipated_slip", s.dissipated_slip, 1, "J");
-    h5.write(p + "energy/work_top_platen", s.work_top, 1, "J");
-    h5.write(p + "energy/residual", s.energy_residual, 1, "J");
-    std::vector<std::int64_t> sizes(r.fragment_sizes.begin(), r.fragment_sizes.end());
-    h5.write(p + "fragment_sizes", sizes);
-    h5.attribute(p, "reason", r.error.empty() ? r.judgement.reason : "error: " + r.error);
-    for (const auto& [name, pc] : {std::pair<const char*, const PlatenContacts*>{"peak", &r.contacts_at_peak},
-                                   std::pair<const char*, const PlatenContacts*>{"half_peak", &r.contacts_at_half_peak}}) {
-      if (pc->wall.empty()) continue;
-      const std::string q = p + "platen_contacts/" + name + "/";
-      h5.write(q + "wall", pc->wall);
-      h5.write(q + "centre", pc->centre, "m");
-      h5.write(q + "point", pc->point, "m");
-      h5.write(q + "force", pc->force, "N");
-      h5.write(q + "radius", pc->radius, 1, "m");
-      h5.attribute(q, "force_top_N", std::to_string(pc->force_top));
-      h5.attribute(q, "strain", std::to_string(pc->strain));
-    }
-    seed.push_back(static_cast<std::int64_t>(r.seed & 0x7fffffffffffffffull));
-    peak.push_back(r.peak_force);
-    strain_peak.push_back(r.peak_strain);
-    a0.push_back(r.alpha0);
-    b0.push_back(r.beta0);
-    a.push_back(r.alpha);
-    b.push_back(r.beta);
-    g.push_back(r.gamma);
-    valid.push_back(r.judgement.valid ? 1.0 : 0.0);
-    nfrag.push_back(static_cast<double>(r.fragment_sizes.size()));
-    largest.push_back(r.fragment_sizes.empty() ? 0.0 : r.fragment_sizes[0] / double(r.micrograins));
-  }
-  h5.write("/table/seed", seed);
-  std::vector<std::int64_t> index;
-  for (const CrushTestResult& r : tests) index.push_back(r.index);
-  h5.write("/table/index", index);
-  h5.write("/table/peak_force", peak, 1, "N");
-  h5.write("/table/strain_at_peak", strain_peak, 1, "-");
-  h5.write("/table/alpha0", a0, 1, "rad");
-  h5.write("/table/beta0", b0, 1, "rad");
-  h5.write("/table/alpha", a, 1, "rad");
-  h5.write("/table/beta", b, 1, "rad");
-  h5.write("/table/gamma", g, 1, "rad");
-  h5.write("/table/valid", valid, 1, "-");
-  h5.write("/table/fragments", nfrag, 1, "-");
-  h5.write("/table/largest_fragment_fraction", largest, 1, "-");
-  h5.close();
 }
 
 void write_csv(const std::string& path, const std::vector<CrushTestResult>& tests) {
@@ -147,7 +69,7 @@ std::vector<long> load_checkpoints(const CrushCase& c, const std::string& ck, lo
   std::vector<long> todo;
   long loaded = 0;
   for (long i = 0; i < n; ++i) {
-    const std::string f = ck + "/" + test_name(i) + ".bin";
+    const std::string f = ck + "/" + crush_test_name(i) + ".bin";
     if (fs::exists(f)) {
       try {
         tests[i] = read_test_checkpoint(f, "");  // no hint: the series re-runs that test by itself
@@ -174,7 +96,7 @@ void run_tests(const CrushCase& c, const CrushOptions& o, const std::string& ck,
   const bool shared = series.size() != todo.size();
   auto finished_in_series = [&] {
     long n = 0;
-    for (long i : series) n += fs::exists(ck + "/" + test_name(i) + ".bin") || fs::exists(ck + "/" + test_name(i) + ".error");
+    for (long i : series) n += fs::exists(ck + "/" + crush_test_name(i) + ".bin") || fs::exists(ck + "/" + crush_test_name(i) + ".error");
     return n;
   };
   std::atomic<long> next{0}, done{0};
@@ -210,7 +132,7 @@ void run_tests(const CrushCase& c, const CrushOptions& o, const std::string& ck,
       }
       if (r.error.empty()) {
         try {
-          write_test_checkpoint(ck + "/" + test_name(i) + ".bin", r);
+          write_test_checkpoint(ck + "/" + crush_test_name(i) + ".bin", r);
         } catch (const Interrupted&) {  // this test is checkpointed; stop before the next
           interrupted = true;
           next = n_run;
@@ -262,7 +184,7 @@ std::vector<std::string> write_plots(const std::string& tmp, const CrushCase& c,
   }
   if (ex->error.empty() && !ex->record.strain.empty()) {
     plot_force_strain(ex->record.strain, ex->record.force_top, ex->record.broken_tension, ex->record.broken_shear,
-                      tmp + "/force_strain.svg", c.name + ", " + test_name(ex->index) + " (" + ex->judgement.reason + ")",
+                      tmp + "/force_strain.svg", c.name + ", " + crush_test_name(ex->index) + " (" + ex->judgement.reason + ")",
                       ex->record.force_bottom);
     files.push_back("force_strain.svg");
   }
@@ -420,7 +342,7 @@ CrushSeriesResult run_crush_series(const CrushCase& c, const CrushOptions& o_in)
     run_tests(c, o, ck, mine, todo, workers, out);
     if (several)
       for (long i : mine)
-        if (!out.tests[i].error.empty()) write_text_file(ck + "/" + test_name(i) + ".error", out.tests[i].error);
+        if (!out.tests[i].error.empty()) write_text_file(ck + "/" + crush_test_name(i) + ".error", out.tests[i].error);
   } catch (const Interrupted&) {  // an in-process run stopped (io/run_control.hpp): resumable
     forget_unfinished_checkpoint(ck, had_checkpoint);
     throw;
@@ -443,7 +365,7 @@ CrushSeriesResult run_crush_series(const CrushCase& c, const CrushOptions& o_in)
     if (!root) return out;  // rank 0 writes the results
     for (long i : todo) {   // the other ranks' tests, from the shared checkpoint folder
       if (std::find(mine.begin(), mine.end(), i) != mine.end()) continue;
-      const std::string bin = ck + "/" + test_name(i) + ".bin", err = ck + "/" + test_name(i) + ".error";
+      const std::string bin = ck + "/" + crush_test_name(i) + ".bin", err = ck + "/" + crush_test_name(i) + ".error";
       if (fs::exists(bin)) {
         out.tests[i] = read_test_checkpoint(bin);
       } else {
@@ -507,7 +429,7 @@ static void write_series(const CrushCase& c, const CrushOptions& o, const std::s
 
   std::vector<std::string> files = {"results.h5", "tests.csv", "summary.json"};
   write_results_folder(dir, o.overwrite, [&](const std::string& tmp) {
-    write_h5(tmp + "/results.h5", c, out.tests);
+    write_crush_results(tmp + "/results.h5", c, out.tests);
     write_csv(tmp + "/tests.csv", out.tests);
     if (c.plots) {
       const std::vector<std::string> plots = write_plots(tmp, c, out, valid_forces, have_fit);

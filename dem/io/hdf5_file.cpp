@@ -5,6 +5,7 @@
 #include <hdf5.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <stdexcept>
 
@@ -126,6 +127,16 @@ void Hdf5File::attribute(const std::string& object, const std::string& name, con
   if (st < 0) throw OutputError(path_ + ": cannot write attribute " + object + "@" + name + " (disk full?)");
 }
 
+void Hdf5File::number_attribute(const std::string& object, const std::string& name, double value) {
+  hid_t space = H5Screate(H5S_SCALAR);
+  hid_t attr = H5Acreate_by_name(static_cast<hid_t>(file_), object.c_str(), name.c_str(), H5T_NATIVE_DOUBLE, space, H5P_DEFAULT,
+                                 H5P_DEFAULT, H5P_DEFAULT);
+  H5Sclose(space);
+  const herr_t st = attr < 0 ? -1 : H5Awrite(attr, H5T_NATIVE_DOUBLE, &value);
+  if (attr >= 0) H5Aclose(attr);
+  if (st < 0) throw OutputError(path_ + ": cannot write attribute " + object + "@" + name + " (disk full?)");
+}
+
 // --- reading -------------------------------------------------------------------------------------
 namespace {
 
@@ -214,6 +225,33 @@ std::string Hdf5Reader::attribute(const std::string& object, const std::string& 
   H5Aclose(attr);
   if (st < 0) throw CaseError(path_ + ": cannot read attribute " + object + "@" + name);
   while (!v.empty() && v.back() == '\0') v.pop_back();
+  return v;
+}
+
+double Hdf5Reader::number_attribute(const std::string& object, const std::string& name) const {
+  hid_t attr = H5Aopen_by_name(static_cast<hid_t>(file_), object.c_str(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT);
+  if (attr < 0) throw CaseError(path_ + ": no attribute " + object + "@" + name);
+  hid_t type = H5Aget_type(attr);
+  const H5T_class_t kind = H5Tget_class(type);
+  H5Tclose(type);
+  if (kind == H5T_STRING) {  // the older files' spelling
+    H5Aclose(attr);
+    const std::string text = attribute(object, name);
+    std::size_t used = 0;
+    double v = NAN;
+    try {
+      v = std::stod(text, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || text.find_first_not_of(" ", used) != std::string::npos)
+      throw CaseError(path_ + ": attribute " + object + "@" + name + " = \"" + text + "\" is not a number");
+    return v;
+  }
+  double v = NAN;
+  const herr_t st = kind == H5T_FLOAT || kind == H5T_INTEGER ? H5Aread(attr, H5T_NATIVE_DOUBLE, &v) : -1;
+  H5Aclose(attr);
+  if (st < 0) throw CaseError(path_ + ": attribute " + object + "@" + name + " is not a number");
   return v;
 }
 

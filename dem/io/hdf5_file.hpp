@@ -1,5 +1,6 @@
 // Hdf5File: a minimal writer over the HDF5 C API: groups are created on demand from '/'-paths,
-// datasets are double or integer arrays of shape (rows) or (rows, cols), strings are attributes.
+// datasets are double or integer arrays of shape (rows) or (rows, cols); attributes are strings or
+// numbers (a scalar double).
 // Layout kExact stores doubles as doubles and integers as int64; kCompact (large snapshots, e.g.
 // the oedometer's every load step) stores doubles as float32 (7 digits), integers in the
 // smallest type that holds them, chunked, shuffled and deflated. Hdf5Reader reads both (HDF5
@@ -29,6 +30,7 @@ class Hdf5File {
   void write(const std::string& path, const std::vector<Vec3>& v, const std::string& unit = "");
   void write(const std::string& path, const std::vector<std::int64_t>& v);
   void attribute(const std::string& object, const std::string& name, const std::string& value);
+  void number_attribute(const std::string& object, const std::string& name, double value);  // a scalar double
   // Completes the file (every error of a write shows here at the latest): OutputError. Call it
   // before the file counts as written; the destructor closes silently.
   void close();
@@ -39,7 +41,7 @@ class Hdf5File {
   bool compact_ = false;
 };
 
-// Reads what Hdf5File writes: datasets of doubles, int64 and (rows, 3) doubles, string
+// Reads what Hdf5File writes: datasets of doubles, int64 and (rows, 3) doubles, string and number
 // attributes. Errors (missing file, dataset of another type or shape) are CaseError naming the
 // file and the dataset.
 class Hdf5Reader {
@@ -53,6 +55,9 @@ class Hdf5Reader {
   std::vector<std::int64_t> integers(const std::string& dataset) const;
   std::vector<Vec3> vectors(const std::string& dataset) const;
   std::string attribute(const std::string& object, const std::string& name) const;
+  // A number attribute; a string attribute holding a number (how files before 2026-12-25 stored
+  // numbers, e.g. "101.753735": std::to_string's 6 decimals) is read too.
+  double number_attribute(const std::string& object, const std::string& name) const;
 
  private:
   long long file_ = -1;
