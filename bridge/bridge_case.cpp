@@ -43,7 +43,7 @@ const Keys<C>& bridge_keys() {
       integer("fem.local_refinements", &C::local_refinements, 0, 6, "0", "graded refinements toward every cap"),
       number("fem.exclusion_distance", &C::exclusion_distance, left_closed(0, 1), "0.1", "× D: the largest principal tension away from the loads leaves out points closer than cap radius + this to a cap centre"),
       integer("series.tests", &C::tests, 0, 100000, "0", "the first N valid tests (0: all)"),
-      integer("series.workers", &C::workers, 1, 64, "1", "FEM solves at a time (each one process)"),
+      integer("series.workers", &C::workers, 1, 64, "1", "read for older cases; the FEM solves run one at a time in the bridge's process"),
       documented<C>({"profile.crush_case", "string", "-", "the crushlab crush case of dem.results", "the series' case file (relative to this case): one test is replayed to its half-peak record for the DEM stress profile along the loading axis against the FEM one; without it, no profile"},
                     [](CheckedTable& t, const std::string& k, C& c) {
                       if (!t.has(k)) return;

@@ -246,6 +246,8 @@ void solve_fem(const BridgeCase& c, const BridgeOptions& o, const std::string& c
         fem::start_fem_runtime();
         try {
           r.fem = fem::solve_grain_problem(p);
+        } catch (const OutputError&) {
+          throw;  // its VTU files (a full disk): below
         } catch (const std::exception& e) {
           throw RunFailed(test + "the FEM solve failed: " + e.what() + kept_note);
         }

@@ -30,6 +30,7 @@
 #include "grain_problem.hpp"
 
 #include "gmsh_mesh.hpp"
+#include "io/case_error.hpp"
 
 #include <deal.II/base/conditional_ostream.h>
 #include <deal.II/base/index_set.h>
@@ -1009,8 +1010,12 @@ void ElasticGrainProblem<dim>::output_results() {
   for (unsigned int k = 0; k < principal_ghosted.size(); ++k)
     data_out.add_data_vector(stress_dof_handler, principal_ghosted[k], std::string(pnames[k]));
   data_out.build_patches(*mapping, fe.degree, DataOut<dim>::curved_inner_cells);
-  const std::string master = data_out.write_vtu_with_pvtu_record(prm.output_directory + "/", "grain", 0, mpi_communicator, 1);
-  results.files_written.push_back(master);
+  try {
+    const std::string master = data_out.write_vtu_with_pvtu_record(prm.output_directory + "/", "grain", 0, mpi_communicator, 1);
+    results.files_written.push_back(master);
+  } catch (const std::exception&) {  // deal.II's ExcIO: a full disk or a file-size limit
+    throw OutputError(prm.output_directory + ": cannot write the VTU files grain_0.* (disk full?)");
+  }
 }
 
 template <int dim>
