@@ -15,6 +15,7 @@
 
 #include "bench/contact_bench.hpp"
 #include "bridge_run.hpp"
+#include "io/run_control.hpp"
 #include "calibration/calibration_run.hpp"
 #include "crush/crush_case.hpp"
 #include "crush/crush_series.hpp"
@@ -28,6 +29,7 @@
 #include "oedometer/oedometer_run.hpp"
 #include "scene/scene_case.hpp"
 #include "scene/scene_run.hpp"
+#include "sibling.hpp"
 #include "study.hpp"
 
 namespace crushlab {
@@ -190,10 +192,20 @@ int cmd_calibrate(const Args& a) {
   return 0;
 }
 
+BridgeRunner& bridge_runner() {
+  static BridgeRunner run = nullptr;
+  return run;
+}
+
 int cmd_bridge(const Args& a) {
-  const BridgeCase c = read_bridge_case(the_case(a, "bridge"), a.set);
+  const BridgeCase c = read_bridge_case(the_case(a, "bridge"), a.set);  // bad input stops here, before the FEM loads
   const BridgeOptions o = run_options<BridgeOptions>(a);
-  run_bridge(c, o);
+  if (!bridge_runner()) {
+    run_sibling("crushlab-bridge", a.argv);  // the crushlab executable: does not return
+    note_committed_folder(o.output.empty() ? c.output_directory : o.output);  // what an in-process run reports
+    return 0;
+  }
+  bridge_runner()(c, o);
   return 0;
 }
 
@@ -271,6 +283,7 @@ std::string check_case(const std::string& file, const CaseOverrides& set, int jo
 
 Args parse(int argc, char** argv, int from) {
   Args a;
+  a.argv.assign(argv + from - 1, argv + argc);
   for (int i = from; i < argc; ++i) {
     const std::string s = argv[i];
     auto next = [&]() -> std::string {
@@ -373,6 +386,8 @@ std::string cli_executable() {
   return o.empty() ? std::filesystem::read_symlink("/proc/self/exe").string() : o;
 }
 void set_cli_executable(const std::string& path) { cli_executable_override() = path; }
+bool cli_executable_is_overridden() { return !cli_executable_override().empty(); }
+void link_bridge_runner(BridgeRunner run) { bridge_runner() = run; }
 
 const std::vector<Command>& commands() {
   static const std::vector<Command> table = {

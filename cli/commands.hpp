@@ -28,6 +28,7 @@ struct Args {
   std::vector<double> points_stress;
   CaseOverrides set;  // --set key.path=value, in the order given
   int jobs = 0;       // study: runs at a time (0: the core count)
+  std::vector<std::string> argv;  // the command line from the command's name on, as given
 };
 
 struct Command {
@@ -49,6 +50,16 @@ struct Command {
 // bridge and fem find crushlab-fem beside it.
 std::string cli_executable();
 void set_cli_executable(const std::string& path);
+bool cli_executable_is_overridden();  // set_cli_executable was called: this process is not crushlab
+// The bridge's run (bridge_run.hpp) links the FEM verifier, so it is not in crushlab: crushlab-bridge
+// (cli/bridge_main.cpp) is this same command line with it linked. Without it, `bridge` runs
+// crushlab-bridge (sibling.hpp) once its case has been read and checked here.
+struct BridgeCase;
+struct BridgeOptions;
+using BridgeRunner = std::string (*)(const BridgeCase&, const BridgeOptions&);
+void link_bridge_runner(BridgeRunner run);
+// The crushlab command line (main.cpp; crushlab-bridge's main), exit code as documented there.
+int cli_main(int argc, char** argv);
 
 const std::vector<Command>& commands();
 const Command* find_command(const std::string& name);  // nullptr when there is none

@@ -40,7 +40,7 @@ crushlab_test(test_macrograin_generation)
 # --- case files ---
 crushlab_test(test_case_files)
 target_compile_definitions(test_case_files PRIVATE CRUSHLAB_BINARY="$<TARGET_FILE:crushlab>")
-target_link_libraries(test_case_files PRIVATE crushlab_bridge)
+target_link_libraries(test_case_files PRIVATE crushlab_bridge_case)
 add_dependencies(test_case_files crushlab)
 # --- single-grain crushing tests ---
 crushlab_test(test_crushing)

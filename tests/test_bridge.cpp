@@ -352,7 +352,7 @@ TEST(Bridge, ReplayedTestGivesTheStressProfileAndRefusesAnotherCase) {
 // strain of every test's peak contacts were strings with 6 decimals; read as numbers, they are the
 // table's peak force and strain (doubles) within that rounding (5e-7), and the contact sets are whole.
 TEST(Bridge, CrushReaderReadsACommittedSeriesWithStringAttributes) {
-  const std::string dir = std::string(CRUSHLAB_SOURCE_DIR) + "/runs/study_bond_strength_2mm/variants/reference";
+  const std::string dir = std::string(CRUSHLAB_SOURCE_DIR) + "/docs/study_runs/bond_strength_2mm/variants/reference";
   const CrushResultsReader crush(dir);
   EXPECT_EQ(crush.grain_diameter(), 2e-3);
   const std::vector<CrushTableRow> rows = crush.table();
