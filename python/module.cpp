@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <exception>
 #include <filesystem>
+#include <initializer_list>
 #include <mutex>
 #include <new>
 #include <optional>
@@ -36,6 +37,13 @@ namespace {
 PyObject* g_case_error = nullptr;   // crushlab.CaseError (ValueError)
 PyObject* g_output_error = nullptr; // crushlab.OutputError (CaseError)
 PyObject* g_run_failed = nullptr;   // crushlab.RunFailed (RuntimeError)
+
+// A dict of (key, value) items, in their order.
+py::dict dict_of(std::initializer_list<std::pair<const char*, py::object>> items) {
+  py::dict d;
+  for (const auto& [k, v] : items) d[k] = v;
+  return d;
+}
 
 CaseOverrides overrides_of(const std::vector<std::pair<std::string, std::string>>& set) {
   CaseOverrides out;
@@ -68,14 +76,9 @@ std::string run_command(const std::vector<std::string>& argv_in, const py::objec
       py::gil_scoped_acquire gil;
       if (callback_error) return;
       try {
-        py::dict d;
-        d["kind"] = e.kind;
-        d["done"] = e.done;
-        d["total"] = e.total;
-        d["text"] = e.text;
-        d["elapsed_s"] = e.elapsed_s;
-        d["eta_s"] = e.eta_s < 0 ? py::object(py::none()) : py::object(py::float_(e.eta_s));
-        progress(d);
+        const py::object eta = e.eta_s < 0 ? py::object(py::none()) : py::object(py::float_(e.eta_s));
+        progress(dict_of({{"kind", py::cast(e.kind)}, {"done", py::cast(e.done)}, {"total", py::cast(e.total)},
+                          {"text", py::cast(e.text)}, {"elapsed_s", py::cast(e.elapsed_s)}, {"eta_s", eta}}));
       } catch (py::error_already_set& err) {
         callback_error.emplace(std::move(err));
         request_stop();
@@ -171,15 +174,9 @@ PYBIND11_MODULE(_crushlab, m) {
   m.def("build", [] { return build_description(); }, "What `crushlab version` prints.");
   m.def("build_info", [] {
     const BuildInfo& b = build_info();
-    py::dict d;
-    d["version"] = b.version;
-    d["git"] = b.describe;
-    d["commit"] = b.commit;
-    d["compiler"] = b.compiler;
-    d["flags"] = b.flags;
-    d["build_type"] = b.build_type;
-    d["simd_target"] = kernel_simd_target();
-    return d;
+    return dict_of({{"version", py::cast(b.version)}, {"git", py::cast(b.describe)}, {"commit", py::cast(b.commit)},
+                    {"compiler", py::cast(b.compiler)}, {"flags", py::cast(b.flags)}, {"build_type", py::cast(b.build_type)},
+                    {"simd_target", py::cast(kernel_simd_target())}});
   });
   m.def("case_kind", &case_kind, "The kind of a case file, from its tables (as crushlab check tells it).");
   m.def("parse_override", [](const std::string& arg) {

@@ -6,11 +6,17 @@
 // to the Simulation (py::array's base), so the engine's memory stays alive while a view exists, even
 // after `del sim`. The particle arrays never move after the set-up is frozen: the first view or the
 // first run freezes it (add_sphere / add_wall / add_material are refused afterwards), so a view
-// cannot dangle. docs/python.md, "Simulation".
+// cannot dangle. Also: a Simulation from a scene case (from_case: the case reader and set-up of
+// `crushlab run`, scene/scene_run.hpp), clumps (add_clump, clump_* views), servo-controlled walls
+// (Wall.set_servo: the engine's servo of walls/wall.hpp), and the lists that change length as the
+// run goes — contacts(), wall_contacts(), bonds() — as crushlab.results.Table copies.
+// docs/python.md, "Simulation".
 #include <pybind11/numpy.h>
+#include <pybind11/stl.h>
 #include <pybind11/pybind11.h>
 
 #include <algorithm>
+#include <cstddef>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -19,6 +25,11 @@
 
 #include "engine/simulation.hpp"
 #include "engine/time_step_policy.hpp"
+#include "io/case_error.hpp"
+#include "io/case_override.hpp"
+#include "scene/scene_case.hpp"
+#include "scene/scene_run.hpp"
+#include "study.hpp"
 
 namespace py = pybind11;
 using namespace crushlab;
@@ -27,7 +38,11 @@ namespace {
 
 // The Python object: the engine and what the binding must know about its life cycle.
 struct PySimulation {
-  Simulation sim;
+  // The engine lives in a scene case: from_case reads one (and keeps its duration, name ...); a
+  // Simulation built by hand has an empty one (has_case false).
+  SceneCase scene;
+  Simulation& sim = scene.sim;
+  bool has_case = false;
   bool initialized = false;
   bool frozen = false;  // a view was handed out or the run started: the particle arrays must not move
   bool stepping = false;  // the engine steps with the GIL released: another thread must not step it too
@@ -109,6 +124,177 @@ void assign_vec3(Span<Vec3> dst, const py::handle& src, const char* what) {
   for (std::size_t i = 0; i < dst.size(); ++i) dst[i] = {d[3 * i], d[3 * i + 1], d[3 * i + 2]};
 }
 
+// --- lists that change length during a run: copies, as crushlab.results.Table ----------------------
+
+// Columns of one Table (crushlab/results.py): name -> NumPy array, with its unit ("-": dimensionless).
+struct TableBuilder {
+  std::size_t rows;
+  py::dict columns, units;
+  template <class T>
+  T* column(const char* name, int cols, const char* unit) {
+    py::array_t<T> a = cols == 0 ? py::array_t<T>(rows) : py::array_t<T>({rows, static_cast<std::size_t>(cols)});
+    columns[name] = a;
+    units[name] = unit;
+    return a.mutable_data();
+  }
+  double* vec3(const char* name, const char* unit) { return column<double>(name, 3, unit); }
+  double* scalar(const char* name, const char* unit) { return column<double>(name, 0, unit); }
+  std::int64_t* index(const char* name) { return column<std::int64_t>(name, 0, "-"); }
+  py::object table() const { return py::module_::import("crushlab.results").attr("Table")(columns, units); }
+};
+
+void put(double* out, std::size_t k, const Vec3& v) { out[3 * k] = v.x, out[3 * k + 1] = v.y, out[3 * k + 2] = v.z; }
+
+// f split along the unit normal n: the normal part (n, 3) and the tangential part (n, 3) of row k;
+// returns the normal component f . n.
+double split(const Vec3& f, const Vec3& n, double* normal_part, double* tangential_part, std::size_t k) {
+  const double fn = dot(f, n);
+  put(normal_part, k, fn * n);
+  put(tangential_part, k, f - fn * n);
+  return fn;
+}
+
+// The ball-ball contacts at the last force evaluation (Simulation::ball_ball_contact_list).
+py::object contacts_table(const Simulation& s) {
+  const Simulation::ContactList c = s.ball_ball_contact_list();
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> bonded;  // intact bonds, sorted
+  for (std::size_t b = 0; b < s.bonds.size(); ++b)
+    if (s.bonds.failure[b] == BondFailure::kIntact)
+      bonded.push_back({std::min(s.bonds.first[b], s.bonds.second[b]), std::max(s.bonds.first[b], s.bonds.second[b])});
+  std::sort(bonded.begin(), bonded.end());
+  TableBuilder t{c.first.size(), {}, {}};
+  std::int64_t *first = t.index("first"), *second = t.index("second");
+  double *f = t.vec3("force_on_first", "N"), *fn = t.vec3("normal_force_on_first", "N");
+  double *ft = t.vec3("tangential_force_on_first", "N"), *normal = t.vec3("normal", "-");
+  double *point = t.vec3("point", "m"), *overlap = t.scalar("overlap", "m"), *magnitude = t.scalar("normal_force", "N");
+  bool* is_bonded = t.column<bool>("bonded", 0, "-");
+  for (std::size_t k = 0; k < t.rows; ++k) {
+    const std::uint32_t i = c.first[k], j = c.second[k];
+    const Vec3 n = normalized(s.particles.position[j] - s.particles.position[i]);
+    first[k] = i, second[k] = j;
+    put(f, k, c.force_on_first[k]);
+    put(normal, k, n);
+    put(point, k, c.point[k]);
+    overlap[k] = c.overlap[k];
+    magnitude[k] = -split(c.force_on_first[k], n, fn, ft, k);  // compression > 0
+    is_bonded[k] = std::binary_search(bonded.begin(), bonded.end(), std::make_pair(std::min(i, j), std::max(i, j)));
+  }
+  return t.table();
+}
+
+// The ball-wall contacts (Simulation::wall_contact_list).
+py::object wall_contacts_table(const Simulation& s) {
+  const Simulation::WallContactList c = s.wall_contact_list();
+  TableBuilder t{c.wall.size(), {}, {}};
+  std::int64_t *wall = t.index("wall"), *particle = t.index("particle");
+  double *f = t.vec3("force_on_particle", "N"), *fn = t.vec3("normal_force_on_particle", "N");
+  double *ft = t.vec3("tangential_force_on_particle", "N"), *point = t.vec3("point", "m");
+  double *overlap = t.scalar("overlap", "m"), *magnitude = t.scalar("normal_force", "N");
+  for (std::size_t k = 0; k < t.rows; ++k) {
+    wall[k] = c.wall[k].index(), particle[k] = c.particle[k];
+    put(f, k, c.force_on_particle[k]);
+    put(point, k, c.point[k]);
+    overlap[k] = c.overlap[k];
+    magnitude[k] = split(c.force_on_particle[k], s.wall(c.wall[k]).normal, fn, ft, k);  // the wall pushes along its normal
+  }
+  return t.table();
+}
+
+// Every parallel bond (BondStore order), intact or broken: its balls, section, strengths, state.
+py::object bonds_table(const Simulation& s) {
+  const BondStore& b = s.bonds;
+  TableBuilder t{b.size(), {}, {}};
+  std::int64_t *first = t.index("first"), *second = t.index("second");
+  std::uint8_t* failure = t.column<std::uint8_t>("failure", 0, "-");
+  double *radius = t.scalar("radius", "m"), *kn = t.scalar("normal_stiffness", "Pa/m"), *ks = t.scalar("shear_stiffness", "Pa/m");
+  double *sc = t.scalar("tensile_strength", "Pa"), *tc = t.scalar("shear_strength", "Pa");
+  double *fn = t.scalar("normal_force", "N"), *fs = t.vec3("shear_force", "N");
+  double *twist = t.scalar("twist", "N m"), *bending = t.vec3("bending", "N m");
+  for (std::size_t k = 0; k < t.rows; ++k) {
+    first[k] = b.first[k], second[k] = b.second[k], failure[k] = static_cast<std::uint8_t>(b.failure[k]);
+    radius[k] = b.radius[k], kn[k] = b.kn[k], ks[k] = b.ks[k], sc[k] = b.sigma_c[k], tc[k] = b.tau_c[k];
+    fn[k] = b.state[k].normal_force, twist[k] = b.state[k].twist;
+    put(fs, k, b.state[k].shear_force);
+    put(bending, k, b.state[k].bending);
+  }
+  return t.table();
+}
+
+// The bonds' BondState array as a structured NumPy view (no copy; read-only).
+py::array bond_states_view(const py::object& self) {
+  static_assert(sizeof(BondState) == 8 * sizeof(double) && offsetof(BondState, shear_force) == 8 &&
+                    offsetof(BondState, twist) == 32 && offsetof(BondState, bending) == 40,
+                "BondState is normal_force, shear_force[3], twist, bending[3] (doubles)");
+  PySimulation& p = self.cast<PySimulation&>();
+  p.frozen = true;
+  const py::object np = py::module_::import("numpy");
+  py::list fields;  // numpy.dtype([(name, type[, shape]) ...])
+  fields.append(py::make_tuple("normal_force", "<f8")), fields.append(py::make_tuple("shear_force", "<f8", 3));
+  fields.append(py::make_tuple("twist", "<f8")), fields.append(py::make_tuple("bending", "<f8", 3));
+  const py::dtype dt = py::reinterpret_borrow<py::dtype>(np.attr("dtype")(fields));
+  const Span<const BondState> st = p.sim.bond_states();
+  py::array a(dt, {st.size()}, {sizeof(BondState)}, st.data(), self);
+  a.attr("flags").attr("writeable") = false;
+  return a;
+}
+
+// Simulation.from_case(case): a scene case (a path or a crushlab.Case with its overrides) read and
+// set up by the code of `crushlab run` (scene/scene_run.hpp's set_up_scene).
+std::unique_ptr<PySimulation> from_case(const py::object& case_obj, int threads, bool report) {
+  const py::object os = py::module_::import("os");
+  const bool is_case = py::hasattr(case_obj, "overrides") && py::hasattr(case_obj, "file");
+  const std::string file = py::str(os.attr("fspath")(is_case ? case_obj.attr("file") : case_obj));
+  CaseOverrides overrides;
+  if (is_case)
+    for (const py::handle o : case_obj.attr("overrides")) overrides.push_back(parse_case_override(py::str(o)));
+  const std::string kind = case_kind(file);
+  if (kind != "scene")
+    throw CaseError(file + ": Simulation.from_case takes a scene case (the case of `crushlab run`), this is a " + kind + " case");
+  if (threads < 0) throw py::value_error("Simulation.from_case: threads must be >= 0 (0: the case's)");
+  auto p = std::make_unique<PySimulation>();
+  p->scene = read_scene_case(file, overrides);
+  set_up_scene(p->scene, threads, report);
+  if (report) std::fflush(stdout);
+  p->has_case = true;
+  p->initialized = p->frozen = true;
+  return p;
+}
+
+py::dict scene_info(const PySimulation& p) {
+  const SceneCase& c = p.scene;
+  py::dict d;
+  d["name"] = c.name, d["file"] = c.file, d["duration"] = c.duration, d["stop_at_equilibrium"] = c.stop_at_equilibrium;
+  d["time_step_check_interval"] = c.time_step_check_interval, d["seed"] = c.seed, d["threads"] = c.threads;
+  d["output_directory"] = c.output.directory;
+  return d;
+}
+
+// Turns spheres into one rigid clump (clumps/clump_store.hpp) before the set-up is frozen.
+std::size_t add_clump(PySimulation& p, const std::vector<std::int64_t>& members) {
+  p.require_setup("add_clump");
+  const std::size_t n = p.sim.particles.size();
+  if (members.empty()) throw py::value_error("Simulation.add_clump: no members (give the indices of its spheres)");
+  std::vector<std::uint32_t> list;
+  for (std::int64_t i : members) {
+    if (i < 0 || static_cast<std::size_t>(i) >= n)
+      throw py::value_error("Simulation.add_clump: sphere " + std::to_string(i) + " is not one of the " + std::to_string(n) + " spheres");
+    const auto u = static_cast<std::uint32_t>(i);
+    if (std::find(list.begin(), list.end(), u) != list.end() ||
+        (u < p.sim.clumps.clump_of.size() && p.sim.clumps.clump_of[u] >= 0))
+      throw py::value_error("Simulation.add_clump: sphere " + std::to_string(i) + " is already in a clump");
+    list.push_back(u);
+  }
+  return p.sim.clumps.make_clump(p.sim.particles, list);
+}
+
+void set_servo(const PyWall& w, double target_stress, double area, double max_speed, double relaxation) {
+  if (!std::isfinite(target_stress) || !(area > 0) || !std::isfinite(area) || !(max_speed > 0) || !std::isfinite(max_speed) ||
+      !(relaxation > 0 && relaxation < 1))
+    throw py::value_error("Wall.set_servo: need a finite target_stress, area > 0, max_speed > 0 and 0 < relaxation < 1");
+  Wall& x = w.wall();
+  x.servo = true, x.target_stress = target_stress, x.area = area, x.max_speed = max_speed, x.relaxation = relaxation;
+}
+
 // run(steps=N) or run(until=t), with callback(sim) after every `every` steps of this run (not after
 // a shorter last chunk). The GIL
 // is released while the engine steps; an exception of the callback stops the run and propagates
@@ -159,13 +345,47 @@ void bind_simulation(py::module_& m) {
           "velocity", [](const PyWall& w) { return tuple_of(w.wall().velocity); },
           [](const PyWall& w, const py::object& v) { w.wall().velocity = vec3_of(v, "Wall.velocity"); },
           "Prescribed translational velocity [m/s]; settable between runs (the wall moves by it every step).")
-      .def_property_readonly("point", [](const PyWall& w) { return tuple_of(w.wall().point); }, "A point of the plane [m] (moves with the wall).")
+      .def_property(
+          "point", [](const PyWall& w) { return tuple_of(w.wall().point); },
+          [](const PyWall& w, const py::object& x) { w.wall().point = vec3_of(x, "Wall.point"); },
+          "A point of the plane [m] (moves with the wall); settable between runs (a jump: the contacts follow at the next step).")
       .def_property_readonly("normal", [](const PyWall& w) { return tuple_of(w.wall().normal); })
       .def_property_readonly("force", [](const PyWall& w) { return tuple_of(w.wall().force); },
                              "Force of the particles on the wall at the last step [N].")
       .def_property_readonly("contacts", [](const PyWall& w) { return w.wall().contacts; })
       .def_property_readonly("work", [](const PyWall& w) { return w.wall().work; }, "Work done by the wall on the particles [J].")
       .def_property_readonly("name", [](const PyWall& w) { return w.wall().name; })
+      .def("set_servo", &set_servo, py::arg("target_stress"), py::arg("area"), py::arg("max_speed"), py::arg("relaxation") = 0.5,
+           "Stress control by the engine (walls/wall.hpp): before every step the wall's velocity along its normal is "
+           "G (target_stress - stress), G = relaxation * area / (sum of its contacts' normal stiffnesses * dt), at most "
+           "max_speed [m/s] (and max_speed towards the particles without contacts); stress = -force . normal / area "
+           "[Pa], compression > 0. Area [m^2] settable later (Wall.area).")
+      .def("stop_servo", [](const PyWall& w) {
+             w.wall().servo = false;
+             w.wall().velocity = Vec3{};
+           }, "Ends the stress control: the wall stops (velocity 0) until a velocity is set.")
+      .def_property_readonly("servo", [](const PyWall& w) { return w.wall().servo; }, "Is the wall stress-controlled (set_servo)?")
+      .def_property(
+          "target_stress", [](const PyWall& w) { return w.wall().target_stress; },
+          [](const PyWall& w, double v) {
+            if (!std::isfinite(v)) throw py::value_error("Wall.target_stress: must be finite");
+            w.wall().target_stress = v;
+          },
+          "Servo target [Pa], compression > 0; settable between runs (a stress path).")
+      .def_property(
+          "area", [](const PyWall& w) { return w.wall().area; },
+          [](const PyWall& w, double v) {
+            if (!(v > 0) || !std::isfinite(v)) throw py::value_error("Wall.area: must be > 0");
+            w.wall().area = v;
+          },
+          "Loaded area of the stress [m^2]; update it as the specimen deforms.")
+      .def_property_readonly("max_speed", [](const PyWall& w) { return w.wall().max_speed; }, "Servo speed cap [m/s].")
+      .def_property_readonly("relaxation", [](const PyWall& w) { return w.wall().relaxation; })
+      .def_property_readonly("stress", [](const PyWall& w) { return w.wall().stress(); },
+                             "-force . normal / area [Pa] (0 without an area): the stress the servo controls.")
+      .def_property_readonly("stiffness_sum", [](const PyWall& w) { return w.wall().stiffness_sum; },
+                             "Sum of the normal tangent stiffnesses of its contacts [N/m].")
+      .def_property_readonly("finite", [](const PyWall& w) { return w.wall().finite; })
       .def_property_readonly("index", [](const PyWall& w) { return w.handle.index(); });
 
   py::class_<PySimulation>(m, "Simulation",
@@ -213,7 +433,7 @@ void bind_simulation(py::module_& m) {
       .def(
           "add_wall",
           [](py::object self, const py::object& point, const py::object& normal, double friction, const py::object& velocity,
-             const std::string& name) {
+             const std::string& name, const py::object& size, const py::object& axis_u) {
             PySimulation& p = self.cast<PySimulation&>();
             p.require_setup("add_wall");
             Wall w;
@@ -223,10 +443,115 @@ void bind_simulation(py::module_& m) {
             w.velocity = vec3_of(velocity, "add_wall(velocity)");
             w.friction = friction;
             w.name = name.empty() ? "wall " + std::to_string(p.sim.walls().size()) : name;
+            if (!size.is_none()) {  // a finite rectangle, as a scene case's wall[].size / axis_u
+              const auto lengths = size.cast<std::vector<double>>();
+              if (lengths.size() != 2 || !(lengths[0] > 0) || !(lengths[1] > 0) || !std::isfinite(lengths[0]) || !std::isfinite(lengths[1]))
+                throw py::value_error("Simulation.add_wall: size must be 2 lengths > 0 (along axis_u and normal x axis_u)");
+              w.finite = true, w.half_u = 0.5 * lengths[0], w.half_v = 0.5 * lengths[1];
+              if (axis_u.is_none()) throw py::value_error("Simulation.add_wall: a finite wall (size) needs axis_u");
+              w.axis_u = vec3_of(axis_u, "add_wall(axis_u)");
+            } else if (!axis_u.is_none()) {
+              throw py::value_error("Simulation.add_wall: axis_u is only for finite walls (give size = (length_u, length_v) too)");
+            }
             return PyWall{self, p.sim.add_wall(w)};
           },
           py::arg("point"), py::arg("normal"), py::arg("friction") = 0.0, py::arg("velocity") = py::make_tuple(0.0, 0.0, 0.0),
-          py::arg("name") = "", "Adds an infinite plane wall (the normal points to the particles); returns a Wall.")
+          py::arg("name") = "", py::arg("size") = py::none(), py::arg("axis_u") = py::none(),
+          "Adds a plane wall (the normal points to the particles), infinite or, with size = (length_u, length_v) and "
+          "axis_u, a rectangle centred at point; returns a Wall.")
+      .def_property_readonly(
+          "walls",
+          [](py::object self) {
+            py::list out;
+            for (const WallHandle h : self.cast<PySimulation&>().sim.wall_handles()) out.append(PyWall{self, h});
+            return out;
+          },
+          "Every wall, in the order they were added (a scene case's [[wall]] order).")
+      .def(
+          "wall",
+          [](py::object self, const std::string& name) {
+            const WallHandle h = self.cast<PySimulation&>().sim.find_wall(name);
+            if (!h.valid()) throw py::key_error("Simulation.wall: no wall named '" + name + "'");
+            return PyWall{self, h};
+          },
+          py::arg("name"), "The wall of that name.")
+      .def_static("from_case", &from_case, py::arg("case"), py::arg("threads") = 0, py::arg("report") = false,
+                  "A scene case (a path or a crushlab.Case with overrides; `crushlab keys scene`) read and set up as "
+                  "`crushlab run` does it: particles (spatially sorted in plain ball scenes: see ids), clumps, walls, "
+                  "bonds, contact model and the time step of its policy, initialized; nothing is written. threads > 0 "
+                  "overrides the case's simulation.threads (OpenMP threads of this process). report prints run's two "
+                  "set-up lines. CaseError as the CLI's.")
+      .def_property_readonly("scene", [](const PySimulation& p) -> py::object {
+             if (!p.has_case) return py::none();
+             return scene_info(p);
+           }, "From a scene case: {name, file, duration [s], stop_at_equilibrium, time_step_check_interval, seed, threads, "
+              "output_directory}; None otherwise.")
+      .def(
+          "add_clump", &add_clump, py::arg("members"),
+          "Makes the spheres `members` one rigid clump (mass, centre and inertia of the members; their velocities give "
+          "its momentum); contacts between its members are ignored. Returns the clump index (the row of the clump_* arrays).")
+      .def(
+          "release_clump",
+          [](PySimulation& p, std::size_t c, bool stop_motion) {
+            if (c >= p.sim.clumps.size() || !p.sim.clumps.active(c))
+              throw py::value_error("Simulation.release_clump: clump " + std::to_string(c) + " is not one of the " +
+                                    std::to_string(p.sim.clumps.size()) + " clumps, or released already");
+            if (p.initialized) p.sim.release_clump(c, stop_motion);
+            else p.sim.clumps.release(p.sim.particles, c);
+          },
+          py::arg("clump"), py::arg("stop_motion") = false,
+          "Releases a clump into free spheres with its rigid-body velocities (stop_motion: at rest); its row stays (mass 0).")
+      .def_property_readonly("clump_count", [](const PySimulation& p) { return p.sim.clumps.size(); })
+      .def_property_readonly(
+          "clump_of",
+          [](const PySimulation& p) {
+            const std::size_t n = p.sim.particles.size();
+            py::array_t<std::int32_t> out(n);
+            for (std::size_t i = 0; i < n; ++i)
+              out.mutable_data()[i] = i < p.sim.clumps.clump_of.size() ? p.sim.clumps.clump_of[i] : -1;
+            return out;
+          },
+          "Per sphere: its clump, -1 a free sphere (a copy).")
+      .def_property_readonly("clump_positions", [](py::object self) { return vec3_view(Span<const Vec3>(self.cast<PySimulation&>().sim.clumps.position), self, false); },
+                             "(clumps, 3) read-only view of the clumps' centres of mass [m].")
+      .def_property_readonly("clump_velocities", [](py::object self) { return vec3_view(Span<Vec3>(self.cast<PySimulation&>().sim.clumps.velocity), self, true); },
+                             "(clumps, 3) view of the clumps' velocities [m/s], writable.")
+      .def_property_readonly("clump_angular_velocities", [](py::object self) { return vec3_view(Span<const Vec3>(self.cast<PySimulation&>().sim.clumps.angular_velocity), self, false); },
+                             "(clumps, 3) read-only view of the clumps' angular velocities [rad/s] (world frame).")
+      .def_property_readonly("clump_forces", [](py::object self) { return vec3_view(Span<const Vec3>(self.cast<PySimulation&>().sim.clumps.force), self, false); },
+                             "(clumps, 3) read-only view of the force summed over each clump's members [N].")
+      .def_property_readonly("clump_torques", [](py::object self) { return vec3_view(Span<const Vec3>(self.cast<PySimulation&>().sim.clumps.torque), self, false); },
+                             "(clumps, 3) read-only view of the torque about each clump's centre of mass [N m].")
+      .def_property_readonly("clump_masses", [](py::object self) { return scalar_view(self.cast<PySimulation&>().sim.clumps.mass, self); },
+                             "(clumps,) read-only view of the clumps' masses [kg] (0: released).")
+      .def("contacts", [](const PySimulation& p) { return contacts_table(p.sim); },
+           "The ball-ball contacts at the last force evaluation as a crushlab.results.Table (a copy): first, second "
+           "(rows, first < second), force_on_first, normal_force_on_first, tangential_force_on_first (n, 3) [N], normal "
+           "(unit, first to second), point [m], overlap [m], normal_force [N] (compression > 0), bonded (an intact bond "
+           "joins the pair).")
+      .def("wall_contacts", [](const PySimulation& p) { return wall_contacts_table(p.sim); },
+           "The ball-wall contacts (a Table copy): wall (Wall.index), particle, force_on_particle, "
+           "normal_force_on_particle, tangential_force_on_particle [N], point (on the plane) [m], overlap [m], "
+           "normal_force [N] (> 0 pushing).")
+      .def("bonds", [](const PySimulation& p) { return bonds_table(p.sim); },
+           "Every parallel bond (a Table copy): first, second, failure (0 intact, 1 tension, 2 shear), radius [m], "
+           "normal/shear_stiffness [Pa/m], tensile/shear_strength [Pa], and its state on the first ball: normal_force [N] "
+           "(compression > 0), shear_force [N], twist [N m], bending [N m].")
+      .def_property_readonly("bond_states", &bond_states_view,
+                             "(bonds,) read-only structured view of the bond states (no copy): normal_force [N], "
+                             "shear_force (3) [N], twist [N m], bending (3) [N m].")
+      .def_property_readonly(
+          "ids",
+          [](py::object self) {
+            PySimulation& p = self.cast<PySimulation&>();
+            p.frozen = true;
+            const auto& id = p.sim.particles.id;
+            py::array a(py::dtype::of<std::uint32_t>(), {id.size()}, {sizeof(std::uint32_t)}, id.data(), self);
+            a.attr("flags").attr("writeable") = false;
+            return a;
+          },
+          "(n,) read-only view of each row's id: its index in the case file (from_case sorts plain ball scenes in "
+          "space) or in the order of add_sphere.")
       .def(
           "add_bond",
           [](PySimulation& p, std::uint32_t i, std::uint32_t j, double kn, double ks, double tensile_strength,

@@ -121,6 +121,13 @@ class Simulation {
   const Wall& wall(WallHandle h) const { return walls_.at(h.index_); }
   // The wall of that name (the first if several), or an invalid handle.
   WallHandle find_wall(std::string_view name) const;
+  // The handle of every wall, in the order they were added (for a set-up made elsewhere: a case
+  // file's walls handed to a script, python/simulation.cpp).
+  std::vector<WallHandle> wall_handles() const {
+    std::vector<WallHandle> h;
+    for (std::uint32_t k = 0; k < walls_.size(); ++k) h.push_back(WallHandle(k));
+    return h;
+  }
   // Every wall, in the order they were added (for loops over all walls).
   Span<Wall> walls() { return walls_; }
   Span<const Wall> walls() const { return walls_; }

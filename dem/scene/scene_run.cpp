@@ -347,7 +347,7 @@ void check_initial_overlaps(const SceneCase& c) {
 }
 
 // The engine ready to run: spatial sort (plain ball scenes), clumps, initial forces, time step.
-TimeStepEstimate set_up(SceneCase& c, int threads) {
+TimeStepEstimate set_up(SceneCase& c, int threads, bool report = true) {
   Simulation& s = c.sim;
   // Spatial sorting renumbers particles; bonds and clumps refer to case-file indices, so only
   // plain ball scenes are sorted.
@@ -367,6 +367,7 @@ TimeStepEstimate set_up(SceneCase& c, int threads) {
     throw CaseError(c.file + ": simulation.time_step: the automatic time step " + exact_number(s.time_step()) +
                     " s is longer than simulation.duration = " + exact_number(c.duration) +
                     " s: the run would be a single step (allowed: a duration of at least one time step)");
+  if (!report) return est;
   std::printf("case %s: %zu particles, %zu walls, %zu materials, contact %s/%s/%s, %d thread(s)\n", c.name.c_str(),
               s.particles.size(), s.walls().size(), s.materials.size(), to_string(s.settings.model.normal),
               to_string(s.settings.model.tangential), to_string(s.settings.model.damping), threads);
@@ -460,7 +461,18 @@ void print_summary(const Simulation& s, const std::string& stop_reason, double w
   print_balance(s);
 }
 
+// Threads of a run: the command line's (> 0), else the case's, else every core.
+int scene_threads(const SceneCase& c, int requested) {
+  return requested > 0 ? requested : (c.threads > 0 ? c.threads : omp_get_num_procs());
+}
+
 }  // namespace
+
+TimeStepEstimate set_up_scene(SceneCase& c, int threads, bool report) {
+  const int t = scene_threads(c, threads);
+  omp_set_num_threads(t);
+  return set_up(c, t, report);
+}
 
 void check_scene(SceneCase& c) {
   omp_set_num_threads(1);
@@ -474,7 +486,7 @@ std::string run_scene(SceneCase& c, const RunOptions& o) {
   check_results_folder(dir, o.overwrite);
   check_output_location(dir, "results folder");
   remove_stale_partials(dir);
-  const int threads = o.threads > 0 ? o.threads : (c.threads > 0 ? c.threads : omp_get_num_procs());
+  const int threads = scene_threads(c, o.threads);
   omp_set_num_threads(threads);
   RunState state;
   TimeStepEstimate est;

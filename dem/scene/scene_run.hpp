@@ -17,5 +17,10 @@ std::string run_scene(SceneCase& c, const RunOptions& o);
 // crushlab check: the set-up of run_scene without a step (clumps, contacts, the time step against
 // its critical estimate); throws CaseError where run would. Writes nothing.
 void check_scene(SceneCase& c);
+// The engine of a scene case ready to step, set up as run_scene does it (spatial sort of plain ball
+// scenes, the case's clumps, initial forces, the initial-overlap checks, the time-step policy
+// applied once) on `threads` OpenMP threads (0: the case's, else every core); `report` prints the
+// two set-up lines of `crushlab run`. For crushlab.Simulation.from_case (python/simulation.cpp).
+TimeStepEstimate set_up_scene(SceneCase& c, int threads, bool report);
 
 }  // namespace crushlab

@@ -1,5 +1,7 @@
 """crushlab from Python: cases, in-process runs of the CLI's commands, results as NumPy arrays,
-and the engine itself (Simulation: spheres, walls, a callback every N steps, the state as NumPy views).
+and the engine itself (Simulation: spheres, walls, bonds, clumps, servo walls, or a scene case with
+Simulation.from_case; a callback every N steps; the state as NumPy views; contact, wall-contact and
+bond lists with their forces as results.Table copies).
 
     PYTHONPATH=build/python /usr/bin/python3 -c "import crushlab; print(crushlab.build)"
 
