@@ -1,10 +1,11 @@
 # fem_check: deal.II + PETSc FEM grain stress verifier (docs/fem_check.md).
-# Only grain_problem.cpp includes deal.II headers (one heavy translation unit, ~1 min); the
+# Only grain_problem.cpp and grain_stress.cpp (elastic_grain_problem.hpp) include deal.II headers; the
 # analytic references and the command (TOML, JSON) are plain C++.
 add_library(crushlab_fem STATIC
   analytic.cpp
   gmsh_mesh.cpp
   grain_problem.cpp
+  grain_stress.cpp
   fem_command.cpp
   fem_runtime.cpp)
 target_include_directories(crushlab_fem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
