@@ -2,9 +2,11 @@
 
 #include <omp.h>
 
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <stdexcept>
 #include <string>
 
@@ -45,21 +47,9 @@ void set_up_fixture(const PackingFile& pk, Simulation& sim, bool viscous) {
   sim.materials = {m};
   sim.particles.reserve(pk.radii.size());
   for (std::size_t i = 0; i < pk.radii.size(); ++i) sim.particles.add_sphere(pk.centres[i], pk.radii[i], m.density, 0);
-  auto wall = [&](const char* name, Vec3 point, Vec3 normal, Vec3 vel) {
-    Wall w;
-    w.name = name;
-    w.point = point;
-    w.normal = normal;
-    w.velocity = vel;
-    sim.add_wall(w);
-  };
-  const Vec3 L = pk.box;
-  wall("x-", {0, 0, 0}, {1, 0, 0}, {});
-  wall("x+", {L.x, 0, 0}, {-1, 0, 0}, {});
-  wall("y-", {0, 0, 0}, {0, 1, 0}, {});
-  wall("y+", {0, L.y, 0}, {0, -1, 0}, {});
-  wall("base", {0, 0, 0}, {0, 0, 1}, {});
-  wall("top", {0, 0, L.z}, {0, 0, -1}, {0, 0, -0.01});
+  std::array<Wall, 6> box = box_walls(pk.box, {"x-", "x+", "y-", "y+", "base", "top"});
+  box[5].velocity = {0, 0, -0.01};
+  for (const Wall& w : box) sim.add_wall(w);
   sim.settings.model = {NormalLaw::kHertz, TangentialLaw::kMindlin, viscous ? DampingLaw::kViscous : DampingLaw::kNone};
   sim.settings.gravity = {0, 0, -9.81};
   sim.settings.skin = 5e-5;
@@ -109,42 +99,46 @@ double time_and_report(const char* name, Simulation& sim, const ContactBenchOpti
   return rate;
 }
 
+// Reads the packing, builds the fixture (sorted spatially), lets `prepare` finish the set-up
+// (time step, damping, bonds, initialize()), then times and reports it.
+double run_fixture(const char* name, const ContactBenchOptions& o, bool viscous,
+                   const std::function<void(Simulation&)>& prepare) {
+  const PackingFile pk = read_fixture(o.packing);
+  omp_set_num_threads(o.threads);
+  const double bytes0 = resident_bytes();
+  Simulation sim;
+  set_up_fixture(pk, sim, viscous);
+  sim.sort_spatially();
+  prepare(sim);
+  return time_and_report(name, sim, o, bytes0);
+}
+
 }  // namespace
 
 double run_contact_bench(const ContactBenchOptions& o) {
-  const PackingFile pk = read_fixture(o.packing);
-  omp_set_num_threads(o.threads);
-  const double bytes0 = resident_bytes();
-  Simulation sim;
-  set_up_fixture(pk, sim, true);
-  sim.set_time_step(5e-8, "benchmark: fixed");
-  sim.settings.local_damping = 0.0;
-  sim.sort_spatially();
-  sim.initialize();
-  return time_and_report("contacts", sim, o, bytes0);
+  return run_fixture("contacts", o, true, [](Simulation& sim) {
+    sim.set_time_step(5e-8, "benchmark: fixed");
+    sim.settings.local_damping = 0.0;
+    sim.initialize();
+  });
 }
 
 double run_bond_bench(const ContactBenchOptions& o) {
-  const PackingFile pk = read_fixture(o.packing);
-  omp_set_num_threads(o.threads);
-  const double bytes0 = resident_bytes();
-  Simulation sim;
-  set_up_fixture(pk, sim, false);
-  sim.sort_spatially();
-  // every touching pair (surfaces closer than 1e-3 of the mean radius) bonded with report Table 3
-  double rmean = 0;
-  for (double r : sim.particles.radius) rmean += r / sim.particles.size();
-  BondProperties b;
-  b.radius_multiplier = 0.5;
-  b.normal_stiffness = b.shear_stiffness = 4.75e14;
-  b.tensile_strength = b.shear_strength = 465e6;
-  sim.bonds.install_at_contacts(sim.particles, 1e-3 * rmean, b);
-  sim.settings.local_damping = 0.7;  // as the crushing tests
-  sim.set_time_step(1.0, "provisional: replaced once contacts are known");
-  sim.initialize();
-  TimeStepPolicy policy;  // auto: 0.8 x the stability bound, as the crushing cases
-  apply_time_step_policy(sim, policy, "time_step");
-  return time_and_report("bonds", sim, o, bytes0);
+  return run_fixture("bonds", o, false, [](Simulation& sim) {
+    // every touching pair (surfaces closer than 1e-3 of the mean radius) bonded with report Table 3
+    double rmean = 0;
+    for (double r : sim.particles.radius) rmean += r / sim.particles.size();
+    BondProperties b;
+    b.radius_multiplier = 0.5;
+    b.normal_stiffness = b.shear_stiffness = 4.75e14;
+    b.tensile_strength = b.shear_strength = 465e6;
+    sim.bonds.install_at_contacts(sim.particles, 1e-3 * rmean, b);
+    sim.settings.local_damping = 0.7;  // as the crushing tests
+    sim.set_time_step(1.0, "provisional: replaced once contacts are known");
+    sim.initialize();
+    TimeStepPolicy policy;  // auto: 0.8 x the stability bound, as the crushing cases
+    apply_time_step_policy(sim, policy, "time_step");
+  });
 }
 
 }  // namespace crushlab

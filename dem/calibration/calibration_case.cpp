@@ -61,10 +61,7 @@ const Keys<C>& calibration_keys() {
 }
 }  // namespace
 
-const KeySchema& calibration_case_keys() {
-  static const KeySchema schema("calibration", docs(calibration_keys()));
-  return schema;
-}
+const KeySchema& calibration_case_keys() { return case_schema("calibration", calibration_keys()); }
 
 const char* calibration_test_name(CalibrationTest t) { return word_of(test_keywords(), t); }
 

@@ -4,31 +4,23 @@
 
 namespace crushlab {
 
-const Keywords<NormalLaw>& normal_law_keywords() {
-  static const Keywords<NormalLaw> k = {{"hertz", NormalLaw::kHertz}, {"linear", NormalLaw::kLinear}};
-  return k;
-}
-const Keywords<TangentialLaw>& tangential_law_keywords() {
-  static const Keywords<TangentialLaw> k = {
-      {"mindlin", TangentialLaw::kMindlin}, {"mindlin_rescale", TangentialLaw::kMindlinRescale}, {"linear", TangentialLaw::kLinear}};
-  return k;
-}
-const Keywords<DampingLaw>& damping_law_keywords() {
-  static const Keywords<DampingLaw> k = {{"none", DampingLaw::kNone}, {"viscous", DampingLaw::kViscous}};
-  return k;
-}
-const Keywords<FrictionLimit>& friction_limit_keywords() {
-  static const Keywords<FrictionLimit> k = {{"elastic", FrictionLimit::kElastic}, {"total", FrictionLimit::kTotal}};
-  return k;
-}
-const Keywords<TorqueArm>& torque_arm_keywords() {
-  static const Keywords<TorqueArm> k = {{"contact_point", TorqueArm::kContactPoint}, {"radius", TorqueArm::kRadius}};
-  return k;
-}
-const Keywords<WallLaw>& wall_law_keywords() {
-  static const Keywords<WallLaw> k = {{"rigid_hertz", WallLaw::kRigidHertz}, {"pfc3d_3_1", WallLaw::kPfc31}};
-  return k;
-}
+namespace {
+// The words of each law (tables at namespace scope: nothing reads them before main() starts).
+const Keywords<NormalLaw> kNormalLaws = {{"hertz", NormalLaw::kHertz}, {"linear", NormalLaw::kLinear}};
+const Keywords<TangentialLaw> kTangentialLaws = {
+    {"mindlin", TangentialLaw::kMindlin}, {"mindlin_rescale", TangentialLaw::kMindlinRescale}, {"linear", TangentialLaw::kLinear}};
+const Keywords<DampingLaw> kDampingLaws = {{"none", DampingLaw::kNone}, {"viscous", DampingLaw::kViscous}};
+const Keywords<FrictionLimit> kFrictionLimits = {{"elastic", FrictionLimit::kElastic}, {"total", FrictionLimit::kTotal}};
+const Keywords<TorqueArm> kTorqueArms = {{"contact_point", TorqueArm::kContactPoint}, {"radius", TorqueArm::kRadius}};
+const Keywords<WallLaw> kWallLaws = {{"rigid_hertz", WallLaw::kRigidHertz}, {"pfc3d_3_1", WallLaw::kPfc31}};
+}  // namespace
+
+const Keywords<NormalLaw>& normal_law_keywords() { return kNormalLaws; }
+const Keywords<TangentialLaw>& tangential_law_keywords() { return kTangentialLaws; }
+const Keywords<DampingLaw>& damping_law_keywords() { return kDampingLaws; }
+const Keywords<FrictionLimit>& friction_limit_keywords() { return kFrictionLimits; }
+const Keywords<TorqueArm>& torque_arm_keywords() { return kTorqueArms; }
+const Keywords<WallLaw>& wall_law_keywords() { return kWallLaws; }
 
 const char* to_string(NormalLaw l) { return word_of(normal_law_keywords(), l); }
 const char* to_string(TangentialLaw l) { return word_of(tangential_law_keywords(), l); }

@@ -60,10 +60,7 @@ const Keys<CrushCase>& crush_keys() {
 }
 }  // namespace
 
-const KeySchema& crush_case_keys() {
-  static const KeySchema schema("crush", docs(crush_keys()));
-  return schema;
-}
+const KeySchema& crush_case_keys() { return case_schema("crush", crush_keys()); }
 
 CrushCase read_crush_case(const std::string& path, const CaseOverrides& overrides) {
   CrushCase c;

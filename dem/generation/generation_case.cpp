@@ -86,10 +86,7 @@ const Keys<C>& generation_keys() {
 }
 }  // namespace
 
-const KeySchema& generation_case_keys() {
-  static const KeySchema schema("generation", docs(generation_keys()));
-  return schema;
-}
+const KeySchema& generation_case_keys() { return case_schema("generation", generation_keys()); }
 
 GenerationCase read_generation_case(const std::string& path, const CaseOverrides& overrides) {
   GenerationCase c;

@@ -66,6 +66,23 @@ struct Parser {
       }
     }
   }
+  // The elements of an object or an array from its opening bracket (at i) to `close`, each read by `element`.
+  template <class F>
+  void elements(char close, F element) {
+    ++i;
+    space();
+    if (i < s.size() && s[i] == close) {
+      ++i;
+      return;
+    }
+    while (true) {
+      element();
+      space();
+      if (i < s.size() && s[i] == ',') { ++i; continue; }
+      if (i < s.size() && s[i] == close) { ++i; return; }
+      fail(std::string("',' or '") + close + "' expected");
+    }
+  }
   JsonValue value(const std::string& where) {
     space();
     if (i >= s.size()) fail("a value expected");
@@ -74,34 +91,20 @@ struct Parser {
     const char c = s[i];
     if (c == '{') {
       v.kind = JsonValue::Kind::kObject;
-      ++i;
-      space();
-      if (i < s.size() && s[i] == '}') return ++i, v;
-      while (true) {
+      elements('}', [&] {
         space();
         const std::string key = text();
         space();
         if (i >= s.size() || s[i] != ':') fail("':' expected");
         ++i;
         v.object[key] = value(where + "." + key);
-        space();
-        if (i < s.size() && s[i] == ',') { ++i; continue; }
-        if (i < s.size() && s[i] == '}') { ++i; return v; }
-        fail("',' or '}' expected");
-      }
+      });
+      return v;
     }
     if (c == '[') {
       v.kind = JsonValue::Kind::kArray;
-      ++i;
-      space();
-      if (i < s.size() && s[i] == ']') return ++i, v;
-      while (true) {
-        v.array.push_back(value(where + "[" + std::to_string(v.array.size()) + "]"));
-        space();
-        if (i < s.size() && s[i] == ',') { ++i; continue; }
-        if (i < s.size() && s[i] == ']') { ++i; return v; }
-        fail("',' or ']' expected");
-      }
+      elements(']', [&] { v.array.push_back(value(where + "[" + std::to_string(v.array.size()) + "]")); });
+      return v;
     }
     if (c == '"') {
       v.kind = JsonValue::Kind::kString;

@@ -8,19 +8,19 @@ namespace crushlab {
 std::string JsonWriter::escape(const std::string& s) {
   std::string o = "\"";
   for (char c : s) {
-    switch (c) {
-      case '"': o += "\\\""; break;
-      case '\\': o += "\\\\"; break;
-      case '\n': o += "\\n"; break;
-      case '\t': o += "\\t"; break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", c);
-          o += buf;
-        } else {
-          o += c;
-        }
+    if (c == '"' || c == '\\') {
+      o += '\\';
+      o += c;
+    } else if (c == '\n') {
+      o += "\\n";
+    } else if (c == '\t') {
+      o += "\\t";
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      o += buf;
+    } else {
+      o += c;
     }
   }
   return o + "\"";
@@ -35,28 +35,21 @@ void JsonWriter::key(const std::string& k) {
   if (!k.empty()) out_ << escape(k) << ": ";
 }
 
-JsonWriter& JsonWriter::begin_object(const std::string& k) {
+JsonWriter& JsonWriter::open(const std::string& k, char bracket) {
   key(k);
-  out_ << "{";
+  out_ << bracket;
   first_.push_back(true);
   return *this;
 }
-JsonWriter& JsonWriter::end_object() {
+JsonWriter& JsonWriter::close(char bracket) {
   first_.pop_back();
-  out_ << "\n" << std::string(2 * first_.size(), ' ') << "}";
+  out_ << "\n" << std::string(2 * first_.size(), ' ') << bracket;
   return *this;
 }
-JsonWriter& JsonWriter::begin_array(const std::string& k) {
-  key(k);
-  out_ << "[";
-  first_.push_back(true);
-  return *this;
-}
-JsonWriter& JsonWriter::end_array() {
-  first_.pop_back();
-  out_ << "\n" << std::string(2 * first_.size(), ' ') << "]";
-  return *this;
-}
+JsonWriter& JsonWriter::begin_object(const std::string& k) { return open(k, '{'); }
+JsonWriter& JsonWriter::end_object() { return close('}'); }
+JsonWriter& JsonWriter::begin_array(const std::string& k) { return open(k, '['); }
+JsonWriter& JsonWriter::end_array() { return close(']'); }
 JsonWriter& JsonWriter::value(const std::string& k, const std::vector<std::string>& v) {
   begin_array(k);
   for (const std::string& s : v) value("", s);

@@ -28,6 +28,8 @@ class JsonWriter {
 
  private:
   void key(const std::string& k);
+  JsonWriter& open(const std::string& k, char bracket);
+  JsonWriter& close(char bracket);
   std::ostringstream out_;
   std::vector<bool> first_;  // per open container: no element written yet
 };

@@ -116,6 +116,15 @@ std::vector<KeyDoc> docs(const Keys<T>& keys) {
   return out;
 }
 
+// The key table (`crushlab keys`, the docs, the reader's unknown-key check) of the case type T whose
+// keys are all in `keys`, made on the first call: a protocol's <kind>_case_keys() is this call.
+// One table per type: `kind` and `keys` must be the same at every call for a given T.
+template <class T>
+const KeySchema& case_schema(const std::string& kind, const Keys<T>& keys) {
+  static const KeySchema schema(kind, docs(keys));
+  return schema;
+}
+
 // Reads every declared key of `t`'s section ("grain[2]" is section "grain[]") into x, in declaration order.
 template <class T>
 void read_keys(CheckedTable& t, const Keys<T>& keys, T& x) {

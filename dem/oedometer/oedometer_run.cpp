@@ -117,21 +117,11 @@ void add_grain(const OedometerCase& c, State& s, const GrainGeometry& g, const B
 
 // The six walls: four frictionless side walls, the base at z = 0 and the top platen (first far above).
 void add_walls(const OedometerCase& c, Simulation& sim, double top_z) {
-  auto wall = [&](const char* name, Vec3 point, Vec3 normal, double mu) {
-    Wall w;
-    w.name = name;
-    w.point = point;
-    w.normal = normal;
-    w.friction = mu;
-    sim.add_wall(w);
-  };
-  const double L = c.side;
-  wall("x_min", {0, 0, 0}, {1, 0, 0}, c.side_wall_friction);
-  wall("x_max", {L, 0, 0}, {-1, 0, 0}, c.side_wall_friction);
-  wall("y_min", {0, 0, 0}, {0, 1, 0}, c.side_wall_friction);
-  wall("y_max", {0, L, 0}, {0, -1, 0}, c.side_wall_friction);
-  wall("base", {0, 0, 0}, {0, 0, 1}, c.base_friction);
-  wall("top", {0, 0, top_z}, {0, 0, -1}, c.top_friction);
+  std::array<Wall, 6> box = box_walls({c.side, c.side, top_z}, {"x_min", "x_max", "y_min", "y_max", "base", "top"});
+  for (int k = 0; k < 4; ++k) box[k].friction = c.side_wall_friction;
+  box[4].friction = c.base_friction;
+  box[5].friction = c.top_friction;
+  for (const Wall& w : box) sim.add_wall(w);
 }
 
 // --- step 1: the cell grid -------------------------------------------------------------------

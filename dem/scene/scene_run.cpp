@@ -83,6 +83,23 @@ std::string numbered(const char* prefix, long n, const char* ext) {
   return b;
 }
 
+// A dump's contact points, the force on `side` split into its parts along the unit normal and
+// across it, and the overlaps, under `group`.
+void write_contact_forces(Hdf5File& h5, const std::string& group, const std::string& side,
+                          const std::vector<Vec3>& point, const std::vector<Vec3>& force,
+                          const std::vector<Vec3>& normal, const std::vector<double>& overlap) {
+  std::vector<Vec3> fn, ft;
+  for (std::size_t k = 0; k < force.size(); ++k) {
+    const Vec3 n = normal[k], f = force[k];
+    fn.push_back(dot(f, n) * n);
+    ft.push_back(f - dot(f, n) * n);
+  }
+  h5.write(group + "/point", point, "m");
+  h5.write(group + "/normal_force_on_" + side, fn, "N");
+  h5.write(group + "/tangential_force_on_" + side, ft, "N");
+  h5.write(group + "/overlap", overlap, 1, "m");
+}
+
 // One dump: particles and contacts with user ids, forces split into normal and tangential parts.
 void write_dump(const std::string& path, const Simulation& s) {
   const Particles& p = s.particles;
@@ -102,41 +119,29 @@ void write_dump(const std::string& path, const Simulation& s) {
       if (s.bonds.failure[b] == BondFailure::kIntact) bonded.insert({s.bonds.first[b], s.bonds.second[b]});
     const Simulation::ContactList c = s.ball_ball_contact_list();
     std::vector<std::int64_t> a, b, bd;
-    std::vector<Vec3> fn, ft;
+    std::vector<Vec3> normal;
     for (std::size_t k = 0; k < c.first.size(); ++k) {
       const std::uint32_t i = c.first[k], j = c.second[k];
       a.push_back(p.id[i]);
       b.push_back(p.id[j]);
       bd.push_back(bonded.count({std::min(i, j), std::max(i, j)}) ? 1 : 0);
-      const Vec3 n = normalized(p.position[j] - p.position[i]);
-      const Vec3 f = c.force_on_first[k];
-      fn.push_back(dot(f, n) * n);
-      ft.push_back(f - dot(f, n) * n);
+      normal.push_back(normalized(p.position[j] - p.position[i]));
     }
     h5.write("/contacts/first", a);
     h5.write("/contacts/second", b);
-    h5.write("/contacts/point", c.point, "m");
-    h5.write("/contacts/normal_force_on_first", fn, "N");
-    h5.write("/contacts/tangential_force_on_first", ft, "N");
-    h5.write("/contacts/overlap", c.overlap, 1, "m");
+    write_contact_forces(h5, "/contacts", "first", c.point, c.force_on_first, normal, c.overlap);
     h5.write("/contacts/bonded", bd);
     const Simulation::WallContactList w = s.wall_contact_list();
     std::vector<std::int64_t> wi, pi;
-    std::vector<Vec3> wn, wt;
+    std::vector<Vec3> wall_normal;
     for (std::size_t k = 0; k < w.wall.size(); ++k) {
       wi.push_back(w.wall[k].index());
       pi.push_back(p.id[w.particle[k]]);
-      const Vec3 n = s.wall(w.wall[k]).normal;
-      const Vec3 f = w.force_on_particle[k];
-      wn.push_back(dot(f, n) * n);
-      wt.push_back(f - dot(f, n) * n);
+      wall_normal.push_back(s.wall(w.wall[k]).normal);
     }
     h5.write("/wall_contacts/wall", wi);
     h5.write("/wall_contacts/particle", pi);
-    h5.write("/wall_contacts/point", w.point, "m");
-    h5.write("/wall_contacts/normal_force_on_particle", wn, "N");
-    h5.write("/wall_contacts/tangential_force_on_particle", wt, "N");
-    h5.write("/wall_contacts/overlap", w.overlap, 1, "m");
+    write_contact_forces(h5, "/wall_contacts", "particle", w.point, w.force_on_particle, wall_normal, w.overlap);
     h5.close();
   }
   fs::rename(tmp, path);

@@ -5,6 +5,7 @@
 // wall acts on a ball only while the ball's centre projects inside the rectangle; contacts with
 // its edges and corners are not modelled.
 #pragma once
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -65,5 +66,20 @@ struct Wall {
     return std::abs(dot(d, axis_u)) <= half_u && std::abs(dot(d, axis_v)) <= half_v;
   }
 };
+
+// The six plane walls of the box from the origin to `size`, normals pointing in, in the order
+// x min, x max, y min, y max, base (z min), top (z max), named `names` in that order; at rest and
+// frictionless until the caller sets them.
+inline std::array<Wall, 6> box_walls(const Vec3& size, const std::array<const char*, 6>& names) {
+  std::array<Wall, 6> w;
+  for (int d = 0; d < 3; ++d)
+    for (int side = 0; side < 2; ++side) {
+      Wall& x = w[2 * d + side];
+      x.name = names[2 * d + side];
+      if (side == 1) x.point[d] = size[d];
+      x.normal[d] = side == 0 ? 1.0 : -1.0;
+    }
+  return w;
+}
 
 }  // namespace crushlab
