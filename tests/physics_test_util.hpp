@@ -44,6 +44,14 @@ inline void add_box(Simulation& sim, const Vec3& lo, const Vec3& hi, double fric
   sim.add_wall(make_wall("top", hi, {0, 0, -1}, friction));
 }
 
+// initialize() (with a provisional step), then the time step `fraction` x the critical step of the
+// state as set up (before any contact: the Rayleigh bound of the balls).
+inline void initialize_at_critical_fraction(Simulation& sim, double fraction) {
+  sim.set_time_step(1.0, "test");
+  sim.initialize();
+  sim.set_time_step(fraction * sim.critical_time_step().critical, "test");
+}
+
 // nx x ny x nz spheres on a cubic lattice of spacing `a` starting at lo + a/2, radii uniform in
 // [r_min, r_max] (r_max < a/2: no initial overlaps), each centre jittered by up to
 // (a/2 - r) per axis, velocity components uniform in [-v, v]; deterministic for a seed.

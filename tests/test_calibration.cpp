@@ -117,18 +117,44 @@ TEST(LoveWeber, InternalForcesCancelForParticlesInEquilibrium) {
   expect_stress(region_stress(love_weber_moments(x, f), all, V), ext, 1e-9 * std::abs(ext[0][0]) + 1e-6);
 }
 
+namespace {
+
+// A lattice calibrated in its scratch folder `dir` (the case dir/<name>.toml, results in dir/out,
+// the command's output in dir/log) and its summary.json (empty when calibrate failed, reported).
+struct CalibratedLattice {
+  fs::path dir;
+  std::string summary;
+};
+
+// Writes the case of a bonded simple cubic lattice of `lattice` ("nx, ny, nz") balls R = 0.25 mm
+// with the report's material and bond (k_n 4.75e14 Pa/m, sigma_c 465 MPa), tested as the [test]
+// lines `test` say, and calibrates it on one thread.
+CalibratedLattice calibrate_lattice(const std::string& name, const std::string& lattice, const std::string& test) {
+  const fs::path d = temp_dir(name);
+  const std::string c = (d / (name + ".toml")).string();
+  std::ofstream(c) << "name = \"" << name << "\"\n[specimen]\nlattice = [" << lattice << "]\nlattice_radius = 0.25e-3\n"
+                   << "[material]\nyoung_modulus = 90e9\npoisson_ratio = 0.08\ndensity = 2650.0\nfriction = 0.55\n"
+                      "[bond]\nnormal_stiffness = 4.75e14\ntensile_strength = 465e6\n[test]\n"
+                   << test;
+  if (run("calibrate " + c + " --output " + (d / "out").string() + " --threads 1", d / "log") != 0) {
+    ADD_FAILURE() << "calibrate " << c << " failed: " << slurp(d / "log");
+    return {d, ""};
+  }
+  return {d, slurp(d / "out" / "summary.json")};
+}
+// By hand: each column of bonds along z of that lattice is a spring k_n A per spacing s, A = pi (alpha R)^2.
+const double kSpacing = 2 * 0.25e-3 * (1 + 1e-3), kBondArea = M_PI * std::pow(0.5 * 0.25e-3, 2),
+             kLatticeModulus = 4.75e14 * kBondArea / kSpacing;
+
+}  // namespace
+
 TEST(Calibration, UniaxialLatticeGivesTheModulusByHand) {
-  const fs::path d = temp_dir("lattice");
-  const std::string c = (d / "lattice.toml").string();
-  std::ofstream(c) << "name = \"lattice\"\n[specimen]\nlattice = [4, 4, 6]\nlattice_radius = 0.25e-3\n"
-                      "[material]\nyoung_modulus = 90e9\npoisson_ratio = 0.08\ndensity = 2650.0\nfriction = 0.55\n"
-                      "[bond]\nnormal_stiffness = 4.75e14\ntensile_strength = 465e6\n"
-                      "[test]\nkind = \"uniaxial\"\nplaten_velocity = 0.01\nmax_strain = 5e-4\nrecord_interval = 50\n"
-                      "modulus_window = [0.2, 1.0]\n";
-  ASSERT_EQ(run("calibrate " + c + " --output " + (d / "out").string() + " --threads 1", d / "log"), 0) << slurp(d / "log");
-  const std::string js = slurp(d / "out" / "summary.json");
-  // by hand: each column of bonds along z is a spring k_n A per spacing s, A = pi (alpha R)^2
-  const double s = 2 * 0.25e-3 * (1 + 1e-3), A = M_PI * std::pow(0.5 * 0.25e-3, 2), E = 4.75e14 * A / s;
+  const CalibratedLattice lattice = calibrate_lattice(
+      "lattice", "4, 4, 6", "kind = \"uniaxial\"\nplaten_velocity = 0.01\nmax_strain = 5e-4\nrecord_interval = 50\nmodulus_window = [0.2, 1.0]\n");
+  ASSERT_FALSE(lattice.summary.empty());
+  const fs::path& d = lattice.dir;
+  const std::string& js = lattice.summary;
+  const double E = kLatticeModulus;
   const double Edem = json_number(js, "young_modulus_Pa");
   std::printf("  E: DEM %.6g Pa, by hand %.6g Pa (%+.3f%%); nu %.3g\n", Edem, E, 100 * (Edem / E - 1), json_number(js, "poisson_ratio"));
   EXPECT_NEAR(Edem / E, 1.0, 0.01);
@@ -151,6 +177,7 @@ TEST(Calibration, UniaxialLatticeGivesTheModulusByHand) {
   std::printf("  last record: platen %.6g Pa, Love-Weber zz %.6g Pa\n", platen, lw);
   EXPECT_NEAR(-lw / platen, 1.0, 0.03);
   // never replaced
+  const std::string c = (d / "lattice.toml").string();
   EXPECT_EQ(run("calibrate " + c + " --output " + (d / "out").string(), d / "log2"), 1);
   EXPECT_NE(slurp(d / "log2").find("--overwrite"), std::string::npos) << slurp(d / "log2");
   fs::remove_all(d);
@@ -219,16 +246,11 @@ TEST(Calibration, CylinderSpecimensAreGeneratedInsideTheirShapeAndRefusedAsGrain
 }
 
 TEST(Calibration, TensionLatticeGivesTheModulusAndTheStrengthByHand) {
-  const fs::path d = temp_dir("tension");
-  const std::string c = (d / "tension.toml").string();
-  std::ofstream(c) << "name = \"tension\"\n[specimen]\nlattice = [3, 3, 6]\nlattice_radius = 0.25e-3\n"
-                      "[material]\nyoung_modulus = 90e9\npoisson_ratio = 0.08\ndensity = 2650.0\nfriction = 0.55\n"
-                      "[bond]\nnormal_stiffness = 4.75e14\ntensile_strength = 465e6\n"
-                      "[test]\nkind = \"tension\"\nplaten_velocity = 0.01\nmax_strain = 0.01\nrecord_interval = 10\n"
-                      "modulus_window = [0.2, 0.9]\n";
-  ASSERT_EQ(run("calibrate " + c + " --output " + (d / "out").string() + " --threads 1", d / "log"), 0) << slurp(d / "log");
-  const std::string js = slurp(d / "out" / "summary.json");
-  const double s = 2 * 0.25e-3 * (1 + 1e-3), A = M_PI * std::pow(0.5 * 0.25e-3, 2), E = 4.75e14 * A / s, st = 465e6 * A / (s * s);
+  const CalibratedLattice tension = calibrate_lattice(
+      "tension", "3, 3, 6", "kind = \"tension\"\nplaten_velocity = 0.01\nmax_strain = 0.01\nrecord_interval = 10\nmodulus_window = [0.2, 0.9]\n");
+  ASSERT_FALSE(tension.summary.empty());
+  const std::string& js = tension.summary;
+  const double E = kLatticeModulus, st = 465e6 * kBondArea / (kSpacing * kSpacing);
   const double Edem = json_number(js, "young_modulus_Pa"), sdem = json_number(js, "tensile_strength_Pa");
   std::printf("  E: DEM %.6g Pa, by hand %.6g Pa (%+.3f%%); sigma_t: DEM %.6g Pa, by hand %.6g Pa (%+.3f%%); nu %.3g\n", Edem, E,
               100 * (Edem / E - 1), sdem, st, 100 * (sdem / st - 1), json_number(js, "poisson_ratio"));
@@ -237,7 +259,7 @@ TEST(Calibration, TensionLatticeGivesTheModulusAndTheStrengthByHand) {
   EXPECT_NEAR(json_number(js, "lattice_tensile_strength_by_hand_Pa") / st, 1.0, 1e-9);
   EXPECT_LT(std::abs(json_number(js, "poisson_ratio")), 1e-6);
   EXPECT_GT(json_number(js, "peak_strain_platen"), 0.0);
-  fs::remove_all(d);
+  fs::remove_all(tension.dir);
 }
 
 namespace {

@@ -31,11 +31,33 @@ using namespace crushlab;
 
 namespace {
 
-std::string first_line(const fs::path& p) {
+// The text after "# expect: " on the line of `p` that starts with it (empty when none).
+std::string expect_line(const fs::path& p) {
   std::ifstream in(p);
-  std::string l;
-  std::getline(in, l);
-  return l;
+  for (std::string l; std::getline(in, l);)
+    if (l.rfind("# expect: ", 0) == 0) return l.substr(10);
+  return {};
+}
+
+// Every file of tests/<folder> (a corpus of malformed inputs) is refused by `read` with a CaseError
+// that names the file and holds the text of its "# expect: " line; returns how many files there are.
+template <class Reader>
+int check_corpus(const std::string& folder, Reader read) {
+  int count = 0;
+  for (const auto& entry : fs::directory_iterator(fs::path(CRUSHLAB_SOURCE_DIR) / "tests" / folder)) {
+    ++count;
+    const std::string expect = expect_line(entry.path());
+    EXPECT_FALSE(expect.empty()) << entry.path() << " lacks its '# expect: ' line";
+    try {
+      read(entry.path().string());
+      ADD_FAILURE() << entry.path() << " was accepted";
+    } catch (const CaseError& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find(entry.path().string()), std::string::npos) << "message does not name the file: " << msg;
+      EXPECT_NE(msg.find(expect), std::string::npos) << entry.path().filename() << ": got '" << msg << "'";
+    }
+  }
+  return count;
 }
 
 int run_cli(const std::string& args, const std::string& log) { return crushlab_test::run_crushlab(args, log); }
@@ -65,24 +87,7 @@ normal = [0.0, 0.0, 1.0]
 }  // namespace
 
 TEST(CaseFiles, CorpusOfMalformedCasesIsRejectedWithTheRightMessage) {
-  const fs::path dir = fs::path(CRUSHLAB_SOURCE_DIR) / "tests" / "cases_bad";
-  int count = 0;
-  for (const auto& entry : fs::directory_iterator(dir)) {
-    if (entry.path().extension() != ".toml") continue;
-    ++count;
-    const std::string header = first_line(entry.path());
-    ASSERT_EQ(header.rfind("# expect: ", 0), 0u) << entry.path() << " lacks its '# expect: ' line";
-    const std::string expect = header.substr(10);
-    try {
-      read_scene_case(entry.path().string());
-      ADD_FAILURE() << entry.path() << " was accepted";
-    } catch (const CaseError& e) {
-      const std::string msg = e.what();
-      EXPECT_NE(msg.find(entry.path().string()), std::string::npos) << "message does not name the file: " << msg;
-      EXPECT_NE(msg.find(expect), std::string::npos) << entry.path().filename() << ": got '" << msg << "'";
-    }
-  }
-  EXPECT_GE(count, 10);
+  EXPECT_GE(check_corpus("cases_bad", [](const std::string& f) { read_scene_case(f); }), 10);
 }
 
 TEST(CaseFiles, ErrorsCarryTheLineNumber) {
@@ -316,44 +321,14 @@ TEST(CaseFiles, DeprecatedSpellingIsReadWithAWarningAndBothAreAnError) {
 }
 
 // --- input files other than case files: packing and grain files -------------------------------
-namespace {
-
-std::string expect_line(const fs::path& p) {
-  std::ifstream in(p);
-  for (std::string l; std::getline(in, l);)
-    if (l.rfind("# expect: ", 0) == 0) return l.substr(10);
-  return {};
-}
-
-template <class Reader>
-int check_corpus(const std::string& folder, Reader read) {
-  int count = 0;
-  for (const auto& entry : fs::directory_iterator(fs::path(CRUSHLAB_SOURCE_DIR) / "tests" / "inputs_bad" / folder)) {
-    ++count;
-    const std::string expect = expect_line(entry.path());
-    EXPECT_FALSE(expect.empty()) << entry.path() << " lacks its '# expect: ' line";
-    try {
-      read(entry.path().string());
-      ADD_FAILURE() << entry.path() << " was accepted";
-    } catch (const CaseError& e) {
-      const std::string msg = e.what();
-      EXPECT_NE(msg.find(entry.path().string()), std::string::npos) << "message does not name the file: " << msg;
-      EXPECT_NE(msg.find(expect), std::string::npos) << entry.path().filename() << ": got '" << msg << "'";
-    }
-  }
-  return count;
-}
-
-}  // namespace
-
 // Every malformed packing file is rejected with file:line and what is wrong (never skipped).
 TEST(InputFiles, MalformedPackingFilesAreRejectedWithFileLineAndRange) {
-  EXPECT_GE(check_corpus("packing", [](const std::string& f) { read_packing_file(f); }), 12);
+  EXPECT_GE(check_corpus("inputs_bad/packing", [](const std::string& f) { read_packing_file(f); }), 12);
 }
 
 // Every malformed grain file is rejected: indices before narrowing, duplicates, metadata.
 TEST(InputFiles, MalformedGrainFilesAreRejectedWithFileLineAndRange) {
-  EXPECT_GE(check_corpus("grain", [](const std::string& f) { read_grain_file(f); }), 15);
+  EXPECT_GE(check_corpus("inputs_bad/grain", [](const std::string& f) { read_grain_file(f); }), 15);
 }
 
 // Every committed grain file passes the strict reader, and its diameter encloses it.

@@ -10,6 +10,7 @@
 #include <cmath>
 
 #include "engine/simulation.hpp"
+#include "physics_test_util.hpp"
 
 namespace crushlab {
 namespace {
@@ -113,16 +114,10 @@ TEST(Clumps, DroppedClumpComesToRestOnAPlane) {
   const std::vector<Vec3> c = {{0, 0, 3e-3}, {2e-3, 0, 3.2e-3}, {1e-3, 1.7e-3, 3.1e-3}, {1e-3, 0.6e-3, 4.7e-3}};
   for (const Vec3& x : c) s.particles.add_sphere(x, 1.1e-3, 2650, 0);
   s.clumps.make_clump(s.particles, {0, 1, 2, 3});
-  Wall base;
-  base.name = "base";
-  base.normal = {0, 0, 1};
-  base.friction = 0.5;
-  const WallHandle base_wall = s.add_wall(base);
+  const WallHandle base_wall = s.add_wall(test::make_wall("base", {}, {0, 0, 1}, 0.5));
   s.settings.gravity = {0, 0, -9.81};
   s.settings.local_damping = 0.7;
-  s.set_time_step(1.0, "test");
-  s.initialize();
-  s.set_time_step(0.3 * s.critical_time_step().critical, "test");
+  test::initialize_at_critical_fraction(s, 0.3);
   long steps = 0;
   for (; steps < 400000; steps += 1000) {
     s.run(1000);

@@ -140,13 +140,11 @@ TEST(EnergyConservation, LedgerClosesWithFrictionViscousLocalDampingAndGravity) 
   sim.settings.model = {NormalLaw::kHertz, TangentialLaw::kMindlin, DampingLaw::kViscous};
   sim.settings.gravity = {0, 0, -9.81};
   sim.settings.local_damping = 0.3;
-  sim.set_time_step(1.0, "test");
-  sim.initialize();
   // The usual 0.1 x critical. Viscous work is booked over both half kicks a damping force acts
   // in (matching the integrator); slip is still booked with the mid-step estimate, an O(dt)
   // error (measured on this pack, all mechanisms together: 0.33% at 0.1 x critical, 0.17% at
   // 0.05 x; before the viscous booking was made two-sided: 0.84% / 0.25%).
-  sim.set_time_step(0.1 * sim.critical_time_step().critical, "test");
+  initialize_at_critical_fraction(sim, 0.1);
 
   double worst = 0;
   const long steps = 80000;

@@ -78,7 +78,22 @@ void setup_elastic(Simulation& sim, const Material& m) {
   sim.settings.local_damping = 0.0;
 }
 
-// Two spheres on the x axis approaching head-on; returns the record.
+// Initializes `sim` with t_c / kStepsPerContact and steps it until the bodies separate (at most
+// three contact durations, or until a fatal failure), `sample` recording each step.
+template <class Sample>
+ImpactRecord run_impact(Simulation& sim, const HertzTheory& th, Sample sample) {
+  sim.set_time_step(th.t_c / kStepsPerContact, "test");
+  sim.initialize();
+  ImpactRecord rec;
+  const long max_steps = 3 * static_cast<long>(kStepsPerContact);
+  for (long s = 0; s < max_steps && !rec.done() && !::testing::Test::HasFatalFailure(); ++s) {
+    sim.step();
+    sample(rec);
+  }
+  return rec;
+}
+
+// Two spheres on the x axis approaching head-on.
 void run_pair_impact(const char* label, double r1, double r2, double v1, double v2) {
   const Material mat = make_material(70e9, 0.25, 2500);
   const double m1 = mat.density * 4.0 / 3.0 * M_PI * r1 * r1 * r1;
@@ -93,25 +108,20 @@ void run_pair_impact(const char* label, double r1, double r2, double v1, double 
   const double gap = 0.2 * th.delta_max;
   sim.particles.add_sphere({0, 0, 0}, r1, mat.density, 0, {v1, 0, 0});
   sim.particles.add_sphere({r1 + r2 + gap, 0, 0}, r2, mat.density, 0, {v2, 0, 0});
-  sim.set_time_step(th.t_c / kStepsPerContact, "test");
-  sim.initialize();
-
-  ImpactRecord rec;
-  const long max_steps = 3 * static_cast<long>(kStepsPerContact);
-  for (long s = 0; s < max_steps && !rec.done(); ++s) {
-    sim.step();
+  const ImpactRecord rec = run_impact(sim, th, [&](ImpactRecord& record) {
     const Simulation::PairState ps = sim.pair_state(0, 1);
     const Vec3& x0 = sim.particles.position[0];
     const Vec3& x1 = sim.particles.position[1];
     const double geometric = r1 + r2 - norm(x1 - x0);
-    rec.sample(sim.time(), geometric, ps.overlap, ps.normal_force);
+    record.sample(sim.time(), geometric, ps.overlap, ps.normal_force);
     if (ps.overlap > 0) {
       // elastic Hertz at every step, and the force on sphere 0 pushes it back along -x
       ASSERT_LT(rel_err(ps.normal_force, 4.0 / 3.0 * e_star * std::sqrt(r_star) * std::pow(geometric, 1.5)), 1e-9);
       ASSERT_LT(std::abs(ps.force_on_first.x + ps.normal_force), 1e-9 * ps.normal_force);
       ASSERT_EQ(sim.pair_state(1, 0).force_on_first.x, -ps.force_on_first.x);
     }
-  }
+  });
+  if (::testing::Test::HasFatalFailure()) return;
   check(label, rec, th);
   // elastic: relative velocity reversed, momentum unchanged
   const double v_after = sim.particles.velocity[0].x - sim.particles.velocity[1].x;
@@ -141,22 +151,17 @@ TEST(HertzImpact, SphereOnRigidWall) {
   setup_elastic(sim, mat);
   const WallHandle base = sim.add_wall(make_wall("base", {0, 0, 0}, {0, 0, 1}, 0.0));
   sim.particles.add_sphere({0, 0, r + 0.2 * th.delta_max}, r, mat.density, 0, {0, 0, -v});
-  sim.set_time_step(th.t_c / kStepsPerContact, "test");
-  sim.initialize();
-
-  ImpactRecord rec;
-  const long max_steps = 3 * static_cast<long>(kStepsPerContact);
-  for (long s = 0; s < max_steps && !rec.done(); ++s) {
-    sim.step();
+  const ImpactRecord rec = run_impact(sim, th, [&](ImpactRecord& record) {
     const Wall& w = sim.wall(base);
     const double overlap = r - w.distance(sim.particles.position[0]);
     const double force = -w.force.z;  // the ball pushes the wall down
-    rec.sample(sim.time(), overlap, w.contacts > 0 ? overlap : 0.0, force);
+    record.sample(sim.time(), overlap, w.contacts > 0 ? overlap : 0.0, force);
     if (w.contacts > 0) {
       ASSERT_LT(rel_err(force, 4.0 / 3.0 * e_star * std::sqrt(r) * std::pow(overlap, 1.5)), 1e-9);
       ASSERT_LT(std::abs(w.force.x) + std::abs(w.force.y), 1e-12 * force);
     }
-  }
+  });
+  if (::testing::Test::HasFatalFailure()) return;
   check("sphere on a rigid wall, R = 1 mm, 0.7 m/s", rec, th);
   report("rebound / impact speed", sim.particles.velocity[0].z, v, kReboundTol);
   EXPECT_LT(rel_err(sim.particles.velocity[0].z, v), kReboundTol);

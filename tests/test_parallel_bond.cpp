@@ -215,9 +215,7 @@ TEST(ParallelBond, CantileverChainDeflectsAsTheDiscreteBeam) {
   sim.particles.applied_force[N - 1] = {0, 0, -F};
   sim.settings.gravity = {};
   sim.settings.local_damping = 0.7;
-  sim.set_time_step(1.0, "test");
-  sim.initialize();
-  sim.set_time_step(0.5 * sim.critical_time_step().critical, "test");
+  test::initialize_at_critical_fraction(sim, 0.5);
   for (int it = 0; it < 400; ++it) {
     sim.run(1000);
     if (it > 10 && sim.equilibrium().max_unbalanced < 1e-12 * F) break;

@@ -36,10 +36,8 @@ TEST(Settling, BaseCarriesTheWeightOfASettledPack) {
   sim.settings.model = {NormalLaw::kHertz, TangentialLaw::kMindlin, DampingLaw::kNone};
   sim.settings.gravity = {0, 0, -g};
   sim.settings.local_damping = 0.7;
-  sim.set_time_step(1.0, "test");
-  sim.initialize();
   // Rayleigh bound before contacts; once settled the contact estimate is checked below
-  sim.set_time_step(0.2 * sim.critical_time_step().critical, "test");
+  initialize_at_critical_fraction(sim, 0.2);
 
   double weight = 0;
   for (double m : sim.particles.mass) weight += m * g;

@@ -337,13 +337,9 @@ TEST(GmshMesh, MissingExecutableAndBadGeometryAreClearErrors) {
 // ---- Hertzian caps and arbitrary contact sets (hyper_ball, Q3) -------------------------------
 GrainProblemParameters sphere_parameters(double nu, unsigned global) { return grain_parameters(3, nu, 3, global, 0); }
 
+// A normal load (force_direction zero: along -direction).
 ContactLoad cap(std::array<double, 3> direction, double force, double a, PressureProfile profile = PressureProfile::uniform) {
-  ContactLoad l;
-  l.direction = direction;
-  l.force = force;
-  l.contact_radius = a;
-  l.profile = profile;
-  return l;
+  return {direction, force, a, profile, {0, 0, 0}};
 }
 
 TEST(SphereHertz, CentreStressConvergesToSeries) {
