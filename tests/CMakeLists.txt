@@ -47,10 +47,12 @@ crushlab_test(test_crushing)
 # --- architecture: no #include points up a layer (cmake/check_layers.cmake) ---
 add_test(NAME architecture.layers
          COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${PROJECT_SOURCE_DIR}/cmake/check_layers.cmake)
-# --- robustness through the command line: output paths, full disk, kills, leftovers ---
-crushlab_test(test_robustness)
-target_compile_definitions(test_robustness PRIVATE CRUSHLAB_BINARY="$<TARGET_FILE:crushlab>")
-add_dependencies(test_robustness crushlab crushlab-fem)
+# --- robustness through the command line: output paths, full disk, kills, leftovers; refused inputs ---
+foreach(t test_robustness test_robustness_inputs)
+  crushlab_test(${t})
+  target_compile_definitions(${t} PRIVATE CRUSHLAB_BINARY="$<TARGET_FILE:crushlab>")
+  add_dependencies(${t} crushlab crushlab-fem)
+endforeach()
 # --- oedometer (report §4): tiny specimen end to end, resume ---
 crushlab_test(test_oedometer)
 crushlab_test(test_oedometer_analysis)
