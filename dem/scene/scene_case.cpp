@@ -55,17 +55,119 @@ std::uint16_t material_index(CheckedTable& t, const std::map<std::string, int>& 
   return static_cast<std::uint16_t>(it->second);
 }
 
+// What a [[particle]], [[particle_file]], [[particle_fill]] or [[grain]] table says, each key
+// declared once below (its `material` is read by material_index()).
+struct ParticleSpec {
+  Vec3 position, velocity, angular_velocity;
+  double radius = 0;
+  bool fixed = false;
+};
+struct FileSpec {  // [[particle_file]], [[grain]]
+  std::string path;  // as given, or relative to the case file's folder
+  Vec3 offset;
+  bool clump = false;
+};
+struct FillSpec {
+  Vec3 box_min, box_max, velocity;
+  long count = 0;
+  double radius_min = 0, radius_max = 0;
+};
+
+template <class T>
+Key<T> material_key(const std::string& section, const std::string& meaning) {
+  return documented<T>({section + ".material", "string", "required", "a defined material", meaning});
+}
+
+const Keys<ParticleSpec>& particle_keys() {
+  using P = ParticleSpec;
+  static const Keys<P> keys = {
+      material_key<P>("particle[]", "one sphere"),
+      vector3("particle[].position", &P::position, std::nullopt, "required", "centre [m]"),
+      number("particle[].radius", &P::radius, positive(), "required", "[m]"),
+      vector3("particle[].velocity", &P::velocity, Vec3{}, "[0, 0, 0]", "[m/s]"),
+      vector3("particle[].angular_velocity", &P::angular_velocity, Vec3{}, "[0, 0, 0]", "[rad/s]"),
+      flag("particle[].fixed", &P::fixed, "false", "velocity and angular velocity are prescribed (kept), forces do not move it"),
+  };
+  return keys;
+}
+// The keys of a table that places the spheres of a file (`kind`: "a packing file", "a grain file"):
+// its material, the file and the offset added to every centre.
+Keys<FileSpec> placed_file_keys(const std::string& section, const std::string& meaning, const std::string& kind,
+                                const std::string& offset_meaning) {
+  return {
+      material_key<FileSpec>(section, meaning),
+      documented<FileSpec>({section + ".path", "string", "required", kind, "relative to the case file's folder"},
+                           [](CheckedTable& t, const std::string& k, FileSpec& f) {
+                             std::filesystem::path file = t.string(k);
+                             if (file.is_relative()) file = std::filesystem::path(t.file()).parent_path() / file;
+                             f.path = file.string();
+                           }),
+      vector3(section + ".offset", &FileSpec::offset, Vec3{}, "[0, 0, 0]", offset_meaning),
+  };
+}
+const Keys<FileSpec>& particle_file_keys() {
+  static const Keys<FileSpec> keys = placed_file_keys(
+      "particle_file[]", "spheres from a text file, one `x y z r` per line, `#` comments", "a packing file", "added to every centre [m]");
+  return keys;
+}
+// The box is checked against radius_max as soon as that is read (before the velocity).
+const Keys<FillSpec>& particle_fill_keys() {
+  using F = FillSpec;
+  static const Keys<F> keys = {
+      material_key<F>("particle_fill[]", "random non-overlapping spheres in a box (random sequential addition, from `simulation.seed`)"),
+      vector3("particle_fill[].box_min", &F::box_min, std::nullopt, "required", "lower corner of the box [m]"),
+      documented<F>({"particle_fill[].box_max", "[3 numbers]", "required", "box larger than 2 `radius_max` in every direction", "upper corner of the box [m]"},
+                    [](CheckedTable& t, const std::string& k, F& f) { f.box_max = t.vec3(k); }),
+      integer("particle_fill[].count", &F::count, 1, 10'000'000, "required",
+              "number of spheres (random sequential addition jams near 0.38: a fuller box is refused before placing)",
+              "[1, 1e7]; their volume at most 0.34 of the box"),
+      number("particle_fill[].radius_min", &F::radius_min, positive(), "required", "[m]"),
+      documented<F>({"particle_fill[].radius_max", "number", "`radius_min`", ">= `radius_min`", "radii uniform in [min, max] [m]"},
+                    [](CheckedTable& t, const std::string& k, F& f) {
+                      f.radius_max = t.number(k, positive(), f.radius_min);
+                      if (f.radius_max < f.radius_min) t.fail(k, "must be >= radius_min");
+                      for (int d = 0; d < 3; ++d)
+                        if (!(f.box_max[d] - f.box_min[d] > 2 * f.radius_max))
+                          t.fail("box_max", "box must be larger than 2 radius_max in every direction");
+                    }),
+      vector3("particle_fill[].velocity", &F::velocity, Vec3{}, "[0, 0, 0]", "initial velocity of all [m/s]"),
+  };
+  return keys;
+}
+const Keys<FileSpec>& grain_keys() {
+  static const Keys<FileSpec> keys = concat<FileSpec>({
+      placed_file_keys("grain[]", "a macrograin from a grain file (`crushlab generate`), its bonds installed with `[grain.bond]`",
+                       "a grain file", "added to every micrograin centre [m]"),
+      {flag("grain[].clump", &FileSpec::clump, "false", "make the grain one rigid clump (its bonds carry no force until released)")},
+  });
+  return keys;
+}
+// A [[wall]]'s keys (its name, size and axis_u are read by the reader's own code).
+const Keys<Wall>& wall_keys() {
+  static const Keys<Wall> keys = {
+      documented<Wall>({"wall[].name", "string", "`wall<i>`", "unique", "rigid plane"}),
+      vector3("wall[].point", &Wall::point, std::nullopt, "required", "a point of the plane (centre of a finite wall) [m]"),
+      documented<Wall>({"wall[].normal", "[3 numbers]", "required", "non-zero", "points towards the particles"},
+                       [](CheckedTable& t, const std::string& k, Wall& w) {
+                         w.normal = direction(t.vec3(k));  // any scale: [0, 0, 1e200] is +z
+                         if (w.normal == Vec3{}) t.fail(k, "must be a non-zero vector");
+                       }),
+      vector3("wall[].velocity", &Wall::velocity, Vec3{}, "[0, 0, 0]", "prescribed translational velocity [m/s]"),
+      number("wall[].friction", &Wall::friction, non_negative(), "0", "ball-wall Coulomb μ (the report's oedometer: 0)"),
+      documented<Wall>({"wall[].size", "[2 numbers]", "infinite", "(0, inf)", "finite rectangle: side lengths along `axis_u` and `normal × axis_u` [m]"}),
+      documented<Wall>({"wall[].axis_u", "[3 numbers]", "required with `size`", "not parallel to `normal`", "first in-plane axis"}),
+  };
+  return keys;
+}
+
 // Random sequential addition of non-overlapping spheres in a box (reproducible from the seed).
 void fill_box(CheckedTable& t, SceneCase& c, std::uint16_t mat, std::mt19937_64& rng) {
-  const Vec3 lo = t.vec3("box_min"), hi = t.vec3("box_max");
-  const long count = t.integer("count", 1, 10'000'000);
-  const double rmin = t.number("radius_min", positive());
-  const double rmax = t.number("radius_max", positive(), rmin);
-  if (rmax < rmin) t.fail("radius_max", "must be >= radius_min");
-  for (int d = 0; d < 3; ++d)
-    if (!(hi[d] - lo[d] > 2 * rmax)) t.fail("box_max", "box must be larger than 2 radius_max in every direction");
-  const Vec3 v = t.vec3("velocity", Vec3{});
+  FillSpec f;
+  read_keys(t, particle_fill_keys(), f);
   t.finish();
+  const Vec3 lo = f.box_min, hi = f.box_max, v = f.velocity;
+  const long count = f.count;
+  const double rmin = f.radius_min, rmax = f.radius_max;
   // Feasibility before any allocation: random sequential addition saturates near a solid
   // fraction of 0.38 (monodisperse spheres), so a fill that needs more than kMaxFraction of the
   // box cannot succeed; and the particles must fit in memory.
@@ -145,7 +247,7 @@ Keys<M> contact_keys() {
 }
 
 // Every key of a scene case, once: the reader below walks the keys of [simulation], [contact] and
-// [output]; the keys of materials, particles, grains and walls are read by their own code.
+// [output], and those of particles, grains and walls (above); a material's keys are read by read_material().
 const Keys<C>& scene_keys() {
   static const Keys<C> keys = concat<C>({
       {name_key<C>(&C::name, "case name; default output folder `results/<name>`"),
@@ -223,35 +325,13 @@ const KeySchema& scene_case_keys() {
     {{"material[].damping_ratio", "number", "0", "[0, 1]", "viscous damping β, fraction of critical (needs `contact.damping = \"viscous\"`)"},
      {"material[].restitution", "number", "—", "(0, 1]", "alternative to `damping_ratio`: coefficient of restitution e, mapped exactly to β for the chosen normal law"},
      {"material[].normal_stiffness", "number", "required for `normal = \"linear\"`", "(0, inf)", "ball's normal spring [N/m] (pairs: springs in series; walls: the ball's)"},
-     {"material[].shear_stiffness", "number", "required for `tangential = \"linear\"`", "(0, inf)", "ball's shear spring [N/m]"},
-     {"particle[].material", "string", "required", "a defined material", "one sphere"},
-     {"particle[].position", "[3 numbers]", "required", "finite", "centre [m]"},
-     {"particle[].radius", "number", "required", "(0, inf)", "[m]"},
-     {"particle[].velocity", "[3 numbers]", "[0, 0, 0]", "finite", "[m/s]"},
-     {"particle[].angular_velocity", "[3 numbers]", "[0, 0, 0]", "finite", "[rad/s]"},
-     {"particle[].fixed", "bool", "false", "", "velocity and angular velocity are prescribed (kept), forces do not move it"},
-     {"particle_file[].material", "string", "required", "a defined material", "spheres from a text file, one `x y z r` per line, `#` comments"},
-     {"particle_file[].path", "string", "required", "a packing file", "relative to the case file's folder"},
-     {"particle_file[].offset", "[3 numbers]", "[0, 0, 0]", "finite", "added to every centre [m]"},
-     {"particle_fill[].material", "string", "required", "a defined material", "random non-overlapping spheres in a box (random sequential addition, from `simulation.seed`)"},
-     {"particle_fill[].box_min", "[3 numbers]", "required", "finite", "lower corner of the box [m]"},
-     {"particle_fill[].box_max", "[3 numbers]", "required", "box larger than 2 `radius_max` in every direction", "upper corner of the box [m]"},
-     {"particle_fill[].count", "integer", "required", "[1, 1e7]; their volume at most 0.34 of the box", "number of spheres (random sequential addition jams near 0.38: a fuller box is refused before placing)"},
-     {"particle_fill[].radius_min", "number", "required", "(0, inf)", "[m]"},
-     {"particle_fill[].radius_max", "number", "`radius_min`", ">= `radius_min`", "radii uniform in [min, max] [m]"},
-     {"particle_fill[].velocity", "[3 numbers]", "[0, 0, 0]", "finite", "initial velocity of all [m/s]"},
-     {"grain[].material", "string", "required", "a defined material", "a macrograin from a grain file (`crushlab generate`), its bonds installed with `[grain.bond]`"},
-     {"grain[].path", "string", "required", "a grain file", "relative to the case file's folder"},
-     {"grain[].offset", "[3 numbers]", "[0, 0, 0]", "finite", "added to every micrograin centre [m]"},
-     {"grain[].clump", "bool", "false", "", "make the grain one rigid clump (its bonds carry no force until released)"}},
+     {"material[].shear_stiffness", "number", "required for `tangential = \"linear\"`", "(0, inf)", "ball's shear spring [N/m]"}},
+    docs(particle_keys()),
+    docs(particle_file_keys()),
+    docs(particle_fill_keys()),
+    docs(grain_keys()),
     docs(bond_property_keys("grain[].bond.")),
-    {{"wall[].name", "string", "`wall<i>`", "unique", "rigid plane"},
-     {"wall[].point", "[3 numbers]", "required", "finite", "a point of the plane (centre of a finite wall) [m]"},
-     {"wall[].normal", "[3 numbers]", "required", "non-zero", "points towards the particles"},
-     {"wall[].velocity", "[3 numbers]", "[0, 0, 0]", "finite", "prescribed translational velocity [m/s]"},
-     {"wall[].friction", "number", "0", "[0, inf)", "ball-wall Coulomb μ (the report's oedometer: 0)"},
-     {"wall[].size", "[2 numbers]", "infinite", "(0, inf)", "finite rectangle: side lengths along `axis_u` and `normal × axis_u` [m]"},
-     {"wall[].axis_u", "[3 numbers]", "required with `size`", "not parallel to `normal`", "first in-plane axis"}},
+    docs(wall_keys()),
     docs(output_keys()),
   }));
   return schema;
@@ -285,61 +365,56 @@ std::map<std::string, int> read_materials(CheckedTable& top, SceneCase& c) {
   return mats;
 }
 
+// What `read` makes of the file `file` that the key `path` of `t` names; its errors are that key's.
+template <class Read>
+auto read_named_file(CheckedTable& t, const std::string& file, Read read) -> decltype(read(file)) {
+  try {
+    return read(file);
+  } catch (const std::runtime_error& e) {
+    t.fail("path", e.what());
+  }
+}
+
 // Particles: [[particle]], [[particle_file]], [[particle_fill]], [[grain]], in this order.
 void read_particles(CheckedTable& top, SceneCase& c, const std::map<std::string, int>& mats, const std::string& path) {
   std::mt19937_64 rng(static_cast<std::uint64_t>(c.seed));
   for (CheckedTable& pt : top.array_of_tables("particle")) {
     const std::uint16_t mat = material_index(pt, mats);
-    const Vec3 x = pt.vec3("position");
-    const double r = pt.number("radius", positive());
-    const Vec3 v = pt.vec3("velocity", Vec3{}), w = pt.vec3("angular_velocity", Vec3{});
-    const bool fixed = pt.boolean("fixed", false);
+    ParticleSpec p;
+    read_keys(pt, particle_keys(), p);
     pt.finish();
-    c.sim.particles.add_sphere(x, r, c.sim.materials[mat].density, mat, v, w,
-                               fixed ? (kFixedTranslation | kFixedRotation) : 0);
+    c.sim.particles.add_sphere(p.position, p.radius, c.sim.materials[mat].density, mat, p.velocity, p.angular_velocity,
+                               p.fixed ? (kFixedTranslation | kFixedRotation) : 0);
   }
   for (CheckedTable& pf : top.array_of_tables("particle_file")) {
     const std::uint16_t mat = material_index(pf, mats);
-    std::filesystem::path f = pf.string("path");
-    if (f.is_relative()) f = std::filesystem::path(path).parent_path() / f;
-    const Vec3 shift = pf.vec3("offset", Vec3{});
+    FileSpec spec;
+    read_keys(pf, particle_file_keys(), spec);
     pf.finish();
-    PackingFile pk;
-    try {
-      pk = read_packing_file(f.string());
-    } catch (const std::runtime_error& e) {
-      pf.fail("path", e.what());
-    }
+    const PackingFile pk = read_named_file(pf, spec.path, [](const std::string& f) { return read_packing_file(f); });
     for (std::size_t i = 0; i < pk.radii.size(); ++i)
-      c.sim.particles.add_sphere(pk.centres[i] + shift, pk.radii[i], c.sim.materials[mat].density, mat);
+      c.sim.particles.add_sphere(pk.centres[i] + spec.offset, pk.radii[i], c.sim.materials[mat].density, mat);
   }
   for (CheckedTable& fb : top.array_of_tables("particle_fill")) fill_box(fb, c, material_index(fb, mats), rng);
   // [[grain]]: a macrograin from a grain file, its bonds installed with the given properties
   for (CheckedTable& gt : top.array_of_tables("grain")) {
     const std::uint16_t mat = material_index(gt, mats);
-    std::filesystem::path f = gt.string("path");
-    if (f.is_relative()) f = std::filesystem::path(path).parent_path() / f;
-    const Vec3 offset = gt.vec3("offset", Vec3{});
-    const bool clump = gt.boolean("clump", false);
+    FileSpec spec;
+    read_keys(gt, grain_keys(), spec);
     auto bt = gt.table("bond");
     if (!bt) gt.fail("", "missing required table [grain.bond] (bond properties)");
     const BondProperties bp = read_bond_properties(*bt);
     bt->finish();
     gt.finish();
-    GrainGeometry g;
-    try {
-      g = read_grain_file(f.string());
-    } catch (const std::runtime_error& e) {
-      gt.fail("path", e.what());
-    }
+    const GrainGeometry g = read_named_file(gt, spec.path, [](const std::string& f) { return read_grain_file(f); });
     const std::uint32_t base = static_cast<std::uint32_t>(c.sim.particles.size());
     std::vector<std::uint32_t> members;
     for (std::size_t i = 0; i < g.radii.size(); ++i) {
-      members.push_back(static_cast<std::uint32_t>(c.sim.particles.add_sphere(g.centres[i] + offset, g.radii[i],
+      members.push_back(static_cast<std::uint32_t>(c.sim.particles.add_sphere(g.centres[i] + spec.offset, g.radii[i],
                                                                               c.sim.materials[mat].density, mat)));
     }
     for (const auto& [i, j] : g.bonds) c.sim.bonds.add(c.sim.particles, base + i, base + j, bp);
-    if (clump) c.clumps_to_make.push_back(members);
+    if (spec.clump) c.clumps_to_make.push_back(members);
   }
   check_memory_estimate(path, double(c.sim.particles.size()), kBytesPerParticle, "particles");
   if (c.sim.particles.size() == 0)
@@ -359,12 +434,7 @@ void read_walls(CheckedTable& top, SceneCase& c) {
                        w.name.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_-.") == std::string::npos;
     if (!plain) wt.fail("name", "\"" + w.name + "\" (allowed: letters, digits, '_', '-', '.'; not empty, not '.' or '..')");
     wall_names[w.name] = 1;
-    w.point = wt.vec3("point");
-    w.normal = wt.vec3("normal");
-    w.normal = direction(w.normal);  // any scale: [0, 0, 1e200] is +z
-    if (w.normal == Vec3{}) wt.fail("normal", "must be a non-zero vector");
-    w.velocity = wt.vec3("velocity", Vec3{});
-    w.friction = wt.number("friction", non_negative(), 0.0);
+    read_keys(wt, wall_keys(), w);
     if (wt.has("size")) {
       const auto size = wt.numbers("size", 2, positive());
       w.finite = true;
