@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "generation/macrograin_generation.hpp"
+#include "contact/law_keywords.hpp"
 #include "io/checked_table.hpp"
 #include "io/key_table.hpp"
 #include "setup/shared_keys.hpp"
@@ -70,10 +71,11 @@ const Keys<C>& generation_keys() {
           choice("grain.isotropic_stress_method", &G::isotropic_method, isotropic_method_keywords(), "radius_scaling", "step 2: servo walls move until the stress is isotropic (report §2 text), or the box of step 1 stays fixed and all radii are scaled by one factor per servo step (Potyondy & Cundall 2004, §3.1)"),
           number("grain.stress_tolerance", &G::stress_tolerance, right_closed(0.0, 0.5), "0.01", "radius scaling: relative tolerance of the mean wall stress"),
       }, nest(&G::material, Keys<Material>{
-          number("material.young_modulus", &Material::young_modulus, positive(), "10e6", "generation contacts, frictionless Hertz (report: contact stiffness modulus 10 MPa) [Pa]"),
+          number("material.young_modulus", &Material::young_modulus, positive(), "10e6", "generation contacts, frictionless (report: contact stiffness modulus 10 MPa): the Hertz modulus, or E_c of the linear law (contact_law) [Pa]"),
           number("material.poisson_ratio", &Material::poisson_ratio, open(-1.0, 0.5), "0.08", "Poisson's ratio of the generation contacts"),
           number("material.density", &Material::density, positive(), "2650", "[kg/m³]"),
-      })})),
+      }), {choice("material.contact_law", &G::contact_law, normal_law_keywords(), "hertz",
+                  "law of the generation contacts: \"hertz\" (the committed grains: young_modulus is the balls' Hertz modulus) or \"linear\" (the report's PFC3D 3.1 reading: young_modulus is PFC's contact modulus E_c, each ball's springs k_n = k_s = 4 R̄ E_c with R̄ = (d_min + d_max)/4, in series; Potyondy & Cundall 2004)")}})),
       {documented<C>({"output.file", "string", "required", "not empty", "grain file to write (relative to the case file's folder); FILE.json (properties) and FILE.vtp (ParaView: balls as points with `radius`, bonds as lines with `bond_state`) are written beside it; existing files are replaced only with `--overwrite`"},
                      [](CheckedTable& t, const std::string& k, C& c) {
                        std::filesystem::path f = t.string(k);

@@ -63,6 +63,7 @@ void fill_and_grow(const GenerationSpec& g, double L, Simulation& s, GenerationR
   rep.box_balls = n_balls;
   Material m = g.material;
   m.friction = 0.0;
+  if (g.contact_law == NormalLaw::kLinear) m.normal_stiffness = m.shear_stiffness = g.linear_ball_stiffness();
   s.materials = {m};
   std::mt19937_64 rng(g.seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -101,7 +102,8 @@ void fill_and_grow(const GenerationSpec& g, double L, Simulation& s, GenerationR
   }
   ServoBox::add_walls(s, {0, 0, 0}, {L, L, L}, g.isotropic_stress, 0.0);
   for (Wall& w : s.walls()) w.servo = false;  // fixed box while growing
-  s.settings.model = {NormalLaw::kHertz, TangentialLaw::kMindlin, DampingLaw::kNone};
+  s.settings.model = {g.contact_law, g.contact_law == NormalLaw::kLinear ? TangentialLaw::kLinear : TangentialLaw::kMindlin,
+                      DampingLaw::kNone};
   s.settings.gravity = {};
   s.settings.local_damping = 0.7;
   s.set_time_step(1.0, "provisional: replaced once contacts are known");

@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <string>
 
+#include "contact/contact_model.hpp"
 #include "core/material.hpp"
 #include "core/vec3.hpp"
 #include "io/grain_file.hpp"
@@ -44,7 +45,14 @@ struct GenerationSpec {
   enum class IsotropicMethod { kWalls, kRadiusScaling } isotropic_method = IsotropicMethod::kRadiusScaling;
   double stress_tolerance = 0.01;  // radius scaling: |mean wall stress - target| / target
   Material material;               // generation contacts (report: 10 MPa), frictionless
+  // The generation contacts' law. Hertz (default; the committed grains): material.young_modulus is
+  // the Hertz modulus E of the balls. Linear (the report's PFC3D 3.1 reading, issue 29 item 1): the
+  // "contact stiffness modulus" is PFC's E_c and each ball's springs are k_n = k_s = 4 R̄ E_c
+  // (Potyondy & Cundall 2004, Itasca's BPM convention k_n = 4 R E_c), R̄ = (d_min + d_max) / 4
+  // the mean radius, in series at a contact (2 R̄ E_c for two balls): linear_ball_stiffness().
+  NormalLaw contact_law = NormalLaw::kHertz;
   bool progress = true;
+  double linear_ball_stiffness() const { return 4.0 * 0.25 * (d_min + d_max) * material.young_modulus; }
 };
 
 struct GenerationReport {
