@@ -59,10 +59,7 @@ const Keys<C>& bridge_keys() {
 }
 }  // namespace
 
-const KeySchema& bridge_case_keys() {
-  static const KeySchema schema("bridge", docs(bridge_keys()));
-  return schema;
-}
+const KeySchema& bridge_case_keys() { return case_schema("bridge", bridge_keys()); }
 
 BridgeCase read_bridge_case(const std::string& path, const CaseOverrides& overrides) {
   BridgeCase c;
