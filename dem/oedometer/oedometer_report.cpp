@@ -183,7 +183,7 @@ void write_arrays(const OedometerAnalysis& A, const std::string& path) {
       h5.write(g + "/histogram/inside_clusters", q.h_intra.counts, 1, "-");
       if (!q.h_magnitude.counts.empty()) h5.write(g + "/histogram/all_magnitude", q.h_magnitude.counts, 1, "-");
     }
-    h5.attribute(g, "load_step", std::to_string(q.step));
+    h5.number_attribute(g, "load_step", static_cast<double>(q.step));
   };
   point("/initial", A.initial);
   for (std::size_t i = 0; i < A.at.size(); ++i) point("/point_" + std::to_string(i + 1), A.at[i]);

@@ -498,8 +498,8 @@ void write_snapshot(const std::string& path, const State& s) {
     h5.write("/contacts/point", cl.point, "m");
     h5.write("/contacts/overlap", cl.overlap, 1, "m");
     h5.write("/contacts/bonded", cb);
-    h5.attribute("/", "time_s", std::to_string(sim.time() - s.t_start));
-    h5.attribute("/", "height_m", std::to_string(height(sim)));
+    h5.number_attribute("/", "time_s", sim.time() - s.t_start);
+    h5.number_attribute("/", "height_m", height(sim));
     h5.close();
   }
   sync_file(tmp);

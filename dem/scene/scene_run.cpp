@@ -107,8 +107,8 @@ void write_dump(const std::string& path, const Simulation& s) {
   {
     Hdf5File h5(tmp);
     write_build(h5);
-    h5.attribute("/", "time_s", std::to_string(s.time()));
-    h5.attribute("/", "step", std::to_string(s.step_count()));
+    h5.number_attribute("/", "time_s", s.time());
+    h5.number_attribute("/", "step", static_cast<double>(s.step_count()));
     h5.write("/particles/id", std::vector<std::int64_t>(p.id.begin(), p.id.end()));
     h5.write("/particles/position", p.position, "m");
     h5.write("/particles/velocity", p.velocity, "m/s");

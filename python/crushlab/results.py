@@ -119,10 +119,27 @@ def _h5_tree(group, prefix=""):
     return t
 
 
+def _attr_value(v):
+    """An HDF5 attribute as Python: numbers as float / int (files before 2026-12-25 stored them as
+    strings with 6 decimals: a string that is a number is read as one), text as str."""
+    if isinstance(v, bytes):
+        v = v.decode()
+    if isinstance(v, str):
+        try:
+            return float(v) if re.fullmatch(r"\s*[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?\s*", v) else v
+        except ValueError:
+            return v
+    return v.item() if hasattr(v, "item") else v
+
+
+def _attr_dict(attrs):
+    return {k: _attr_value(v) for k, v in attrs.items()}
+
+
 def _h5_attrs(path):
     import h5py
     with h5py.File(path, "r") as f:
-        return {k: (v.decode() if isinstance(v, bytes) else str(v)) for k, v in f.attrs.items()}
+        return _attr_dict(f.attrs)
 
 
 def _json(path):
@@ -278,7 +295,7 @@ class CrushSeries(Results):
         with h5py.File(self.path("results.h5"), "r") as f:
             g = f[f"tests/test_{int(test):04d}"]
             everything = _h5_tree(g)
-            attrs = {k: (v.decode() if isinstance(v, bytes) else str(v)) for k, v in g.attrs.items()}
+            attrs = _attr_dict(g.attrs)
             contacts = {name: _h5_group(g["platen_contacts"][name]) for name in g["platen_contacts"]} \
                 if "platen_contacts" in g else {}
         n = len(everything["strain"])
@@ -332,7 +349,7 @@ class Oedometer(Results):
         path = self.path("snapshots", f"step_{int(step):04d}.h5")
         with h5py.File(path, "r") as f:
             out = {g: _h5_group(f[g]) for g in f.keys() if not hasattr(f[g], "shape")}
-            out["attrs"] = {k: (v.decode() if isinstance(v, bytes) else str(v)) for k, v in f.attrs.items()}
+            out["attrs"] = _attr_dict(f.attrs)
         return out
 
     @property

@@ -67,3 +67,21 @@ def test_plots_are_written(tmp_path, fmt, tiny_series):
     for f in files:
         with open(f, "rb") as h:
             assert h.read(5).startswith(magic), f
+
+
+def test_hdf5_attributes_are_numbers_whatever_the_file_s_age(tmp_path):
+    """Files from 2026-12-25 on store numbers as HDF5 numbers; older ones as 6-decimal strings:
+    both read as Python numbers, text as text."""
+    import h5py
+    from crushlab.results import _h5_attrs
+    p = tmp_path / "a.h5"
+    with h5py.File(p, "w") as f:
+        f.attrs["time_s"] = 1.25e-5          # new: a number
+        f.attrs["height_m"] = "0.024400"     # old: a number as a string
+        f.attrs["step"] = "-3e2"
+        f.attrs["reason"] = "valid"
+        f.attrs["crushlab_case"] = b"name = \"x\"\n[grain]\n"
+    a = _h5_attrs(str(p))
+    assert a["time_s"] == 1.25e-5 and isinstance(a["time_s"], float)
+    assert a["height_m"] == 0.0244 and a["step"] == -300.0
+    assert a["reason"] == "valid" and a["crushlab_case"].startswith("name = ")
