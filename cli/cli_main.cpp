@@ -52,7 +52,7 @@ int cli_main(int argc, char** argv) {
       std::fputs(usage_text().c_str(), stdout);
       return 0;
     }
-    if (cmd == "version" || cmd == "--version") {
+    if (cmd == "--version") {
       std::puts(build_description().c_str());
       return 0;
     }
@@ -64,6 +64,11 @@ int cli_main(int argc, char** argv) {
         std::fputs(command_help(*c).c_str(), stdout);
         return 0;
       }
+    if (cmd == "version") {
+      if (argc > 2) throw CaseError("command line: version takes no arguments, got '" + std::string(argv[2]) + "'");
+      std::puts(build_description().c_str());
+      return 0;
+    }
     const bool fem_keys = cmd == "keys" && argc == 3 && std::string(argv[2]) == "fem";
     if (cmd == "fem" || fem_keys) {  // crushlab-fem reads and checks its own command line (sibling.hpp)
       const std::vector<std::string> args = fem_keys ? std::vector<std::string>{"--keys"} : std::vector<std::string>(argv + 2, argv + argc);

@@ -227,6 +227,21 @@ TEST(Cli, ResultsNameTheBuildThatMadeThem) {
   fs::remove_all(d);
 }
 
+// `crushlab version` prints the build a results folder names; `version --help` its usage, and an
+// argument is refused (exit 1).
+TEST(Cli, VersionPrintsTheBuildAndTakesNoArguments) {
+  const fs::path d = scratch("cli_version");
+  ASSERT_EQ(run_cli("version", (d / "v").string()), 0);
+  const std::string v = slurp((d / "v").string());
+  EXPECT_EQ(v.rfind("crushlab ", 0), 0u) << v;
+  EXPECT_NE(v.find("SIMD"), std::string::npos) << v;
+  ASSERT_EQ(run_cli("version --help", (d / "h").string()), 0);
+  EXPECT_NE(slurp((d / "h").string()).find("usage:"), std::string::npos);
+  EXPECT_EQ(run_cli("version extra", (d / "e").string()), 1);
+  EXPECT_NE(slurp((d / "e").string()).find("version takes no arguments"), std::string::npos);
+  fs::remove_all(d);
+}
+
 // --- one key table for reader and docs (io/key_docs.hpp) ---------------------------------------
 namespace {
 
