@@ -2,6 +2,9 @@
 same results as the CLI's, its errors raised with the CLI's messages."""
 import csv
 import os
+import signal
+import threading
+import time
 
 import h5py
 import numpy as np
@@ -13,31 +16,34 @@ from conftest import cli, cli_error
 D, F, R_CAP = 3e-3, 100.0, 0.25e-3
 
 
-def synthetic_series(folder):
-    """A crushing-series folder with one valid test: two diametral platen contacts of F."""
+def synthetic_series(folder, tests=1):
+    """A crushing-series folder with `tests` valid tests: two diametral platen contacts of F
+    (test i: F (1 + i / 10))."""
     os.makedirs(folder)
     with open(os.path.join(folder, "summary.json"), "w") as f:
         f.write('{"name": "synthetic", "grain_diameter_m": %r}\n' % D)
     z = D / 2 - R_CAP
+    forces = [F * (1 + i / 10) for i in range(tests)]
     with h5py.File(os.path.join(folder, "results.h5"), "w") as h5:
-        h5["/table/valid"] = [1.0]
-        h5["/table/peak_force"] = [F]
-        h5["/table/index"] = np.array([0], dtype=np.int64)
-        g = h5.create_group("/tests/test_0000/platen_contacts/peak")
-        g["wall"] = np.array([0, 1], dtype=np.int64)
-        pts = np.array([[0, 0, -z], [0, 0, z]])
-        g["centre"] = pts
-        g["point"] = pts
-        g["force"] = np.array([[0, 0, F], [0, 0, -F]])
-        g["radius"] = [R_CAP, R_CAP]
-        g.attrs["force_top_N"] = F
-        g.attrs["strain"] = 0.01
+        h5["/table/valid"] = [1.0] * tests
+        h5["/table/peak_force"] = forces
+        h5["/table/index"] = np.arange(tests, dtype=np.int64)
+        for i, f in enumerate(forces):
+            g = h5.create_group(f"/tests/test_{i:04d}/platen_contacts/peak")
+            g["wall"] = np.array([0, 1], dtype=np.int64)
+            pts = np.array([[0, 0, -z], [0, 0, z]])
+            g["centre"] = pts
+            g["point"] = pts
+            g["force"] = np.array([[0, 0, f], [0, 0, -f]])
+            g["radius"] = [R_CAP, R_CAP]
+            g.attrs["force_top_N"] = f
+            g.attrs["strain"] = 0.01
 
 
-def bridge_case(tmp_path, results="series"):
+def bridge_case(tmp_path, results="series", refinements=1):
     case = tmp_path / "bridge.toml"
     case.write_text(f'[dem]\nresults = "{results}"\n[material]\nyoung_modulus = 30e9\npoisson_ratio = 0.2\n'
-                    "[fem]\nfe_degree = 2\nglobal_refinements = 1\nlocal_refinements = 0\n")
+                    f"[fem]\nfe_degree = 2\nglobal_refinements = {refinements}\nlocal_refinements = 0\n")
     return case
 
 
@@ -83,3 +89,29 @@ def test_a_failure_in_crushlab_bridge_is_raised_with_its_message(tmp_path, capfd
     assert err.strip() == "error: " + str(e.value)
     assert capfd.readouterr().err.strip() == err.strip()  # the child's stderr passed through
     assert not os.path.exists(tmp_path / "py")
+
+
+def test_ctrl_c_stops_crushlab_bridge_and_resume_finishes_it(tmp_path):
+    synthetic_series(str(tmp_path / "series"), tests=3)
+    case = bridge_case(tmp_path)  # each solve ~1.5 s: the stop lands during the second
+    out = tmp_path / "py"
+    first = tmp_path / "py.checkpoint" / "fem" / "test_0000" / "result.bin"
+
+    def ctrl_c_after_the_first_solve():
+        for _ in range(3000):
+            if first.exists():
+                os.kill(os.getpid(), signal.SIGINT)  # what Ctrl-C sends this process (not the child)
+                return
+            time.sleep(0.05)
+
+    t = threading.Thread(target=ctrl_c_after_the_first_solve, daemon=True)
+    t.start()
+    with pytest.raises(KeyboardInterrupt):
+        crushlab.bridge(str(case), output=str(out), quiet=True)
+    t.join()
+    assert not out.exists()  # nothing half-written
+    assert first.exists()    # the solved test is kept
+    r = crushlab.bridge(str(case), output=str(out), quiet=True, resume=True)
+    rc, _, err = cli("bridge", case, "--output", tmp_path / "cli", "--quiet")
+    assert rc == 0, err
+    assert rows(r.path("tests.csv")) == rows(tmp_path / "cli" / "tests.csv")  # as a straight run
