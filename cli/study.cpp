@@ -419,7 +419,16 @@ struct Row {
   const Variant* v;
   std::string status;  // done, failed: <why>, not run
   std::vector<double> values;
+  std::string build;  // the build that made the variant's results (its summary.json), "" if unknown
 };
+
+// The build a finished variant's summary.json names (`git` of its "build"), "" when it names none:
+// a study resumed with another build, or a variant copied in, has variants of several builds.
+std::string variant_build(const std::string& dir) {
+  const JsonValue s = read_json_file(dir + "/summary.json");
+  if (!s.has("build") || !s["build"].has("git") || s["build"]["git"].kind != JsonValue::Kind::kString) return "";
+  return s["build"]["git"].string;
+}
 
 // The columns `names` of a records.csv that an oedometer test wrote (rows with every value finite).
 std::vector<std::vector<double>> csv_columns(const std::string& path, const std::vector<std::string>& names) {
@@ -498,6 +507,7 @@ void write_tables(const Study& s, const std::vector<Row>& rows, const std::strin
     csv += quoted(r.v->label) + "," + quoted(set) + "," + quoted(r.status);
     md += "| " + r.v->label + " | `" + (set.empty() ? "-" : set) + "` | " + r.status + " |";
     j.begin_object().value("label", r.v->label).value("overrides", override_list(r.v->set)).value("status", r.status);
+    if (!r.build.empty()) j.value("build", r.build);
     j.value("folder", "variants/" + r.v->folder).begin_object("results");
     for (std::size_t c = 0; c < h.size(); ++c)
       if (std::isfinite(r.values[c])) j.value(h[c], r.values[c]);
@@ -517,6 +527,10 @@ void write_tables(const Study& s, const std::vector<Row>& rows, const std::strin
     md += " " + r.v->source + " |\n";
   }
   j.end_array().end_object();
+  std::string builds;
+  for (const Row& r : rows)
+    if (!r.build.empty()) builds += (builds.empty() ? "" : ", ") + r.v->label + " " + r.build;
+  if (!builds.empty()) md += "\nBuilds that made the variants: " + builds + ".\n";
   write_text_file(dir + "/study.csv.tmp", csv);
   write_text_file(dir + "/study.md.tmp", md);
   write_text_file(dir + "/summary.json.tmp", j.str());
@@ -770,6 +784,7 @@ void run_study(const std::string& file, const StudyOptions& o) {
     }
     rows[i].status = "done";
     rows[i].values = read_headlines(p, folder(i));
+    rows[i].build = variant_build(folder(i));
   }
   write_tables(s, rows, dir);
   if (o.progress) std::printf("  written: %s/{study.md, study.csv, summary.json}\n", dir.c_str());

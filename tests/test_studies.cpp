@@ -18,6 +18,7 @@
 #include "cli_test_helpers.hpp"
 #include "crush/crush_case.hpp"
 #include "io/case_error.hpp"
+#include "io/json_reader.hpp"
 #include "oedometer/oedometer_case.hpp"
 
 namespace fs = std::filesystem;
@@ -211,6 +212,17 @@ TEST(Study, CrushingStudyTabulatesEachVariantAndAKilledStudyResumesToTheSameTabl
   EXPECT_EQ(csv_field(csv, "b", "overrides"), "compression.max_strain=0.01 bond.tensile_strength=9.3e+08 series.tests=2");
   EXPECT_TRUE(fs::exists(straight / "study.md"));
   EXPECT_TRUE(fs::exists(straight / "summary.json"));
+  // the study names the build of each variant, from the variant's own summary (a study resumed
+  // with another build, or with a variant copied in, has several)
+  {
+    const crushlab::JsonValue st = crushlab::read_json_file((straight / "summary.json").string());
+    for (std::size_t i = 0; i < 2; ++i) {
+      const crushlab::JsonValue& v = st["variants"].at(i);
+      const crushlab::JsonValue own = crushlab::read_json_file((straight / "variants" / v["label"].str() / "summary.json").string());
+      EXPECT_EQ(v["build"].str(), own["build"]["git"].str());
+    }
+    EXPECT_NE(slurp(straight / "study.md").find("Builds that made the variants: a "), std::string::npos);
+  }
   // the case text as run, with the overrides, is in the variant's results
   EXPECT_NE(slurp(straight / "variants" / "b" / "results.h5").find("tensile_strength = 9.3e+08"), std::string::npos);
 
