@@ -26,7 +26,9 @@ const Keys<C>& bridge_keys() {
       documented<C>({"dem.results", "string", "required", "a crushlab crush results folder", "the crushing series (results.h5 with the platen contacts of every test, summary.json), relative to the case file"},
                     [](CheckedTable& t, const std::string& k, C& c) {
                       c.dem_results = relative_to_case(t, t.string(k));
-                      if (!fs::is_directory(c.dem_results)) t.fail(k, c.dem_results + ": no such folder");
+                      if (!fs::is_directory(c.dem_results))
+                        t.fail(k, c.dem_results + (fs::exists(c.dem_results) ? ": is a file, not a folder (allowed: a crushlab crush results folder)"
+                                                                             : ": no such folder"));
                       if (!fs::exists(c.dem_results + "/results.h5") || !fs::exists(c.dem_results + "/summary.json"))
                         t.fail(k, c.dem_results + ": not a crushlab crush results folder (results.h5 and summary.json expected)");
                     }),

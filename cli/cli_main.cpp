@@ -48,11 +48,18 @@ int cli_main(int argc, char** argv) {
   }
   const std::string cmd = argv[1];
   try {
-    if (cmd == "help" || cmd == "--help" || cmd == "-h") {
-      std::fputs(usage_text().c_str(), stdout);
+    if (cmd == "help" || cmd == "--help" || cmd == "-h") {  // `crushlab help <command>`: that command's usage
+      const Command* of = argc == 3 ? find_command(argv[2]) : nullptr;
+      std::string given;
+      for (int i = 2; i < argc; ++i) given += (i > 2 ? " " : "") + std::string(argv[i]);
+      if (argc > 2 && !of)
+        throw CaseError("command line: " + cmd + " takes no argument or one command name, got '" + given +
+                        "' (commands: run, check, generate, crush, oedometer, oedometer-report, calibrate, bridge, size-effect, fem, bench, study, keys, version, help)");
+      std::fputs(of ? command_help(*of).c_str() : usage_text().c_str(), stdout);
       return 0;
     }
     if (cmd == "--version") {
+      if (argc > 2) throw CaseError("command line: --version takes no arguments, got '" + std::string(argv[2]) + "'");
       std::puts(build_description().c_str());
       return 0;
     }

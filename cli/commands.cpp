@@ -290,7 +290,13 @@ Args parse(int argc, char** argv, int from) {
       if (i + 1 >= argc) throw CaseError("command line: " + s + " needs a value");
       return argv[++i];
     };
-    if (!s.empty() && s[0] == '-') a.given.push_back(s);
+    if (!s.empty() && s[0] == '-') {
+      // an option once (which of two values would be meant?); --set repeats, --points and
+      // --points-stress say themselves how to give several values
+      if (s != "--set" && s != "--points" && s != "--points-stress" && std::find(a.given.begin(), a.given.end(), s) != a.given.end())
+        throw CaseError("command line: " + s + " given twice (each option once; only --set repeats)");
+      a.given.push_back(s);
+    }
     if (s == "--overwrite") a.overwrite = true;
     else if (s == "--quiet") a.quiet = true;
     else if (s == "--resume") a.resume = true;

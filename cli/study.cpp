@@ -53,10 +53,10 @@ const KeySchema& study_keys() {
         {"protocol", "string", "the base's kind", "\"crush\", \"oedometer\"", "the kind of case the base must be"},
         {"output", "string", "results/studies/<name>", "not empty", "study folder (relative to the current folder; --output overrides)"},
         {"set", "table", "{}", "case keys", "overrides of every variant (a variant's own win): { \"series.tests\" = 24 }"},
-        {"variant[].label", "string", "required", "unique, printable", "the variant's name (its results folder variants/<label>)"},
+        {"variant[].label", "string", "required", "unique, printable, at most 200 bytes", "the variant's name (its results folder variants/<label>)"},
         {"variant[].set", "table", "{}", "case keys", "overrides: { \"bond.tensile_strength\" = 930e6 } or nested tables"},
         {"sweep.mode", "string", "\"factorial\"", "\"factorial\", \"zip\"", "every combination of the value lists, or their i-th values together"},
-        {"sweep.values", "table", "required", "case keys = non-empty arrays", "the swept keys and their values: { \"bond_variation.cov\" = [0.1, 0.25] }"},
+        {"sweep.values", "table", "required", "case keys = non-empty arrays; at most 10000 variants in a study", "the swept keys and their values: { \"bond_variation.cov\" = [0.1, 0.25] }"},
     };
     // reference values: report = { m = 3.78, sigma0_MPa = 21.42, source = "Table 9" } per
     // [[variant]], and [[sweep.report]] tables, one per sweep variant in sweep order
@@ -119,6 +119,7 @@ struct Variant {
   CaseOverrides set;
   std::map<std::string, double> reference;
   std::string source;         // of the reference values
+  std::string at;             // "<study file>:<line>"
   std::string where;          // "<study file>:<line>: variant '<label>'"
   double sweep_x = NAN;       // the first swept key's value (plots)
 };
@@ -195,6 +196,13 @@ void read_reference(CheckedTable& r, const StudyProtocol& p, Variant& v) {
   r.finish();
 }
 
+// A study's variants are each a run of hours: more than this many is a mistake of the sweep (20
+// values of 8 keys, factorial, are 2.56e10 variants: read one by one, they would fill the memory).
+constexpr std::size_t kMaxVariants = 10000;
+// A variant's folder name (its label) and the suffixes crushlab adds (<label>.checkpoint.partial-<pid>,
+// <label>.report.log) stay within the file system's 255 bytes per name.
+constexpr std::size_t kMaxLabelBytes = 200;
+
 std::string article(const std::string& kind) { return (kind == "oedometer" ? "an " : "a ") + kind; }
 
 Study read_study(const std::string& file, const std::string& output_option) {
@@ -230,11 +238,15 @@ Study read_study(const std::string& file, const std::string& output_option) {
     Variant v;
     v.label = vt.string("label");
     if (v.label.empty()) vt.fail("label", "expected a non-empty label");
-    v.where = line_of(file, vt.raw("label")) + ": variant '" + v.label + "'";
+    v.at = line_of(file, vt.raw("label"));
+    v.where = v.at + ": variant '" + v.label + "'";
     v.set = with_common(common, read_set(vt));
     if (auto r = vt.table("report")) read_reference(*r, *s.protocol, v);
     vt.finish();
     s.variants.push_back(v);
+    if (s.variants.size() > kMaxVariants)
+      throw CaseError(v.at + ": variant '" + v.label + "': more than " + std::to_string(kMaxVariants) +
+                      " variants (allowed: at most " + std::to_string(kMaxVariants) + " variants in a study)");
   }
 
   if (auto sw = top.table("sweep")) {
@@ -253,8 +265,15 @@ Study read_study(const std::string& file, const std::string& output_option) {
       if (zip && count && a->size() != count)
         throw CaseError(line_of(file, n) + ": sweep.values." + k + ": " + std::to_string(a->size()) +
                         " values, but the zipped lists before have " + std::to_string(count) + " (mode = \"zip\" needs equal lengths)");
+      if (!zip && count > kMaxVariants / a->size())  // (checked before multiplying: no overflow)
+        throw CaseError(line_of(file, n) + ": sweep.values: the factorial sweep has more than " + std::to_string(kMaxVariants) +
+                        " variants (allowed: at most " + std::to_string(kMaxVariants) + " variants in a study)");
       count = zip ? a->size() : count * a->size();
     }
+    if (s.variants.size() + count > kMaxVariants)
+      throw CaseError(line_of(file, values) + ": sweep.values: " + std::to_string(s.variants.size()) + " variants and " +
+                      std::to_string(count) + " sweep variants (allowed: at most " + std::to_string(kMaxVariants) +
+                      " variants in a study)");
     s.sweep_key = keys[0].first;
     std::vector<CheckedTable> reports = sw->array_of_tables("report");
     if (!reports.empty() && reports.size() != count)
@@ -274,7 +293,8 @@ Study read_study(const std::string& file, const std::string& output_option) {
         if (shown.size() > 1 && (shown.front() == '"' || shown.front() == '\'')) shown = shown.substr(1, shown.size() - 2);
         v.label += (v.label.empty() ? "" : ",") + o.key + "=" + shown;
       }
-      v.where = line_of(file, keys[0].second) + ": sweep variant '" + v.label + "'";
+      v.at = line_of(file, keys[0].second);
+      v.where = v.at + ": sweep variant '" + v.label + "'";
       if (!reports.empty()) read_reference(reports[i], *s.protocol, v);
       v.set = with_common(common, v.set);
       s.variants.push_back(v);
@@ -286,6 +306,10 @@ Study read_study(const std::string& file, const std::string& output_option) {
   for (std::size_t i = 0; i < s.variants.size(); ++i) {
     Variant& v = s.variants[i];
     v.folder = folder_name(v.label);
+    if (v.folder.size() > kMaxLabelBytes)
+      throw CaseError(v.at + ": variant '" + v.label.substr(0, 40) + "...': the label has " +
+                      std::to_string(v.label.size()) + " bytes (allowed: at most " + std::to_string(kMaxLabelBytes) +
+                      ", it names the variant's results folder)");
     for (std::size_t j = 0; j < i; ++j)
       if (s.variants[j].label == v.label || s.variants[j].folder == v.folder)
         throw CaseError(v.where + ": the label is given twice (first at " + s.variants[j].where +

@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/mount.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -182,6 +183,39 @@ TEST(Bridge, OutputHoldingAnInputAndProfileErrorsAreRefusedBeforeAnySolve) {
     EXPECT_NE(slurp(d / "log2").find(expect), std::string::npos) << slurp(d / "log2");
     EXPECT_FALSE(fs::exists(d / "o.checkpoint")) << profile << ": no checkpoint folder left";
     EXPECT_FALSE(fs::exists(d / "o")) << profile;
+  }
+  fs::remove_all(d);
+}
+
+// dem.results whose results.h5 or summary.json is a FIFO (a pipe: opening it waited forever for a
+// writer) or a folder is refused naming the file; a dem.results that is a file says so (it read
+// "no such folder"). Exit 1, nothing written; the timeout only bounds a regression.
+TEST(Bridge, ResultsThatAreNotRegularFilesAreRefused) {
+  const fs::path d = fs::temp_directory_path() / ("crushlab_bridge_fifo_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  write_series(d / "good", 3e-3, {{0, 0, -1.25e-3}, {0, 0, 1.25e-3}}, {{0, 0, 100}, {0, 0, -100}}, 0.25e-3);
+  fs::create_directories(d / "fifo_json");
+  fs::copy_file(d / "good" / "results.h5", d / "fifo_json" / "results.h5");
+  ASSERT_EQ(::mkfifo((d / "fifo_json" / "summary.json").c_str(), 0600), 0);
+  fs::create_directories(d / "fifo_h5");
+  fs::copy_file(d / "good" / "summary.json", d / "fifo_h5" / "summary.json");
+  ASSERT_EQ(::mkfifo((d / "fifo_h5" / "results.h5").c_str(), 0600), 0);
+  fs::create_directories(d / "dir_h5" / "results.h5");
+  fs::copy_file(d / "good" / "summary.json", d / "dir_h5" / "summary.json");
+  std::ofstream(d / "a_file") << "x\n";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"fifo_json", "fifo_json/summary.json: is not a regular file (a device or a pipe?), not a JSON file"},
+      {"fifo_h5", "fifo_h5/results.h5: is not a regular file (a device or a pipe?), not an HDF5 file"},
+      {"dir_h5", "dir_h5/results.h5: is a folder, not an HDF5 file"},
+      {"a_file", "a_file: is a file, not a folder (allowed: a crushlab crush results folder)"}};
+  for (const auto& [series, expect] : cases) {
+    std::ofstream(d / "bridge.toml") << "[dem]\nresults = \"" << series << "\"\n[material]\nyoung_modulus = 30e9\npoisson_ratio = 0.2\n";
+    const int st = std::system(("timeout 60 " + std::string(CRUSHLAB_BINARY) + " bridge " + (d / "bridge.toml").string() + " --output " +
+                                (d / "out").string() + " --quiet > " + (d / "log").string() + " 2>&1").c_str());
+    EXPECT_EQ(WIFEXITED(st) ? WEXITSTATUS(st) : -1, 1) << series << ": " << slurp(d / "log");
+    EXPECT_NE(slurp(d / "log").find(expect), std::string::npos) << series << ": " << slurp(d / "log");
+    EXPECT_FALSE(fs::exists(d / "out")) << series;
+    EXPECT_FALSE(fs::exists(d / "out.checkpoint")) << series;
   }
   fs::remove_all(d);
 }

@@ -242,6 +242,36 @@ TEST(Cli, VersionPrintsTheBuildAndTakesNoArguments) {
   fs::remove_all(d);
 }
 
+// `crushlab help <command>` prints that command's usage; help with anything else and `--version`
+// with an argument are refused (exit 1; they printed the full help or the version with exit 0). An
+// option given twice is refused (which value was meant?), except --set, which repeats.
+TEST(Cli, HelpTakesOneCommandNameAndAnOptionIsGivenOnce) {
+  const fs::path d = scratch("cli_help");
+  const std::string log = (d / "log").string();
+  ASSERT_EQ(run_cli("help crush", log), 0);
+  EXPECT_EQ(slurp(log).rfind("usage:\n  crushlab crush <series.toml>", 0), 0u) << slurp(log);
+  EXPECT_EQ(slurp(log).find("crushlab oedometer"), std::string::npos) << "one command's usage: " << slurp(log);
+  ASSERT_EQ(run_cli("help", log), 0);
+  EXPECT_NE(slurp(log).find("crushlab oedometer"), std::string::npos);
+  for (const char* bad : {"help nope", "help crush extra", "--help --bogus", "-h x"}) {
+    EXPECT_EQ(run_cli(bad, log), 1) << bad;
+    EXPECT_NE(slurp(log).find("takes no argument or one command name, got '"), std::string::npos) << bad << ": " << slurp(log);
+  }
+  EXPECT_NE(slurp(log).find("got 'x'"), std::string::npos);
+  EXPECT_EQ(run_cli("--version extra", log), 1);
+  EXPECT_NE(slurp(log).find("--version takes no arguments, got 'extra'"), std::string::npos) << slurp(log);
+  const std::string crush = std::string(CRUSHLAB_SOURCE_DIR) + "/tests/cases_crush/short_2mm.toml";
+  for (const std::string twice : {"crush " + crush + " --tests 1 --tests 2 --output " + (d / "o").string(),
+                                  "crush " + crush + " --output " + (d / "o").string() + " --output " + (d / "p").string(),
+                                  "crush " + crush + " --quiet --quiet --output " + (d / "o").string()}) {
+    EXPECT_EQ(run_cli(twice, log), 1) << twice;
+    EXPECT_NE(slurp(log).find("given twice (each option once; only --set repeats)"), std::string::npos) << slurp(log);
+    EXPECT_FALSE(fs::exists(d / "o") || fs::exists(d / "p"));
+  }
+  EXPECT_EQ(run_cli("check " + crush + " --set series.tests=2 --set series.seed=3", log), 0) << slurp(log);
+  fs::remove_all(d);
+}
+
 // --- one key table for reader and docs (io/key_docs.hpp) ---------------------------------------
 namespace {
 

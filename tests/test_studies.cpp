@@ -319,6 +319,41 @@ TEST(Study, BadStudiesAreRefusedBeforeAnythingRuns) {
   fs::remove_all(d);
 }
 
+// A few lines of sweep that multiply to more variants than any study runs (20 values of 8 keys,
+// factorial: 2.56e10) are refused at once, naming the file, the key and the limit (they were made
+// one by one until the memory ran out); a label too long for a folder name is refused before the
+// study folder is made (it was made, and the first variant's folder failed with a filesystem error).
+TEST(Study, TooManyVariantsAndOverlongLabelsAreRefusedBeforeTheFolderIsMade) {
+  const fs::path d = scratch("limits");
+  auto bounded = [&](const fs::path& study) {  // a regression must fail, not fill the machine
+    const int st = std::system(("bash -c 'ulimit -v 4000000; timeout 120 " + std::string(CRUSHLAB_BINARY) + " study " +
+                                study.string() + " --output " + (d / "out").string() + " > " + (d / "log").string() + " 2>&1'").c_str());
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  };
+  std::string values;
+  for (const char* k : {"series.seed", "series.tests", "drop.gap", "material.friction", "compression.platen_friction",
+                        "material.density", "bond.tensile_strength", "bond.normal_stiffness"}) {
+    std::string list;
+    for (int i = 1; i <= 20; ++i) list += (i > 1 ? ", " : "") + std::to_string(i);
+    values += std::string(values.empty() ? "" : ", ") + "\"" + k + "\" = [" + list + "]";
+  }
+  const fs::path sweep = d / "sweep.toml";
+  std::ofstream(sweep) << "base = \"" << kCrush << "\"\n[sweep]\nvalues = { " << values << " }\n";
+  EXPECT_EQ(bounded(sweep), 1) << slurp(d / "log");
+  EXPECT_NE(slurp(d / "log").find("sweep.toml:3: sweep.values: the factorial sweep has more than 10000 variants (allowed: at most 10000"),
+            std::string::npos) << slurp(d / "log");
+  EXPECT_FALSE(fs::exists(d / "out"));
+  const fs::path labels = d / "labels.toml";
+  std::ofstream(labels) << "base = \"" << kCrush << "\"\n[[variant]]\nlabel = \"" << std::string(201, 'x') << "\"\n";
+  EXPECT_EQ(bounded(labels), 1) << slurp(d / "log");
+  EXPECT_NE(slurp(d / "log").find("labels.toml:3: variant 'xxxx"), std::string::npos) << slurp(d / "log");
+  EXPECT_NE(slurp(d / "log").find("the label has 201 bytes (allowed: at most 200"), std::string::npos) << slurp(d / "log");
+  EXPECT_FALSE(fs::exists(d / "out")) << "nothing half-written";
+  std::ofstream(labels) << "base = \"" << kCrush << "\"\n[[variant]]\nlabel = \"" << std::string(200, 'x') << "\"\n";
+  EXPECT_EQ(run_crushlab("check " + labels.string(), d / "log"), 0) << slurp(d / "log");
+  fs::remove_all(d);
+}
+
 // The report's parameter studies (cases/studies/): every variant valid through its reader, and
 // the report's values sit in them as references (docs/studies.md).
 TEST(Study, EveryReportStudyIsValid) {

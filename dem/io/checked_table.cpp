@@ -187,9 +187,7 @@ TextEdit apply_override(toml::table& root, const std::string& file, const std::s
 
 toml::table parse_case_file(const std::string& path, std::string* text, const CaseOverrides& overrides) {
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw CaseError(path + ": is a folder, not a case file");
-  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
-    throw CaseError(path + ": is not a regular file (a device or a pipe?), not a case file");
+  refuse_non_regular_input(path, "a case file");
   std::ifstream in(path);
   if (!in) throw CaseError(path + ": cannot open case file" + (std::filesystem::exists(path, ec) ? "" : " (no such file)"));
   note_input_file(path);

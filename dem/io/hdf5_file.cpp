@@ -152,6 +152,7 @@ std::vector<hsize_t> dataset_dims(hid_t ds) {
 }  // namespace
 
 Hdf5Reader::Hdf5Reader(const std::string& path) : path_(path) {
+  refuse_non_regular_input(path, "an HDF5 file");
   silence_hdf5();
   file_ = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   if (file_ < 0) throw CaseError(path + ": cannot open as an HDF5 file");

@@ -165,6 +165,7 @@ JsonValue parse_json(const std::string& text, const std::string& source) {
 }
 
 JsonValue read_json_file(const std::string& path) {
+  refuse_non_regular_input(path, "a JSON file");
   note_input_file(path);
   std::ifstream in(path);
   if (!in) throw CaseError(path + ": cannot be read");

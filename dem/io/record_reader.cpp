@@ -17,9 +17,7 @@ namespace crushlab {
 
 RecordReader::RecordReader(std::string path, std::string kind) : path_(std::move(path)), kind_(std::move(kind)) {
   std::error_code ec;
-  if (std::filesystem::is_directory(path_, ec)) throw CaseError(path_ + ": is a folder, not a " + kind_);
-  if (std::filesystem::exists(path_, ec) && !std::filesystem::is_regular_file(path_, ec))
-    throw CaseError(path_ + ": is not a regular file (a device or a pipe?), not a " + kind_);  // /dev/zero would never end
+  refuse_non_regular_input(path_, "a " + kind_);
   in_.open(path_);
   if (!in_) throw CaseError(path_ + ": cannot open " + kind_ + (std::filesystem::exists(path_, ec) ? "" : " (no such file)"));
   note_input_file(path_);

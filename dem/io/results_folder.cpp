@@ -81,6 +81,13 @@ void note_input_file(const std::string& path) {
   if (!ec && !p.empty()) noted_inputs().push_back(p);
 }
 
+void refuse_non_regular_input(const std::string& path, const std::string& a_kind) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw CaseError(path + ": is a folder, not " + a_kind);
+  if (fs::exists(path, ec) && !fs::is_regular_file(path, ec))
+    throw CaseError(path + ": is not a regular file (a device or a pipe?), not " + a_kind);
+}
+
 void check_results_folder(const std::string& dir, bool overwrite) {
   check_not_enclosing(dir);
   const std::string d = results_folder_path(dir);

@@ -29,6 +29,10 @@ bool is_results_folder(const std::string& dir);
 // check_results_folder refuses a folder that holds a noted input (before the run and again just
 // before the results are moved into place, when every input has been read).
 void note_input_file(const std::string& path);
+// Before an input file is opened: throws CaseError "<path>: is a folder, not <a_kind>" or "...: is
+// not a regular file (a device or a pipe?), not <a_kind>" (a_kind: "a case file", "an HDF5 file";
+// a FIFO would block the open, /dev/zero never end). A missing file is left to the reader.
+void refuse_non_regular_input(const std::string& path, const std::string& a_kind);
 // Before any long computation (and again before the results are moved into place): throws
 // CaseError if `dir` is the filesystem root, the current folder or one of its ancestors; if it
 // exists and !overwrite; or if it exists and is not a crushlab results folder (--overwrite
