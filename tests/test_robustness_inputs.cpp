@@ -6,6 +6,7 @@
 // scale are directions; an energy ledger that does not close is reported; FEM caps the mesh cannot
 // see are refused.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <cmath>
 #include <filesystem>
@@ -469,5 +470,26 @@ TEST(Robustness, FemCapsTheMeshCannotSeeAreRefused) {
   r = run(d, "fem " + (d / "cap.toml").string() + " --output " + (d / "cap").string());
   EXPECT_EQ(r.rc, 0) << r.out << r.err;
   EXPECT_TRUE(fs::exists(d / "cap" / "summary.json"));
+  fs::remove_all(d);
+}
+
+// The results folders that oedometer-report and size-effect read: a file given as the folder is
+// named as such (it read "<file>/report: report folder cannot be created"), and a series whose
+// tests.csv is a FIFO is refused (opening it waited forever for a writer). Exit 1, nothing written;
+// the timeout only bounds a regression.
+TEST(Robustness, ResultsFoldersThatAreFilesOrHoldPipesAreRefused) {
+  const fs::path d = scratch("results_inputs");
+  std::ofstream(d / "a_file") << "x\n";
+  CliRun r = run(d, "oedometer-report " + (d / "a_file").string());
+  EXPECT_EQ(r.rc, 1) << r.err;
+  EXPECT_NE(r.err.find("a_file: is a file, not a folder (expected the results folder of crushlab oedometer)"), std::string::npos) << r.err;
+  for (const char* s : {"fifo1", "fifo2"}) {
+    fs::create_directories(d / s);
+    ASSERT_EQ(::mkfifo((d / s / "tests.csv").c_str(), 0600), 0);
+  }
+  r = run(d, "size-effect " + (d / "fifo1").string() + " " + (d / "fifo2").string() + " --output " + (d / "out").string(), "timeout 60 ");
+  EXPECT_EQ(r.rc, 1) << r.err;
+  EXPECT_NE(r.err.find("fifo1/tests.csv: is not a regular file (a device or a pipe?), not a crushing series table"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(d / "out"));
   fs::remove_all(d);
 }

@@ -50,6 +50,7 @@ SeriesTable read_series_table(const std::string& directory) {
   SeriesTable t;
   t.directory = directory;
   const std::string path = directory + "/tests.csv";
+  refuse_non_regular_input(path, "a crushing series table (tests.csv of crushlab crush)");  // a FIFO would block
   note_input_file(path);
   std::ifstream f(path);
   if (!f) throw CaseError(path + ": cannot open (not a crushing series folder from `crushlab crush`?)");

@@ -23,11 +23,17 @@ bool OedometerResults::has_snapshot(long k) const {
   return std::binary_search(snapshots.begin(), snapshots.end(), k);
 }
 
+void require_results_folder(const std::string& dir) {
+  if (!fs::is_directory(dir))
+    throw CaseError(dir + (fs::exists(dir) ? ": is a file, not a folder" : ": no such folder") +
+                    " (expected the results folder of crushlab oedometer)");
+}
+
 OedometerResults read_results(const std::string& dir) {
   OedometerResults R;
   R.dir = dir;
   R.h5 = dir + "/records.h5";
-  if (!fs::is_directory(dir)) throw CaseError(dir + ": no such folder (expected the results folder of crushlab oedometer)");
+  require_results_folder(dir);
   if (!fs::exists(R.h5)) throw CaseError(R.h5 + ": missing (is " + dir + " the results folder of crushlab oedometer?)");
   Hdf5Reader in(R.h5);
   R.rec = read_records(in, R.h5);

@@ -58,6 +58,9 @@ struct OedometerResults {
 // CaseError: no such folder, records.h5 missing or malformed, its case text not TOML or without a
 // positive box.side / material.density, no snapshot of load step 0.
 OedometerResults read_results(const std::string& dir);
+// Throws CaseError unless `dir` is a folder (a file or nothing: "<dir>: is a file, not ..." / "no
+// such folder (expected the results folder of crushlab oedometer)"); read_results checks it first.
+void require_results_folder(const std::string& dir);
 
 // --- step 2: the dilatancy branch ---------------------------------------------------------------------
 // §5.1: a grain trapped on top first penetrates the specimen, the core void ratio rises, and the

@@ -275,6 +275,7 @@ std::string run_oedometer_report(const OedometerReportOptions& o) {
     throw CaseError("command line: give the points either by load step (--points) or by stress (--points-stress), not both");
   if (o.histogram_bins_per_decade < 1 || o.histogram_bins_per_decade > 100)
     throw CaseError("command line: histogram bins per decade must be in [1, 100]");
+  require_results_folder(o.results_dir);  // (a file would read "<file>/report cannot be created")
   check_results_folder(out, o.overwrite);
   check_output_location(out, "report folder");
   OedometerAnalysis A;
