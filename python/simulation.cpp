@@ -16,6 +16,7 @@
 #include <pybind11/pybind11.h>
 
 #include <algorithm>
+#include <unordered_set>
 #include <cstddef>
 #include <cmath>
 #include <limits>
@@ -47,6 +48,16 @@ struct PySimulation {
   bool frozen = false;  // a view was handed out or the run started: the particle arrays must not move
   bool stepping = false;  // the engine steps with the GIL released: another thread must not step it too
   bool provisional_dt = false;  // auto_time_step initialised with a stand-in step and found no estimate
+  std::unordered_set<std::uint64_t> bonded;  // (smaller, larger) index pairs of sim.bonds[0, bonds_seen)
+  std::size_t bonds_seen = 0;
+
+  // Whether i and j are bonded already (by add_bond or by the case): a second bond of the same
+  // pair would double its stiffness and strength; grain files refuse it too.
+  bool bonded_pair(std::uint32_t i, std::uint32_t j) {
+    auto key = [](std::uint32_t a, std::uint32_t b) { return (std::uint64_t(std::min(a, b)) << 32) | std::max(a, b); };
+    for (; bonds_seen < sim.bonds.size(); ++bonds_seen) bonded.insert(key(sim.bonds.first[bonds_seen], sim.bonds.second[bonds_seen]));
+    return bonded.count(key(i, j)) > 0;
+  }
 
   void require_setup(const char* what) const {
     if (frozen)
@@ -563,6 +574,9 @@ void bind_simulation(py::module_& m) {
                                     " are not two of the " + std::to_string(n) + " spheres");
             if (!(kn > 0) || !(ks > 0) || !(tensile_strength > 0) || !(shear_strength > 0) || !(radius_multiplier > 0))
               throw py::value_error("Simulation.add_bond: stiffnesses, strengths and radius_multiplier must be > 0");
+            if (p.bonded_pair(i, j))
+              throw py::value_error("Simulation.add_bond: particles " + std::to_string(i) + " and " + std::to_string(j) +
+                                    " are bonded already (one bond per pair)");
             BondProperties b;
             b.radius_multiplier = radius_multiplier, b.normal_stiffness = kn, b.shear_stiffness = ks;
             b.tensile_strength = tensile_strength, b.shear_strength = shear_strength;

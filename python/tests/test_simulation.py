@@ -87,6 +87,9 @@ def test_bonded_pair_oscillates_axially():
     sim.add_sphere((0, 0, 0), R, velocity=(-u, 0, 0))
     sim.add_sphere((2 * R, 0, 0), R, velocity=(u, 0, 0))
     assert sim.add_bond(0, 1, normal_stiffness=kn, shear_stiffness=kn / 2) == 0
+    for i, j in ((0, 1), (1, 0)):  # a second bond of the pair would double it: refused
+        with pytest.raises(ValueError, match="bonded already"):
+            sim.add_bond(i, j, normal_stiffness=kn, shear_stiffness=kn / 2)
     sim.set_time_step(math.pi / omega / 200, "test: 200 steps per half period")
     x = sim.positions
     samples = []
