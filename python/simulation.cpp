@@ -319,6 +319,13 @@ void run(py::object self, py::object steps_obj, py::object until_obj, long every
   p.check_time_step();
   p.ensure_initialized();
   Simulation& sim = p.sim;
+  // A state set from Python (positions, velocities) is checked before the engine steps it, and the
+  // state after: a NaN or inf never runs on silently (the CLI's runs end with exit 4 the same way).
+  auto refuse_non_finite = [&](const char* when) {
+    if (const std::string bad = sim.first_non_finite(); !bad.empty())
+      throw RunFailed("Simulation.run: non-finite state " + std::string(when) + " (step " + std::to_string(sim.step_count()) + "): " + bad);
+  };
+  refuse_non_finite("before the run");
   long total;
   if (!steps_obj.is_none()) {
     total = steps_obj.cast<long>();
@@ -346,6 +353,7 @@ void run(py::object self, py::object steps_obj, py::object until_obj, long every
     if (PyErr_CheckSignals() != 0) throw py::error_already_set();
     if (!callback.is_none() && n == every) callback(self);
   }
+  refuse_non_finite("after the run");
 }
 
 }  // namespace

@@ -245,3 +245,17 @@ def test_callback_overhead_measured():
     assert sim.step_count == 10 + 6 * steps and len(heights) == 3 * steps // every
     print(f"callback overhead, {len(sim)} particles, {steps} steps, a callback every {every}: "
           f"{best['none']:.3f} s without, {best['callback']:.3f} s with, ratio {best['callback'] / best['none']:.3f}")
+
+
+def test_a_non_finite_state_set_from_python_is_refused():
+    sim = crushlab.Simulation()
+    sim.add_material(E=E, nu=NU, density=RHO)
+    sim.add_sphere((0, 0, 0), 1e-3)
+    sim.add_sphere((3e-3, 0, 0), 1e-3)
+    sim.set_time_step(1e-7, "test")
+    sim.run(steps=2)
+    v = sim.velocities.copy()
+    v[1, 2] = np.inf
+    sim.velocities = v
+    with pytest.raises(crushlab.RunFailed, match="non-finite state before the run"):
+        sim.run(steps=1)
