@@ -259,3 +259,12 @@ def test_a_non_finite_state_set_from_python_is_refused():
     sim.velocities = v
     with pytest.raises(crushlab.RunFailed, match="non-finite state before the run"):
         sim.run(steps=1)
+
+
+@pytest.mark.parametrize("bad", [dict(E=np.inf), dict(E=0.0), dict(friction=np.inf), dict(friction=-0.1),
+                                 dict(damping_ratio=1.5), dict(density=np.nan), dict(nu=0.5)])
+def test_materials_outside_the_case_ranges_are_refused(bad):
+    args = dict(E=E, nu=NU, density=RHO, friction=0.5, damping_ratio=0.1)
+    args.update(bad)
+    with pytest.raises(ValueError, match="the scene case's ranges"):
+        crushlab.Simulation().add_material(**args)
