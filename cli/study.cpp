@@ -97,8 +97,8 @@ double member(const JsonValue& j, const std::string& key, double scale = 1) {
 }
 
 // Headline numbers of a finished variant, in the order of its protocol's headlines.
-std::vector<double> read_headlines(const StudyProtocol& p, const std::string& dir) {
-  const JsonValue s = read_json_file(dir + "/summary.json");
+// s: the variant's summary.json.
+std::vector<double> read_headlines(const StudyProtocol& p, const JsonValue& s, const std::string& dir) {
   if (p.name == "crush") {
     const JsonValue none;
     const JsonValue& w = s.has("weibull") ? s["weibull"] : none;
@@ -446,10 +446,9 @@ struct Row {
   std::string build;  // the build that made the variant's results (its summary.json), "" if unknown
 };
 
-// The build a finished variant's summary.json names (`git` of its "build"), "" when it names none:
-// a study resumed with another build, or a variant copied in, has variants of several builds.
-std::string variant_build(const std::string& dir) {
-  const JsonValue s = read_json_file(dir + "/summary.json");
+// The build a finished variant's summary.json `s` names (`git` of its "build"), "" when it names
+// none: a study resumed with another build, or a variant copied in, has variants of several builds.
+std::string variant_build(const JsonValue& s) {
   if (!s.has("build") || !s["build"].has("git") || s["build"]["git"].kind != JsonValue::Kind::kString) return "";
   return s["build"]["git"].string;
 }
@@ -807,8 +806,9 @@ void run_study(const std::string& file, const StudyOptions& o) {
       continue;
     }
     rows[i].status = "done";
-    rows[i].values = read_headlines(p, folder(i));
-    rows[i].build = variant_build(folder(i));
+    const JsonValue summary = read_json_file(folder(i) + "/summary.json");
+    rows[i].values = read_headlines(p, summary, folder(i));
+    rows[i].build = variant_build(summary);
   }
   write_tables(s, rows, dir);
   if (o.progress) std::printf("  written: %s/{study.md, study.csv, summary.json}\n", dir.c_str());

@@ -125,10 +125,7 @@ def _attr_value(v):
     if isinstance(v, bytes):
         v = v.decode()
     if isinstance(v, str):
-        try:
-            return float(v) if re.fullmatch(r"\s*[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?\s*", v) else v
-        except ValueError:
-            return v
+        return float(v) if re.fullmatch(r"\s*[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?\s*", v) else v
     return v.item() if hasattr(v, "item") else v
 
 
