@@ -399,19 +399,34 @@ Cost crush_cost(const CrushCase& c, const std::string& root) {
   return k;
 }
 
-// Oedometer: the committed run of the same case file (else the first) scaled by the micrograins
-// and the time step.
+// Oedometer: micrograins x steps. The steps are the case's own: sedimentation for the simulated time
+// the committed run settled (capped by max_time) at the sedimentation step, then the load steps
+// the platen needs to reach final_height_ratio x h0, each loading_time + rest_time, at the
+// compression step (the fixed one, or the automatic step estimated on one grain of each kind,
+// estimated_automatic_step). h0 is the committed run's h0 scaled by the solid heights V_s / A. The
+// committed run is the one of the same case file, else the first; its rate (particle-steps per
+// second and thread) turns the steps into time.
 Cost oedometer_cost(const OedometerCase& c, const std::string& root) {
   Cost k;
   double micro = 0;
   for (const OedometerGrainKind& g : c.grains) micro += double(g.count) * double(g.grain.centres.size());
   for (const auto& [dir, s] : committed_runs(root, "docs/oedometer_runs")) {
-    if (!s.has("performance") || !s.has("case_file")) continue;
+    if (!s.has("performance") || !s.has("case_file") || !s.has("h0_m") || !s.has("sedimentation")) continue;
     const bool same = same_file(root, s["case_file"].str()) == same_file("", c.file);
     if (!k.from.empty() && !same) continue;
+    double bulk = NAN;  // h0 / solid height of the committed run
+    try {
+      bulk = member(s, "h0_m") / plan_oedometer_steps(read_oedometer_case(root + "/" + s["case_file"].str())).solid_height;
+    } catch (const CaseError&) {
+      continue;
+    }
+    const OedometerStepPlan plan = plan_oedometer_steps(c);
+    const double dt = c.time_step > 0 ? c.time_step : estimated_automatic_step(c);
+    const double travel = (1 - c.final_height_ratio) * bulk * plan.solid_height;
+    const double load_steps = std::min(double(c.max_load_steps), std::ceil(travel / (c.platen_velocity * c.loading_time)));
+    const double settle = std::min(c.sedimentation_max_time, member(s["sedimentation"], "time_s"));
+    k.particle_steps = micro * (settle / plan.sedimentation_step + load_steps * (c.loading_time + c.rest_time) / dt);
     const JsonValue& perf = s["performance"];
-    const double dt = c.time_step > 0 ? c.time_step : member(s, "time_step_s");
-    k.particle_steps = member(perf, "particle_steps") * micro / member(s, "micrograins") * member(s, "time_step_s") / dt;
     k.rate = member(perf, "particle_steps_per_s") / std::max(1.0, member(perf, "threads"));
     k.from = dir;
     if (same) break;
@@ -728,7 +743,7 @@ void run_study(const std::string& file, const StudyOptions& o) {
   const StudyProtocol& p = *s.protocol;
   const int jobs = default_jobs(o.jobs);
   std::vector<Row> rows;
-  for (const Variant& v : s.variants) rows.push_back({&v, "not run", std::vector<double>(p.headlines.size(), NAN)});
+  for (const Variant& v : s.variants) rows.push_back({&v, "not run", std::vector<double>(p.headlines.size(), NAN), ""});
   auto folder = [&](std::size_t i) { return dir + "/variants/" + s.variants[i].folder; };
   auto finished = [&](std::size_t i, int step) {
     return step == 0 ? fs::exists(folder(i) + "/summary.json") : fs::exists(folder(i) + "/report/summary.json");

@@ -10,6 +10,7 @@ function(crushlab_test name)
 endfunction()
 
 # --- engine physics (contact kernels, impacts, restitution, friction, energy, settling) ---
+crushlab_test(test_random)
 crushlab_test(test_contact_kernels)
 crushlab_test(test_simd_kernels)
 crushlab_test(test_simulation_api)

@@ -261,7 +261,7 @@ TEST(Cli, HelpTakesOneCommandNameAndAnOptionIsGivenOnce) {
   EXPECT_EQ(run_cli("--version extra", log), 1);
   EXPECT_NE(slurp(log).find("--version takes no arguments, got 'extra'"), std::string::npos) << slurp(log);
   const std::string crush = std::string(CRUSHLAB_SOURCE_DIR) + "/tests/cases_crush/short_2mm.toml";
-  for (const std::string twice : {"crush " + crush + " --tests 1 --tests 2 --output " + (d / "o").string(),
+  for (const std::string& twice : {"crush " + crush + " --tests 1 --tests 2 --output " + (d / "o").string(),
                                   "crush " + crush + " --output " + (d / "o").string() + " --output " + (d / "p").string(),
                                   "crush " + crush + " --quiet --quiet --output " + (d / "o").string()}) {
     EXPECT_EQ(run_cli(twice, log), 1) << twice;

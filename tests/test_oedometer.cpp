@@ -32,6 +32,7 @@
 #include <vector>
 
 #include "cli_test_helpers.hpp"
+#include "oedometer/oedometer_case.hpp"
 
 namespace fs = std::filesystem;
 
@@ -261,4 +262,28 @@ TEST(Oedometer, TinySpecimenSettlesCompressesAndResumesBitIdentically) {
   EXPECT_NE(slurp(d / "log3").find("resuming tiny in the sedimentation"), std::string::npos) << slurp(d / "log3");
   EXPECT_EQ(slurp(out2 / "records.csv"), csv) << "the run resumed in its sedimentation differs from the straight run";
   fs::remove_all(d);
+}
+
+// The automatic compression step `crushlab check` estimates for a case (estimated_automatic_step:
+// one bonded grain at rest) against an independent bound: two balls on one normal spring of
+// stiffness K = k_n pi (alpha R_min)^2 oscillate at omega^2 = K (1/m_i + 1/m_j), so no stable step
+// exceeds 2 / omega for any bond of the grain, and the automatic step is 0.8 of the stability
+// bound. From below: every ball has at most a few tens of springs, each no stiffer than the
+// stiffest bond's normal and rotational springs, so the step cannot be 100x below that bound.
+TEST(OedometerCase, EstimatedAutomaticStepIsBelowEveryBondsTwoBallBound) {
+  using namespace crushlab;
+  const OedometerCase c = read_oedometer_case(kCase);
+  const GrainGeometry& g = c.grains.at(0).grain;
+  ASSERT_FALSE(g.bonds.empty());
+  double bound = 1e300;
+  for (const auto& [i, j] : g.bonds) {
+    const double ri = g.radii[i], rj = g.radii[j], r = c.bond.radius_multiplier * std::min(ri, rj);
+    const double K = c.bond.normal_stiffness * M_PI * r * r;
+    const double mi = c.material.density * 4.0 / 3.0 * M_PI * ri * ri * ri, mj = c.material.density * 4.0 / 3.0 * M_PI * rj * rj * rj;
+    bound = std::min(bound, 2.0 / std::sqrt(K * (1 / mi + 1 / mj)));
+  }
+  const double dt = estimated_automatic_step(c);
+  EXPECT_LE(dt, 0.8 * bound * (1 + 1e-12));
+  EXPECT_GT(dt, 0.01 * bound);
+  EXPECT_LE(dt, plan_oedometer_steps(c).largest_compression_step * (1 + 1e-12));
 }

@@ -1,12 +1,12 @@
 #include "bonds/bond_modifiers.hpp"
 
-#include <random>
+#include "core/random.hpp"
 
 namespace crushlab {
 
 void randomize_strength_normal(BondStore& b, double cv, std::uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> normal(0.0, 1.0);
+  Rng rng(seed);
+  NormalDraws normal;
   for (std::size_t k = 0; k < b.size(); ++k) {
     const double z = normal(rng);  // drawn for every bond, so bond k's value depends only on seed
     const double factor = std::max(0.05, 1.0 + cv * z);
@@ -16,12 +16,11 @@ void randomize_strength_normal(BondStore& b, double cv, std::uint64_t seed) {
 }
 
 long deplete(BondStore& b, double fraction, std::uint64_t seed, bool stiffness_too, std::vector<std::uint8_t>* flags) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Rng rng(seed);
   long count = 0;
   if (flags) flags->assign(b.size(), 0);
   for (std::size_t k = 0; k < b.size(); ++k) {
-    if (u(rng) >= fraction) continue;
+    if (uniform01(rng) >= fraction) continue;
     b.sigma_c[k] *= 0.01;
     b.tau_c[k] *= 0.01;
     if (stiffness_too) {
@@ -37,10 +36,9 @@ long deplete(BondStore& b, double fraction, std::uint64_t seed, bool stiffness_t
 long deplete_then_randomize(BondStore& b, double fraction, std::uint64_t seed, bool stiffness_too) {
   std::vector<std::uint8_t> depleted;
   const long n = deplete(b, fraction, seed, stiffness_too, &depleted);
-  std::mt19937_64 rng(seed ^ 0x9e3779b97f4a7c15ULL);
-  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  Rng rng(seed ^ 0x9e3779b97f4a7c15ULL);
   for (std::size_t k = 0; k < b.size(); ++k) {
-    const double x = u(rng);
+    const double x = uniform(rng, -0.5, 0.5);
     if (depleted[k]) continue;
     b.sigma_c[k] *= 1.0 + x;
     b.tau_c[k] *= 1.0 + x;

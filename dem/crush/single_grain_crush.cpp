@@ -1,4 +1,5 @@
 #include "crush/single_grain_crush.hpp"
+#include "core/random.hpp"
 
 #include <Eigen/Dense>
 
@@ -7,7 +8,6 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
-#include <random>
 #include <stdexcept>
 
 #include "analysis/fragments.hpp"
@@ -67,12 +67,11 @@ namespace {
 
 // --- 1. random rotation R0 = Rz(alpha0) Rx(beta0) about the grain's volume-weighted centroid;
 // the lowest micrograin drop_gap above the base. Returns the micrograin centres.
-std::vector<Vec3> rotate_grain(const CrushTestSpec& spec, std::mt19937_64& rng, CrushTestResult& r) {
+std::vector<Vec3> rotate_grain(const CrushTestSpec& spec, Rng& rng, CrushTestResult& r) {
   const GrainGeometry& g = spec.grain;
   const std::size_t n = g.radii.size();
-  std::uniform_real_distribution<double> angle(-M_PI, M_PI);
-  r.alpha0 = angle(rng);
-  r.beta0 = angle(rng);
+  r.alpha0 = uniform(rng, -M_PI, M_PI);
+  r.beta0 = uniform(rng, -M_PI, M_PI);
   const Eigen::Matrix3d R0 = initial_rotation(r);
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
   double vol = 0;
@@ -356,7 +355,7 @@ CrushTestResult run_crushing_test(const CrushTestSpec& spec, long index, std::ui
   r.seed = seed;
   const double n = static_cast<double>(spec.grain.radii.size());
   r.micrograins = static_cast<long>(spec.grain.radii.size());
-  std::mt19937_64 rng(seed);
+  Rng rng(seed);
   Simulation sim;
   set_up_grain_and_platens(spec, rotate_grain(spec, rng, r), seed, sim, r);
   drop_as_clump(spec, sim, r);
@@ -379,7 +378,7 @@ CrushTestResult run_crushing_test(const CrushTestSpec& spec, long index, std::ui
 void check_crushing_test_length(const CrushTestSpec& spec, std::uint64_t series_seed, const std::string& file) {
   const std::uint64_t seed = crush_test_seed(series_seed, 0);
   CrushTestResult r;
-  std::mt19937_64 rng(seed);
+  Rng rng(seed);
   Simulation sim;
   set_up_grain_and_platens(spec, rotate_grain(spec, rng, r), seed, sim, r);
   const double drop_dt = clump_time_step(spec, sim.clumps.mass[0]);

@@ -1,9 +1,9 @@
 #include "generation/macrograin_generation.hpp"
+#include "core/random.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <random>
 #include <sstream>
 
 #include "analysis/measurement_sphere.hpp"
@@ -65,14 +65,13 @@ void fill_and_grow(const GenerationSpec& g, double L, Simulation& s, GenerationR
   m.friction = 0.0;
   if (g.contact_law == NormalLaw::kLinear) m.normal_stiffness = m.shear_stiffness = g.linear_ball_stiffness();
   s.materials = {m};
-  std::mt19937_64 rng(g.seed);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Rng rng(g.seed);
   // The radii are drawn first, uniform in diameter, and then placed in turn at half size, only
   // the position being re-drawn when a ball would overlap: drawing the radius again with the
   // position would reject large balls more often than small ones and bias the distribution
   // towards small balls (about -5% of the mean volume in a 2 mm grain's box).
   std::vector<double> final_radius(n_balls);
-  for (double& r : final_radius) r = 0.5 * (g.d_min + (g.d_max - g.d_min) * u(rng));
+  for (double& r : final_radius) r = 0.5 * (g.d_min + (g.d_max - g.d_min) * uniform01(rng));
   {
     const double cell = g.d_max;  // >= 2 x the largest half-size radius
     const long nc = std::max(1L, static_cast<long>(L / cell));
@@ -85,7 +84,7 @@ void fill_and_grow(const GenerationSpec& g, double L, Simulation& s, GenerationR
         if (tries > max_tries)
           throw std::runtime_error("macrograin generation: cannot place micrograin " + std::to_string(i) + " of " +
                                    std::to_string(n_balls) + " at half size (void_ratio too small for the box?)");
-        const Vec3 x{h + (L - 2 * h) * u(rng), h + (L - 2 * h) * u(rng), h + (L - 2 * h) * u(rng)};
+        const Vec3 x{h + (L - 2 * h) * uniform01(rng), h + (L - 2 * h) * uniform01(rng), h + (L - 2 * h) * uniform01(rng)};
         const long cx = cidx(x, 0), cy = cidx(x, 1), cz = cidx(x, 2);
         bool ok = true;
         for (long z = std::max(0L, cz - 1); ok && z <= std::min(nc - 1, cz + 1); ++z)

@@ -170,29 +170,18 @@ double largest_automatic_step(const Material& m, double r_min) {
 //    below the loading steps (at the largest step the run can take) and the load steps.
 void check_run_length(const OedometerCase& c) {
   const auto g = short_number;
-  double v_solid = 0, r_min = 1e300, dt_stable = 1e300;
-  auto kind = [&](const GrainGeometry& grain, long count) {
-    double M = 0, r_max = 0;
-    for (double r : grain.radii) {
-      M += c.material.density * 4.0 / 3.0 * M_PI * r * r * r;
-      r_max = std::max(r_max, r);
-      r_min = std::min(r_min, r);
-    }
-    v_solid += count * M / c.material.density;
-    dt_stable = std::min(dt_stable, clump_time_step(c.material, M, r_max, c.gravity, 1.0));
-  };
-  for (const OedometerGrainKind& k : c.grains) kind(k.grain, k.count);
-  if (c.top_up_count > 0) kind(c.top_up_grain, c.top_up_count);
+  const OedometerStepPlan plan = plan_oedometer_steps(c);
+  const double dt_stable = plan.stable_sedimentation_step;
   const std::string& f = c.file;
   if (c.sedimentation_time_step > dt_stable)
     throw CaseError(f + ": sedimentation.time_step = " + g(c.sedimentation_time_step) + " s exceeds the stable step " +
                     g(dt_stable) + " s of the grains as rigid clumps on Hertzian contacts (\"auto\" takes half of it): lower it " +
                     "or use time_step = \"auto\"");
-  const double dt_sed = c.sedimentation_time_step > 0 ? c.sedimentation_time_step : 0.5 * dt_stable;
+  const double dt_sed = plan.sedimentation_step;
   check_run_steps(f, "sedimentation.max_time = " + g(c.sedimentation_max_time) + " s", c.sedimentation_max_time / dt_sed,
                   dt_sed, "", "max_time <= " + g(kMaxRunSteps * dt_sed) + " s");
   const bool fixed = c.time_step > 0;
-  const double dt = fixed ? c.time_step : largest_automatic_step(c.material, r_min);
+  const double dt = plan.largest_compression_step;
   const std::string dt_what = fixed ? "(compression.time_step)" : "(the largest automatic compression.time_step)";
   if (fixed) {
     check_at_least_one_step(f, "compression.loading_time", c.loading_time, dt, "compression.time_step");
@@ -202,7 +191,7 @@ void check_run_length(const OedometerCase& c) {
                   dt_what + " per load step", "loading_time <= " + g(kMaxRunSteps * dt) + " s");
   check_run_steps(f, "compression.rest_time = " + g(c.rest_time) + " s", c.rest_time / dt, dt, dt_what + " per load step",
                   "rest_time <= " + g(kMaxRunSteps * dt) + " s");
-  const double travel = (1 - c.final_height_ratio) * v_solid / (c.side * c.side);
+  const double travel = (1 - c.final_height_ratio) * plan.solid_height;
   check_run_steps(f, "compression.platen_velocity = " + g(c.platen_velocity) + " m/s", travel / (c.platen_velocity * dt), dt,
                   dt_what + " to travel at least (1 - final_height_ratio) x the solid height = " + g(travel) + " m",
                   "platen_velocity >= " + g(travel / (kMaxRunSteps * dt)) + " m/s");
@@ -216,6 +205,47 @@ void check_run_length(const OedometerCase& c) {
 }
 
 }  // namespace
+
+OedometerStepPlan plan_oedometer_steps(const OedometerCase& c) {
+  OedometerStepPlan plan;
+  double v_solid = 0, r_min = 1e300, dt_stable = 1e300;
+  auto kind = [&](const GrainGeometry& grain, long count) {
+    double M = 0, r_max = 0;
+    for (double r : grain.radii) {
+      M += c.material.density * 4.0 / 3.0 * M_PI * r * r * r;
+      r_max = std::max(r_max, r);
+      r_min = std::min(r_min, r);
+    }
+    v_solid += count * M / c.material.density;
+    dt_stable = std::min(dt_stable, clump_time_step(c.material, M, r_max, c.gravity, 1.0));
+  };
+  for (const OedometerGrainKind& k : c.grains) kind(k.grain, k.count);
+  if (c.top_up_count > 0) kind(c.top_up_grain, c.top_up_count);
+  plan.stable_sedimentation_step = dt_stable;
+  plan.sedimentation_step = c.sedimentation_time_step > 0 ? c.sedimentation_time_step : 0.5 * dt_stable;
+  plan.largest_compression_step = c.time_step > 0 ? c.time_step : largest_automatic_step(c.material, r_min);
+  plan.solid_height = v_solid / (c.side * c.side);
+  return plan;
+}
+
+double estimated_automatic_step(const OedometerCase& c) {
+  double dt = 1e300;
+  auto kind = [&](const GrainGeometry& g) {
+    Simulation one;
+    one.materials = {c.material};
+    for (std::size_t i = 0; i < g.radii.size(); ++i) one.particles.add_sphere(g.centres[i], g.radii[i], c.material.density, 0);
+    BondStore bonds;
+    for (const auto& [i, j] : g.bonds) bonds.add(one.particles, i, j, c.bond);
+    one.bonds.append(bonds, 0);
+    one.set_time_step(1.0, "provisional: the cost estimate initializes one grain");
+    one.initialize();
+    apply_time_step_policy(one, TimeStepPolicy{}, "compression.time_step");
+    dt = std::min(dt, one.time_step());
+  };
+  for (const OedometerGrainKind& k : c.grains) kind(k.grain);
+  if (c.top_up_count > 0) kind(c.top_up_grain);
+  return dt;
+}
 
 OedometerCase read_oedometer_case(const std::string& path, const CaseOverrides& overrides) {
   OedometerCase c;

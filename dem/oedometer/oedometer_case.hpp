@@ -74,4 +74,18 @@ struct OedometerCase {
 OedometerCase read_oedometer_case(const std::string& path, const CaseOverrides& overrides = {});  // overrides: io/case_override.hpp
 const KeySchema& oedometer_case_keys();
 
+// What a case implies before anything runs (the checks of its run length, `crushlab check`'s cost):
+// the sedimentation step (the fixed one, or half the grains' stable step as rigid clumps), the
+// largest compression step (the fixed one, or the automatic step's upper bound from the smallest
+// micrograin) and the solid height V_s / A of all the grains.
+struct OedometerStepPlan {
+  double stable_sedimentation_step = 0, sedimentation_step = 0, largest_compression_step = 0, solid_height = 0;
+};
+OedometerStepPlan plan_oedometer_steps(const OedometerCase& c);
+
+// The automatic compression step at the start of compression, estimated on one bonded grain of
+// each kind at rest by the engine's policy (the bonds set it; the run re-estimates it every 1000
+// steps as the contacts stiffen, so the run's own step can be smaller).
+double estimated_automatic_step(const OedometerCase& c);
+
 }  // namespace crushlab

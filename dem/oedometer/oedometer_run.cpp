@@ -1,4 +1,5 @@
 #include "oedometer/oedometer_run.hpp"
+#include "core/random.hpp"
 #include "setup/provenance.hpp"
 
 #include <omp.h>
@@ -11,7 +12,6 @@
 #include <filesystem>
 #include <fstream>
 #include <numeric>
-#include <random>
 #include <set>
 #include <sstream>
 
@@ -86,9 +86,8 @@ double extent(const GrainGeometry& g) {
 }
 
 // Uniformly distributed rotation (Shoemake 1992, "Uniform random rotations").
-Quaternion uniform_rotation(std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  const double u1 = u(rng), u2 = u(rng), u3 = u(rng);
+Quaternion uniform_rotation(Rng& rng) {
+  const double u1 = uniform01(rng), u2 = uniform01(rng), u3 = uniform01(rng);
   const double a = std::sqrt(1 - u1), b = std::sqrt(u1);
   return Quaternion{b * std::cos(2 * M_PI * u3), a * std::sin(2 * M_PI * u2), a * std::cos(2 * M_PI * u2),
                     b * std::sin(2 * M_PI * u3)}
@@ -125,14 +124,14 @@ void add_walls(const OedometerCase& c, Simulation& sim, double top_z) {
 }
 
 // --- step 1: the cell grid -------------------------------------------------------------------
-void place_grains_in_cell_grid(const OedometerCase& c, State& s, std::mt19937_64& rng) {
+void place_grains_in_cell_grid(const OedometerCase& c, State& s, Rng& rng) {
   double cell = 0;
   for (const auto& k : c.grains) cell = std::max(cell, 2 * extent(k.grain));
   cell *= 1.0 + 1e-6;  // no two grains touch
   const long per_row = std::max(1L, static_cast<long>(std::floor(c.side / cell)));
   std::vector<std::uint16_t> kinds;
   for (std::size_t k = 0; k < c.grains.size(); ++k) kinds.insert(kinds.end(), c.grains[k].count, static_cast<std::uint16_t>(k));
-  std::shuffle(kinds.begin(), kinds.end(), rng);
+  shuffle(kinds, rng);
   const double margin = 0.5 * (c.side - per_row * cell);  // the grid centred on the base
   const long per_layer = per_row * per_row;
   // said before the placement (a tall column of many grains takes a while to place)
@@ -270,7 +269,7 @@ void sediment(const OedometerCase& c, State& s, const std::string& ck, const Oed
 // --- step 3 (optional): more grains at the lowest free places, then settled again ---------------
 void add_top_up_grains(const OedometerCase& c, State& s) {
   Simulation& sim = s.sim;
-  std::mt19937_64 rng;
+  Rng rng;
   std::istringstream(s.rng_state) >> rng;
   const double R = extent(c.top_up_grain);
   // candidate columns on a grid of spacing R/2; the height at which a sphere of radius R first
@@ -675,7 +674,7 @@ std::string run_oedometer(const OedometerCase& c, const OedometerOptions& o) {
   } else {
     create_checkpoint_folder(ck, c.text);
     std::printf("oedometer %s: box %.3g mm, %d thread(s)\n", c.name.c_str(), c.side * 1e3, threads);
-    std::mt19937_64 rng(c.seed);
+    Rng rng(c.seed);
     place_grains_in_cell_grid(c, s, rng);
     std::ostringstream r;
     r << rng;

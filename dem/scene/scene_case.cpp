@@ -1,4 +1,5 @@
 #include "scene/scene_case.hpp"
+#include "core/random.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +7,6 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <random>
 #include <sstream>
 #include <utility>
 
@@ -161,7 +161,7 @@ const Keys<Wall>& wall_keys() {
 }
 
 // Random sequential addition of non-overlapping spheres in a box (reproducible from the seed).
-void fill_box(CheckedTable& t, SceneCase& c, std::uint16_t mat, std::mt19937_64& rng) {
+void fill_box(CheckedTable& t, SceneCase& c, std::uint16_t mat, Rng& rng) {
   FillSpec f;
   read_keys(t, particle_fill_keys(), f);
   t.finish();
@@ -181,7 +181,6 @@ void fill_box(CheckedTable& t, SceneCase& c, std::uint16_t mat, std::mt19937_64&
     t.fail("count", b);
   }
   check_memory_estimate(t.file() + ": " + t.key_path("count"), double(count + c.sim.particles.size()), kBytesPerParticle, "particles");
-  std::uniform_real_distribution<double> u(0.0, 1.0);
   // grid for the overlap check: cells of at least 2 rmax, and not many more cells than spheres
   const double volume = (hi.x - lo.x) * (hi.y - lo.y) * (hi.z - lo.z);
   const double cell = std::max(2 * rmax, std::cbrt(volume / count));
@@ -194,13 +193,13 @@ void fill_box(CheckedTable& t, SceneCase& c, std::uint16_t mat, std::mt19937_64&
   const double rho = c.sim.materials[mat].density;
   // the radius is drawn once per sphere (re-drawing it with every rejected position would favour
   // small spheres); only the position is re-drawn
-  double r = rmin + (rmax - rmin) * u(rng);
+  double r = rmin + (rmax - rmin) * uniform01(rng);
   while (placed < count) {
     if (++tries > max_tries)
       t.fail("count", "could place only " + std::to_string(placed) + " of " + std::to_string(count) +
                           " spheres without overlap: enlarge the box or lower the count");
-    const Vec3 x{lo.x + r + (hi.x - lo.x - 2 * r) * u(rng), lo.y + r + (hi.y - lo.y - 2 * r) * u(rng),
-                 lo.z + r + (hi.z - lo.z - 2 * r) * u(rng)};
+    const Vec3 x{lo.x + r + (hi.x - lo.x - 2 * r) * uniform01(rng), lo.y + r + (hi.y - lo.y - 2 * r) * uniform01(rng),
+                 lo.z + r + (hi.z - lo.z - 2 * r) * uniform01(rng)};
     const long cx = static_cast<long>((x.x - lo.x) / cell), cy = static_cast<long>((x.y - lo.y) / cell),
                cz = static_cast<long>((x.z - lo.z) / cell);
     bool ok = true;
@@ -213,7 +212,7 @@ void fill_box(CheckedTable& t, SceneCase& c, std::uint16_t mat, std::mt19937_64&
     grid[idx(cx, cy, cz)].push_back({x, r});
     c.sim.particles.add_sphere(x, r, rho, mat, v);
     ++placed;
-    r = rmin + (rmax - rmin) * u(rng);
+    r = rmin + (rmax - rmin) * uniform01(rng);
   }
 }
 
@@ -377,7 +376,7 @@ auto read_named_file(CheckedTable& t, const std::string& file, Read read) -> dec
 
 // Particles: [[particle]], [[particle_file]], [[particle_fill]], [[grain]], in this order.
 void read_particles(CheckedTable& top, SceneCase& c, const std::map<std::string, int>& mats, const std::string& path) {
-  std::mt19937_64 rng(static_cast<std::uint64_t>(c.seed));
+  Rng rng(static_cast<std::uint64_t>(c.seed));
   for (CheckedTable& pt : top.array_of_tables("particle")) {
     const std::uint16_t mat = material_index(pt, mats);
     ParticleSpec p;
