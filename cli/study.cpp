@@ -1,4 +1,5 @@
 #include "study.hpp"
+#include "setup/shared_keys.hpp"
 
 #include <signal.h>
 #include <sys/prctl.h>
@@ -48,7 +49,7 @@ std::vector<const StudyProtocol*> study_protocols() {
 const KeySchema& study_keys() {
   static const KeySchema schema = [] {
     std::vector<KeyDoc> keys = {
-        {"name", "string", "file stem", "", "study name; default output folder results/studies/<name>"},
+        {"name", "string", "file stem", kFolderNameRule, "study name; default output folder results/studies/<name>"},
         {"base", "string", "required", "a crush or oedometer case", "the base case (relative to the study file)"},
         {"protocol", "string", "the base's kind", "\"crush\", \"oedometer\"", "the kind of case the base must be"},
         {"output", "string", "results/studies/<name>", "not empty", "study folder (relative to the current folder; --output overrides)"},
@@ -212,6 +213,7 @@ Study read_study(const std::string& file, const std::string& output_option) {
   if (!is_study_table(root)) throw CaseError(file + ": not a study file (a study names its base case: base = \"<case.toml>\")");
   CheckedTable top(root, file, "", &study_keys());
   s.name = top.string("name", fs::path(file).stem().string());
+  check_folder_name(top, "name", s.name);
   fs::path base = top.string("base");
   if (base.is_relative()) base = fs::path(file).parent_path() / base;
   s.base = base.lexically_normal().string();

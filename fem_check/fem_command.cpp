@@ -492,28 +492,37 @@ int run_fem_command(const std::vector<std::string>& args) {
     } else if (args[i] == "--output") {
       if (i + 1 >= args.size()) { if (root) usage(std::cerr); return 1; }
       output = args[++i];
-      if (output.empty()) { if (root) std::cerr << "crushlab fem: --output needs a non-empty path\n"; return 1; }
+      if (output.empty()) { if (root) std::cerr << "error: --output needs a non-empty path\n"; return 1; }
     } else if (args[i] == "-h" || args[i] == "--help") {
       if (root) usage(std::cout);
       return 0;
     } else if (!args[i].empty() && args[i][0] == '-') {
-      if (root) { std::cerr << "crushlab fem: unknown option " << args[i] << "\n"; usage(std::cerr); }
+      if (root) { std::cerr << "error: unknown option " << args[i] << "\n"; usage(std::cerr); }
       return 1;
     } else if (case_file.empty()) {
       case_file = args[i];
     } else {
-      if (root) usage(std::cerr);
+      if (root) {
+        std::cerr << "error: crushlab fem takes one case file, got '" << args[i] << "' after '" << case_file << "'\n";
+        usage(std::cerr);
+      }
       return 1;
     }
   }
-  if (case_file.empty()) { if (root) usage(std::cerr); return 1; }
+  if (case_file.empty()) {
+    if (root) {
+      std::cerr << "error: crushlab fem needs a case file\n";
+      usage(std::cerr);
+    }
+    return 1;
+  }
 
   Case c;
   try {
     if (!fs::exists(case_file)) throw CaseError(case_file + ": no such file");
     c = read_case(case_file, overrides);
   } catch (const CaseError& e) {
-    if (root) std::cerr << e.what() << "\n";
+    if (root) std::cerr << "error: " << e.what() << "\n";
     return 1;
   }
   if (check_only) {
@@ -525,7 +534,7 @@ int run_fem_command(const std::vector<std::string>& args) {
     check_results_folder(c.output_directory, overwrite);
     check_output_location(c.output_directory, "results folder");
   } catch (const CaseError& e) {
-    if (root) std::cerr << "crushlab fem: " << e.what() << "\n";
+    if (root) std::cerr << "error: " << e.what() << "\n";
     return 1;
   }
 
@@ -572,7 +581,7 @@ int run_fem_command(const std::vector<std::string>& args) {
       staged = std::make_unique<StagedFolder>(c.output_directory, overwrite);
       tmp_name = staged->path();
     } catch (const std::exception& e) {
-      std::cerr << "crushlab fem: cannot create the results folder " << c.output_directory << ": " << e.what() << "\n";
+      std::cerr << "error: cannot create the results folder " << c.output_directory << ": " << e.what() << "\n";
       ok = 0;
     }
   }
@@ -619,7 +628,7 @@ int run_fem_command(const std::vector<std::string>& args) {
       write_run(j, run, r, ref);
     }
   } catch (const std::exception& e) {
-    if (root) std::cerr << "crushlab fem: " << case_file << ": " << e.what() << "\n";
+    if (root) std::cerr << "error: " << case_file << ": " << e.what() << "\n";
     return 1;  // the staged folder removes itself
   }
   j.end_array().end_object();
@@ -632,7 +641,7 @@ int run_fem_command(const std::vector<std::string>& args) {
       staged->commit();
       std::cout << "results in " << c.output_directory << "/summary.json" << std::endl;
     } catch (const std::exception& e) {
-      std::cerr << "crushlab fem: cannot write the results to " << c.output_directory << ": " << e.what() << "\n";
+      std::cerr << "error: cannot write the results to " << c.output_directory << ": " << e.what() << "\n";
       ok = 0;
     }
   }

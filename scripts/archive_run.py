@@ -10,9 +10,14 @@ Usage: /usr/bin/python3 scripts/archive_run.py <results or study folder> <destin
   re-pack with gzip made the 2 mm series' files larger, their datasets being small);
 - The case text as run (the `crushlab_case` attribute of results.h5, overrides applied) is written
   beside it as case.toml, so that the provenance is readable without HDF5.
+- An oedometer folder's snapshots/ (one per load step, ~14 MB for 1720 micrograins, 164 MB for
+  the dense specimen) keeps the snapshots that `crushlab oedometer-report` reads for its tables:
+  load step 0, the analysis points of its report (report/summary.json) and the last load step, so
+  the report's points, force histograms and grain size distributions can be recomputed from the
+  repository (its displacement field then has only those steps).
 Refuses to write into an existing destination (nothing is overwritten).
 """
-import os, shutil, sys
+import json, os, re, shutil, sys
 
 import h5py
 
@@ -25,12 +30,32 @@ def case_text(h5):
     return None if c is None else (c.decode() if isinstance(c, bytes) else str(c))
 
 
+def kept_snapshots(folder):
+    """The load steps whose snapshots an oedometer folder keeps (None: keep all, no report)."""
+    report = os.path.join(folder, 'report', 'summary.json')
+    if not os.path.exists(report):
+        return None
+    with open(report) as f:
+        points = json.load(f)['points']
+    steps = [int(re.match(r'step_(\d+)\.h5$', e).group(1)) for e in os.listdir(os.path.join(folder, 'snapshots'))
+             if re.match(r'step_\d+\.h5$', e)]
+    return {0, max(steps)} | {int(p['load_step']) for p in points}
+
+
 def archive(src, dst):
     os.makedirs(dst)
     for e in sorted(os.listdir(src)):
         p = os.path.join(src, e)
         if os.path.isdir(p):
             if e.endswith('.checkpoint'):
+                continue
+            if e == 'snapshots' and os.path.exists(os.path.join(src, 'records.h5')):
+                keep = kept_snapshots(src)
+                os.makedirs(os.path.join(dst, e))
+                for f in sorted(os.listdir(p)):
+                    m = re.match(r'step_(\d+)\.h5$', f)
+                    if m and (keep is None or int(m.group(1)) in keep):
+                        shutil.copy2(os.path.join(p, f), os.path.join(dst, e, f))
                 continue
             archive(p, os.path.join(dst, e))
         elif e.endswith('.h5'):

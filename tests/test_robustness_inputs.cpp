@@ -124,6 +124,11 @@ TEST(Robustness, HostileInputsBehindCaseFilesAreRefusedByCheck) {
       {"fem_refine", "cases", with("cases/fem_sphere_diametral.toml", "global_refinements = 1", "global_refinements = 6"),
        "unknowns (estimated) need about"},
       {"fem_thick", "cases", with("cases/fem_sphere_diametral.toml", "[grain]", "[grain]\nthickness = 1e-3"), "only for grain.dimension = 2"},
+      // a name is the default results folder: one path component (it was results/../escape, results/studies/)
+      {"dotdot_name", "cases/crush", with("cases/crush/crush_2mm_reference.toml", "name = \"crush_2mm_reference\"", "name = \"../escape\""),
+       "name: '../escape' is not a folder name"},
+      {"empty_study_name", "cases/studies", with("cases/studies/bond_strength_2mm.toml", "name = \"bond_strength_2mm\"", "name = \"\""),
+       "name: '' is not a folder name"},
   };
   for (const Bad& b : bad) {
     const fs::path f = fs::path(kSrc) / b.dir / ("hostile_probe_" + std::string(b.name) + "_" + std::to_string(::getpid()) + ".toml");
