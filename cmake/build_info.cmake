@@ -5,8 +5,15 @@ find_program(GIT git)
 set(describe "unknown")
 set(commit "unknown")
 if(GIT)
-  execute_process(COMMAND ${GIT} -C ${ROOT} describe --always --dirty --abbrev=12
+  execute_process(COMMAND ${GIT} -C ${ROOT} describe --always --abbrev=12
                   OUTPUT_VARIABLE describe OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE r1)
+  # "-dirty": a tracked file differs from the commit, not counting runs/ (checkpoints that a running
+  # campaign rewrites) and docs/ (committed results and pages): neither is compiled.
+  execute_process(COMMAND ${GIT} -C ${ROOT} status --porcelain --untracked-files=no -- . ":(exclude)runs" ":(exclude)docs"
+                  OUTPUT_VARIABLE changed OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  if(r1 EQUAL 0 AND NOT changed STREQUAL "")
+    set(describe "${describe}-dirty")
+  endif()
   execute_process(COMMAND ${GIT} -C ${ROOT} rev-parse HEAD
                   OUTPUT_VARIABLE commit OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE r2)
   if(NOT r1 EQUAL 0)
