@@ -19,6 +19,7 @@
 
 #include "commands.hpp"
 #include "crush/crush_case.hpp"
+#include "crush/single_grain_crush.hpp"
 #include "io/case_error.hpp"
 #include "io/checked_table.hpp"
 #include "io/json_reader.hpp"
@@ -371,8 +372,8 @@ std::string file_text(const std::string& path) {
 // provenance are slower per particle-step), the same number of micrograins (grain files were
 // regenerated under the same names), the same case text as run (its case.toml; a case file edited
 // since — e.g. its time step — makes the old run's steps per simulated second wrong), then the
-// nearest grain diameter. Stiffness and time-step changes of the variant itself are not taken into
-// account.
+// nearest grain diameter; scaled by the ratio of the two compression steps at release
+// (release_time_step: a stiffer variant takes smaller steps).
 Cost crush_cost(const CrushCase& c, const std::string& root) {
   Cost k;
   const std::string case_text = file_text(c.file);
@@ -391,7 +392,10 @@ Cost crush_cost(const CrushCase& c, const std::string& root) {
       const double t_ref = ref.test.max_strain * ref.test.grain_diameter / ref.test.platen_velocity;
       const double per = member(perf, "particle_steps") / (member(s, "tests") * member(s, "micrograins") * t_ref);
       const double t = c.test.max_strain * c.test.grain_diameter / c.test.platen_velocity;
-      k.particle_steps = per * double(c.tests) * double(c.test.grain.centres.size()) * t;
+      // steps per simulated second follow the compression step at release (stiffer bonds, a
+      // smaller step: the stiffness x4 variant costs ~2x)
+      const double steps = release_time_step(ref.test, ref.seed, ref.file) / release_time_step(c.test, c.seed, c.file);
+      k.particle_steps = per * steps * double(c.tests) * double(c.test.grain.centres.size()) * t;
       k.rate = member(perf, "particle_steps_per_s") / std::max(1.0, member(perf, "workers"));
       k.from = dir;
       best = d;

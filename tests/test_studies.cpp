@@ -398,3 +398,31 @@ TEST(Study, DocsShowTheStudyKeys) {
   EXPECT_EQ(blocks, 5);
   fs::remove_all(d);
 }
+
+// crushlab check's cost follows the time step a variant will take. The automatic step is 2 / omega
+// with omega^2 bounded by the bond springs b plus the contact and platen springs c (per mass):
+// bonds x4 give 4b + c <= 4(b + c), so at most twice the cost, and at least the cost of the
+// reference; bonds x0.25 give b/4 + c >= (b + c)/4, so at least half the cost and at most the
+// reference's. The 2 mm grain's bonds dominate its bound, so x4 is near 2 (within 10 %).
+TEST(Study, CheckCostFollowsTheVariantsTimeStep) {
+  const fs::path d = scratch("cost");
+  fs::create_directories(d);
+  const fs::path study = d / "cost.toml";
+  std::ofstream(study) << "base = \"" << kSrc << "/cases/crush/crush_2mm_reference.toml\"\n"
+                       << "[[variant]]\nlabel = \"reference\"\n"
+                       << "[[variant]]\nlabel = \"stiff\"\nset = { \"bond_variation.stiffness_scale\" = 4.0 }\n"
+                       << "[[variant]]\nlabel = \"soft\"\nset = { \"bond_variation.stiffness_scale\" = 0.25 }\n";
+  ASSERT_EQ(run_crushlab("check " + study.string() + " --jobs 1", d / "log"), 0) << slurp(d / "log");
+  const std::string log = slurp(d / "log");
+  auto cost = [&](const std::string& label) {
+    const std::size_t at = log.find("  " + label + " ");
+    EXPECT_NE(at, std::string::npos) << log;
+    return at == std::string::npos ? NAN : std::stod(log.substr(log.find_first_not_of(' ', at + 2 + label.size())));
+  };
+  const double ref = cost("reference"), stiff = cost("stiff"), soft = cost("soft");
+  EXPECT_LE(stiff / ref, 2.0 * (1 + 1e-9)) << log;
+  EXPECT_GE(stiff / ref, 1.8) << log;
+  EXPECT_GE(soft / ref, 0.5 * (1 - 1e-9)) << log;
+  EXPECT_LT(soft / ref, 1.0) << log;
+  fs::remove_all(d);
+}

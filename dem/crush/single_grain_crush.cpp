@@ -375,17 +375,15 @@ CrushTestResult run_crushing_test(const CrushTestSpec& spec, long index, std::ui
 // platens moving). Either above kMaxSteps (1e9: ~3 h of a 365-micrograin grain at 1e8
 // particle-steps/s) is refused naming the keys; a fixed step above the critical estimate is
 // refused as the test itself would refuse it.
-void check_crushing_test_length(const CrushTestSpec& spec, std::uint64_t series_seed, const std::string& file) {
+double release_time_step(const CrushTestSpec& spec, std::uint64_t series_seed, const std::string& file, double* drop_dt) {
   const std::uint64_t seed = crush_test_seed(series_seed, 0);
   CrushTestResult r;
   Rng rng(seed);
   Simulation sim;
   set_up_grain_and_platens(spec, rotate_grain(spec, rng, r), seed, sim, r);
-  const double drop_dt = clump_time_step(spec, sim.clumps.mass[0]);
-  const auto g = short_number;
-  check_run_steps(file, "[drop] max_time = " + g(spec.drop_max_time) + " s", spec.drop_max_time / drop_dt, drop_dt,
-                  "of the clump", "max_time <= " + g(kMaxRunSteps * drop_dt) + " s");
-  sim.set_time_step(drop_dt, "drop: the clump's Hertz estimate");
+  const double dt_drop = clump_time_step(spec, sim.clumps.mass[0]);
+  if (drop_dt) *drop_dt = dt_drop;
+  sim.set_time_step(dt_drop, "drop: the clump's Hertz estimate");
   sim.initialize();
   place_platens(spec, sim);
   try {
@@ -393,7 +391,15 @@ void check_crushing_test_length(const CrushTestSpec& spec, std::uint64_t series_
   } catch (const TimeStepError& e) {
     throw CaseError(file + ": [compression] " + e.what());
   }
-  const double dt = sim.time_step();
+  return sim.time_step();
+}
+
+void check_crushing_test_length(const CrushTestSpec& spec, std::uint64_t series_seed, const std::string& file) {
+  const auto g = short_number;
+  double drop_dt = 0;
+  const double dt = release_time_step(spec, series_seed, file, &drop_dt);
+  check_run_steps(file, "[drop] max_time = " + g(spec.drop_max_time) + " s", spec.drop_max_time / drop_dt, drop_dt,
+                  "of the clump", "max_time <= " + g(kMaxRunSteps * drop_dt) + " s");
   const double travel = spec.max_strain * spec.grain_diameter;
   check_run_steps(file, "[compression] platen_velocity = " + g(spec.platen_velocity) + " m/s",
                   travel / (spec.platen_velocity * dt), dt, "(compression.time_step) to max_strain x D = " + g(travel) + " m",
