@@ -323,7 +323,7 @@ TEST(Bridge, FullDiskIsExitOneAndLeavesNoEmptyCheckpoint) {
     const std::string block(4096, 'x');
     while (ballast.write(block.data(), block.size())) {}
   }
-  for (const std::string cmd : {"run " + (d / "scene.toml").string(), "bridge " + (d / "bridge.toml").string()}) {
+  for (const std::string& cmd : {"run " + (d / "scene.toml").string(), "bridge " + (d / "bridge.toml").string()}) {
     const int rc = run(cmd + " --output " + (d / "disk" / "out").string() + " --quiet", d / "log1");
     EXPECT_EQ(rc, 1) << cmd << ": " << slurp(d / "log1");
     EXPECT_FALSE(fs::exists(d / "disk" / "out.checkpoint")) << cmd << ": a checkpoint without its case is left";
