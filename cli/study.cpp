@@ -352,7 +352,7 @@ std::vector<std::pair<std::string, JsonValue>> committed_runs(const std::string&
   return out;
 }
 
-std::string same_file(const std::string& root, const std::string& a) {
+std::string canonical_path(const std::string& root, const std::string& a) {
   std::error_code ec;
   const fs::path p = fs::path(a).is_relative() ? fs::path(root) / a : fs::path(a);
   return fs::weakly_canonical(p, ec).string();
@@ -387,7 +387,7 @@ Cost crush_cost(const CrushCase& c, const std::string& root) {
                                   std::fabs(member(s, "grain_diameter_m") - c.test.grain_diameter)};
     if (!(d < best)) continue;
     try {
-      const CrushCase ref = read_crush_case(root + "/" + s["case_file"].str());
+      const CrushCase ref = read_crush_case(canonical_path(root, s["case_file"].str()));
       const JsonValue& perf = s["performance"];
       const double t_ref = ref.test.max_strain * ref.test.grain_diameter / ref.test.platen_velocity;
       const double per = member(perf, "particle_steps") / (member(s, "tests") * member(s, "micrograins") * t_ref);
@@ -416,18 +416,20 @@ Cost oedometer_cost(const OedometerCase& c, const std::string& root) {
   Cost k;
   double micro = 0;
   for (const OedometerGrainKind& g : c.grains) micro += double(g.count) * double(g.grain.centres.size());
+  micro += double(c.top_up_count) * double(c.top_up_grain.centres.size());
   for (const auto& [dir, s] : committed_runs(root, "docs/oedometer_runs")) {
     if (!s.has("performance") || !s.has("case_file") || !s.has("h0_m") || !s.has("sedimentation")) continue;
-    const bool same = same_file(root, s["case_file"].str()) == same_file("", c.file);
+    const bool same = canonical_path(root, s["case_file"].str()) == canonical_path("", c.file);
     if (!k.from.empty() && !same) continue;
     double bulk = NAN;  // h0 / solid height of the committed run
     try {
-      bulk = member(s, "h0_m") / plan_oedometer_steps(read_oedometer_case(root + "/" + s["case_file"].str())).solid_height;
+      bulk = member(s, "h0_m") / plan_oedometer_steps(read_oedometer_case(canonical_path(root, s["case_file"].str()))).solid_height;
     } catch (const CaseError&) {
       continue;
     }
     const OedometerStepPlan plan = plan_oedometer_steps(c);
     const double dt = c.time_step > 0 ? c.time_step : estimated_automatic_step(c);
+    if (!(dt > 0 && std::isfinite(dt)) || !(bulk > 0 && std::isfinite(bulk))) continue;
     const double travel = (1 - c.final_height_ratio) * bulk * plan.solid_height;
     const double load_steps = std::min(double(c.max_load_steps), std::ceil(travel / (c.platen_velocity * c.loading_time)));
     const double settle = std::min(c.sedimentation_max_time, member(s["sedimentation"], "time_s"));
@@ -676,13 +678,18 @@ void check_study(const std::string& file, const std::string& self, int jobs) {
   const std::vector<Cost> costs = validate(s, repo_root(self));
   std::printf("%s: valid study %s — %zu %s variants of %s, output %s\n", file.c_str(), s.name.c_str(), s.variants.size(),
               s.protocol->name.c_str(), s.base.c_str(), s.output.c_str());
+  const int n = std::max(1, std::min(default_jobs(jobs), static_cast<int>(s.variants.size())));
   double total_h = 0;
+  std::vector<double> free_at(n, 0.0);  // the queue as the study runs it: the next variant on the first free job
   bool all = true;
   for (std::size_t i = 0; i < s.variants.size(); ++i) {
     const Cost& k = costs[i];
     const double h = k.particle_steps / k.rate / 3600;
     all = all && std::isfinite(h);
-    if (std::isfinite(h)) total_h += h;
+    if (std::isfinite(h)) {
+      total_h += h;
+      *std::min_element(free_at.begin(), free_at.end()) += h;
+    }
     if (!std::isfinite(h)) {  // no committed run of the protocol found beside this binary
       std::printf("  %-40s cost not estimated (no committed run to scale)\n", s.variants[i].label.c_str());
       continue;
@@ -690,9 +697,9 @@ void check_study(const std::string& file, const std::string& self, int jobs) {
     std::printf("  %-40s %.3g particle-steps, %s on one thread (scaled from %s)\n", s.variants[i].label.c_str(),
                 k.particle_steps, format_duration(h * 3600).c_str(), k.from.c_str());
   }
-  const int n = default_jobs(jobs);
+  const double wall_h = *std::max_element(free_at.begin(), free_at.end());
   std::printf("  total %s of one-thread runs%s: about %s with %d at a time\n", format_duration(total_h * 3600).c_str(),
-              all ? "" : " (without the variants not estimated)", format_duration(total_h * 3600 / n).c_str(), n);
+              all ? "" : " (without the variants not estimated)", format_duration(wall_h * 3600).c_str(), n);
 }
 
 // The study folder, checked and made ready: ours (its study.toml is this study's text: --resume),

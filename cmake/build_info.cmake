@@ -7,11 +7,15 @@ set(commit "unknown")
 if(GIT)
   execute_process(COMMAND ${GIT} -C ${ROOT} describe --always --abbrev=12
                   OUTPUT_VARIABLE describe OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE r1)
-  # "-dirty": a tracked file differs from the commit, not counting runs/ (checkpoints that a running
-  # campaign rewrites) and docs/ (committed results and pages): neither is compiled.
-  execute_process(COMMAND ${GIT} -C ${ROOT} status --porcelain --untracked-files=no -- . ":(exclude)runs" ":(exclude)docs"
-                  OUTPUT_VARIABLE changed OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-  if(r1 EQUAL 0 AND NOT changed STREQUAL "")
+  # "-dirty": a tracked file of what is compiled (the sources and the build files) differs from the
+  # commit; runs/ (checkpoints that a running campaign rewrites), docs/, cases/ and scripts/ do not
+  # count. --no-optional-locks: no index refresh, which could race a commit for .git/index.lock.
+  execute_process(COMMAND ${GIT} --no-optional-locks -C ${ROOT} status --porcelain --untracked-files=no --
+                          CMakeLists.txt cmake dem cli fem_check bridge python
+                  OUTPUT_VARIABLE changed OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE r3)
+  if(r1 EQUAL 0 AND NOT r3 EQUAL 0)
+    set(describe "${describe}-unknown-state")
+  elseif(r1 EQUAL 0 AND NOT changed STREQUAL "")
     set(describe "${describe}-dirty")
   endif()
   execute_process(COMMAND ${GIT} -C ${ROOT} rev-parse HEAD

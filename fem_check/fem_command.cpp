@@ -51,7 +51,7 @@ constexpr double inf = std::numeric_limits<double>::infinity();
 // docs/fem_check.md show them (io/key_docs.hpp).
 const KeySchema& fem_case_keys() {
   static const KeySchema schema("fem", {
-    {"name", "string", "file stem", "", "case name; default output folder results/<name>"},
+    {"name", "string", "file stem", kFolderNameRule, "case name; default output folder results/<name>"},
     {"grain.dimension", "integer", "3", "[2, 3]", "3: ball; 2: disc in plane stress (Brazilian test)"},
     {"grain.diameter", "number", "4e-3", "[1e-9, 10]", "grain diameter d [m]"},
     {"grain.thickness", "number", "1e-3", "[1e-9, 10]", "disc thickness t [m] (2D only)"},
@@ -192,6 +192,7 @@ Case read_case(const std::string& file, const CaseOverrides& overrides = {}) {
   CheckedTable top(root, file, "", &fem_case_keys());
   Case c;
   c.name = top.string("name", fs::path(file).stem().string());
+  check_folder_name(top, "name", c.name);
   toml::table empty;
   auto section = [&](const char* key) {
     auto t = top.table(key);
@@ -480,7 +481,10 @@ int run_fem_command(const std::vector<std::string>& args) {
     } else if (args[i] == "--overwrite") {
       overwrite = true;
     } else if (args[i] == "--set") {
-      if (i + 1 >= args.size()) { if (root) usage(std::cerr); return 1; }
+      if (i + 1 >= args.size()) {
+        if (root) std::cerr << "error: --set needs key.path=value\n";
+        return 1;
+      }
       try {
         overrides.push_back(parse_case_override(args[++i]));
       } catch (const CaseError& e) {
@@ -490,7 +494,10 @@ int run_fem_command(const std::vector<std::string>& args) {
     } else if (args[i] == "--check") {
       check_only = true;
     } else if (args[i] == "--output") {
-      if (i + 1 >= args.size()) { if (root) usage(std::cerr); return 1; }
+      if (i + 1 >= args.size()) {
+        if (root) std::cerr << "error: --output needs a folder\n";
+        return 1;
+      }
       output = args[++i];
       if (output.empty()) { if (root) std::cerr << "error: --output needs a non-empty path\n"; return 1; }
     } else if (args[i] == "-h" || args[i] == "--help") {

@@ -36,10 +36,11 @@ def kept_snapshots(folder):
     if not os.path.exists(report):
         return None
     with open(report) as f:
-        points = json.load(f)['points']
+        points = json.load(f).get('points', [])
     steps = [int(re.match(r'step_(\d+)\.h5$', e).group(1)) for e in os.listdir(os.path.join(folder, 'snapshots'))
              if re.match(r'step_\d+\.h5$', e)]
-    return {0, max(steps)} | {int(p['load_step']) for p in points}
+    last = {max(steps)} if steps else set()
+    return {0} | last | {int(p['load_step']) for p in points}
 
 
 def archive(src, dst):

@@ -272,7 +272,8 @@ TEST(Oedometer, TinySpecimenSettlesCompressesAndResumesBitIdentically) {
 // stiffest bond's normal and rotational springs, so the step cannot be 100x below that bound.
 TEST(OedometerCase, EstimatedAutomaticStepIsBelowEveryBondsTwoBallBound) {
   using namespace crushlab;
-  const OedometerCase c = read_oedometer_case(kCase);
+  OedometerCase c = read_oedometer_case(kCase);
+  c.time_step = 0;  // "auto": the case file fixes 1e-6 s
   const GrainGeometry& g = c.grains.at(0).grain;
   ASSERT_FALSE(g.bonds.empty());
   double bound = 1e300;

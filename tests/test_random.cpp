@@ -1,5 +1,5 @@
 // The project's random draws (dem/core/random.hpp), which define what a seed gives:
-//  - with libstdc++ (GCC, the compiler of every committed run) they are libstdc++'s own
+//  - with libstdc++ of GCC 11 or later (GCC 12 made every committed run) they are libstdc++'s own
 //    distributions draw for draw, so the committed runs keep their numbers: uniform01 and
 //    uniform(a, b) against std::uniform_real_distribution, NormalDraws against
 //    std::normal_distribution (one object each, so the kept second value is checked too),
@@ -21,7 +21,7 @@
 
 using namespace crushlab;
 
-#ifdef __GLIBCXX__
+#if defined(__GLIBCXX__) && defined(_GLIBCXX_RELEASE) && _GLIBCXX_RELEASE >= 11  // Lemire since GCC 11
 TEST(Random, UniformIsLibstdcxxsDrawForDraw) {
   Rng a(12345), b(12345);
   std::uniform_real_distribution<double> u01(0.0, 1.0), uab(-M_PI, M_PI);

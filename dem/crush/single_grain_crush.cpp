@@ -375,17 +375,22 @@ CrushTestResult run_crushing_test(const CrushTestSpec& spec, long index, std::ui
 // platens moving). Either above kMaxSteps (1e9: ~3 h of a 365-micrograin grain at 1e8
 // particle-steps/s) is refused naming the keys; a fixed step above the critical estimate is
 // refused as the test itself would refuse it.
-double release_time_step(const CrushTestSpec& spec, std::uint64_t series_seed, const std::string& file, double* drop_dt) {
+namespace {
+// Test 0 of a series set up as at its drop (grain rotated, clump, platens placed); returns the
+// drop's step.
+double set_up_test0(const CrushTestSpec& spec, std::uint64_t series_seed, Simulation& sim, CrushTestResult& r) {
   const std::uint64_t seed = crush_test_seed(series_seed, 0);
-  CrushTestResult r;
   Rng rng(seed);
-  Simulation sim;
   set_up_grain_and_platens(spec, rotate_grain(spec, rng, r), seed, sim, r);
   const double dt_drop = clump_time_step(spec, sim.clumps.mass[0]);
-  if (drop_dt) *drop_dt = dt_drop;
   sim.set_time_step(dt_drop, "drop: the clump's Hertz estimate");
   sim.initialize();
   place_platens(spec, sim);
+  return dt_drop;
+}
+
+// Releases the set-up test 0 between its platens; returns the compression step.
+double release_test0(const CrushTestSpec& spec, Simulation& sim, CrushTestResult& r, const std::string& file) {
   try {
     release_grain(spec, sim, r);
   } catch (const TimeStepError& e) {
@@ -393,13 +398,23 @@ double release_time_step(const CrushTestSpec& spec, std::uint64_t series_seed, c
   }
   return sim.time_step();
 }
+}  // namespace
+
+double release_time_step(const CrushTestSpec& spec, std::uint64_t series_seed, const std::string& file) {
+  Simulation sim;
+  CrushTestResult r;
+  set_up_test0(spec, series_seed, sim, r);
+  return release_test0(spec, sim, r, file);
+}
 
 void check_crushing_test_length(const CrushTestSpec& spec, std::uint64_t series_seed, const std::string& file) {
   const auto g = short_number;
-  double drop_dt = 0;
-  const double dt = release_time_step(spec, series_seed, file, &drop_dt);
+  Simulation sim;
+  CrushTestResult r;
+  const double drop_dt = set_up_test0(spec, series_seed, sim, r);
   check_run_steps(file, "[drop] max_time = " + g(spec.drop_max_time) + " s", spec.drop_max_time / drop_dt, drop_dt,
                   "of the clump", "max_time <= " + g(kMaxRunSteps * drop_dt) + " s");
+  const double dt = release_test0(spec, sim, r, file);
   const double travel = spec.max_strain * spec.grain_diameter;
   check_run_steps(file, "[compression] platen_velocity = " + g(spec.platen_velocity) + " m/s",
                   travel / (spec.platen_velocity * dt), dt, "(compression.time_step) to max_strain x D = " + g(travel) + " m",

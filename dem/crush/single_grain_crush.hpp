@@ -97,9 +97,9 @@ CrushTestResult run_crushing_test(const CrushTestSpec& spec, long index, std::ui
                                   const CrushSampleObserver& observe = nullptr);
 
 // The compression time step of the series' test 0 at its release between the platens (the
-// automatic step, re-estimated during the run, or the fixed one); *drop_dt: the drop's step.
-// A fixed step above the critical estimate is a CaseError naming `file`.
-double release_time_step(const CrushTestSpec& spec, std::uint64_t series_seed, const std::string& file, double* drop_dt = nullptr);
+// automatic step, re-estimated during the run, or the fixed one). A fixed step above the critical
+// estimate is a CaseError naming `file`.
+double release_time_step(const CrushTestSpec& spec, std::uint64_t series_seed, const std::string& file);
 
 // Refuses (CaseError naming the file and key) a case whose drop or compression would take more
 // than 1e9 steps, or whose fixed compression step exceeds the critical estimate, on the set-up of

@@ -458,4 +458,12 @@ void CheckedTable::finish() const {
   }
 }
 
+void check_folder_name(const CheckedTable& t, const std::string& key, const std::string& name) {
+  bool control = false;
+  for (unsigned char ch : name) control = control || ch < 0x20 || ch == 0x7f;
+  if (name.empty() || name == "." || name == ".." || name.find('/') != std::string::npos || control || name.size() > 200)
+    t.fail(key, "'" + (control ? std::string("(a name with control characters)") : name.substr(0, 60)) + "' is not " + kFolderNameRule +
+                    " (it names the default results folder)");
+}
+
 }  // namespace crushlab

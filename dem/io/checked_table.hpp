@@ -91,4 +91,9 @@ class CheckedTable {
   std::vector<std::pair<std::string, std::string>> aliases_;  // (key, deprecated spelling)
 };
 
+// A name that becomes a folder (results/<name>): one path component — not empty, not "." or "..",
+// no '/', no control character, at most 200 bytes. Fails naming the key otherwise.
+void check_folder_name(const CheckedTable& t, const std::string& key, const std::string& name);
+inline constexpr const char* kFolderNameRule = "a folder name: not empty, not . or .., no '/' or control character, <= 200 bytes";
+
 }  // namespace crushlab

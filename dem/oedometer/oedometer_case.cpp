@@ -239,12 +239,13 @@ double estimated_automatic_step(const OedometerCase& c) {
     one.bonds.append(bonds, 0);
     one.set_time_step(1.0, "provisional: the cost estimate initializes one grain");
     one.initialize();
-    apply_time_step_policy(one, TimeStepPolicy{}, "compression.time_step");
-    dt = std::min(dt, one.time_step());
+    const TimeStepEstimate est = apply_time_step_policy(one, TimeStepPolicy{}, "compression.time_step");
+    if (std::isfinite(est.critical)) dt = std::min(dt, one.time_step());
   };
   for (const OedometerGrainKind& k : c.grains) kind(k.grain);
   if (c.top_up_count > 0) kind(c.top_up_grain);
-  return dt;
+  // no spring in any grain (no bond): the step's upper bound from the smallest micrograin
+  return dt < 1e300 ? dt : plan_oedometer_steps(c).largest_compression_step;
 }
 
 OedometerCase read_oedometer_case(const std::string& path, const CaseOverrides& overrides) {

@@ -85,7 +85,8 @@ OedometerStepPlan plan_oedometer_steps(const OedometerCase& c);
 
 // The automatic compression step at the start of compression, estimated on one bonded grain of
 // each kind at rest by the engine's policy (the bonds set it; the run re-estimates it every 1000
-// steps as the contacts stiffen, so the run's own step can be smaller).
+// steps as the contacts stiffen, so the run's own step can be smaller); without any bond, the
+// upper bound largest_compression_step.
 double estimated_automatic_step(const OedometerCase& c);
 
 }  // namespace crushlab

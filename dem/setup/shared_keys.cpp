@@ -2,14 +2,6 @@
 
 namespace crushlab {
 
-void check_folder_name(const CheckedTable& t, const std::string& key, const std::string& name) {
-  bool control = false;
-  for (unsigned char ch : name) control = control || ch < 0x20 || ch == 0x7f;
-  if (name.empty() || name == "." || name == ".." || name.find('/') != std::string::npos || control || name.size() > 200)
-    t.fail(key, "'" + (control ? std::string("(a name with control characters)") : name.substr(0, 60)) + "' is not " + kFolderNameRule +
-                    " (it names the default results folder)");
-}
-
 Keys<Material> elastic_material_keys(const std::string& p, const std::string& friction_default,
                                      const std::string& friction_meaning) {
   using M = Material;

@@ -43,11 +43,6 @@ void read_micrograin_tables(CheckedTable& top, Material& material, BondPropertie
 // default true).
 void read_output_table(CheckedTable& top, const std::string& name, std::string& directory, bool& plots);
 
-// A name that becomes a folder (results/<name>): one path component — not empty, not "." or "..",
-// no '/', no control character, at most 200 bytes. Fails naming the key otherwise.
-void check_folder_name(const CheckedTable& t, const std::string& key, const std::string& name);
-inline constexpr const char* kFolderNameRule = "a folder name: not empty, not . or .., no '/' or control character, <= 200 bytes";
-
 // `name`: the case's name, by default the case file's stem.
 template <class T>
 Key<T> name_key(std::string T::*name, std::string meaning) {
