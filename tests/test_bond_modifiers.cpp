@@ -62,6 +62,40 @@ TEST(BondModifiers, NormalDistributionWithLowerCut) {
   }
 }
 
+// The two readings the report leaves open (bond_modifiers.hpp), at v = 0.5: redraw gives the
+// truncated normal (no value at the cut, mean 1 + v phi(a) / (1 - Phi(a)) with a = -0.95 / v,
+// +3.4 %), clip puts Phi(a) = 2.87 % of the bonds at the cut (mean +0.55 %); independent draws
+// give normal and shear strengths with the same law and no correlation (|r| < 5 / sqrt(n)), one
+// factor gives equal ones. The defaults draw the numbers of the runs so far (one call, clip).
+TEST(BondModifiers, NormalDistributionReadings) {
+  const double cv = 0.5, a = -0.95 / cv;
+  const double phi = std::exp(-0.5 * a * a) / std::sqrt(2 * M_PI), Phi = 0.5 * std::erfc(-a / std::sqrt(2.0));
+  BondStore clip = make_store(), redraw = make_store(), indep = make_store(), dflt = make_store();
+  randomize_strength_normal(clip, cv, 11, StrengthDraw::kOneFactor, StrengthCut::kClip);
+  randomize_strength_normal(dflt, cv, 11);
+  randomize_strength_normal(redraw, cv, 11, StrengthDraw::kOneFactor, StrengthCut::kRedraw);
+  randomize_strength_normal(indep, cv, 11, StrengthDraw::kIndependent, StrengthCut::kClip);
+  EXPECT_EQ(clip.sigma_c, dflt.sigma_c);
+  const double n = double(kBonds);
+  long at_cut_clip = 0, at_cut_redraw = 0;
+  for (std::size_t k = 0; k < clip.size(); ++k) {
+    at_cut_clip += clip.sigma_c[k] == 0.05 * kMean;
+    at_cut_redraw += redraw.sigma_c[k] <= 0.05 * kMean;
+  }
+  EXPECT_NEAR(at_cut_clip / n, Phi, 5 * std::sqrt(Phi * (1 - Phi) / n));
+  EXPECT_EQ(at_cut_redraw, 0);
+  const Stats r = stats(redraw.sigma_c), c = stats(clip.sigma_c);
+  EXPECT_NEAR(r.mean, kMean * (1 + cv * phi / (1 - Phi)), 5 * r.sd / std::sqrt(n));
+  EXPECT_NEAR(c.mean, kMean * (1 + cv * (a * Phi + phi)), 5 * c.sd / std::sqrt(n));
+  EXPECT_EQ(redraw.sigma_c, redraw.tau_c);
+  const Stats sn = stats(indep.sigma_c), ss = stats(indep.tau_c);
+  EXPECT_NEAR(sn.mean, c.mean, 5 * c.sd * std::sqrt(2 / n));
+  EXPECT_NEAR(ss.mean, c.mean, 5 * c.sd * std::sqrt(2 / n));
+  double cov = 0;
+  for (std::size_t k = 0; k < indep.size(); ++k) cov += (indep.sigma_c[k] - sn.mean) * (indep.tau_c[k] - ss.mean);
+  EXPECT_LT(std::fabs(cov / n / (sn.sd * ss.sd)), 5 / std::sqrt(n));
+}
+
 TEST(BondModifiers, DepletionFractionAndLevel) {
   for (double f : {0.1, 0.2}) {
     BondStore b = make_store();

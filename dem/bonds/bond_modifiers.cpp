@@ -4,14 +4,21 @@
 
 namespace crushlab {
 
-void randomize_strength_normal(BondStore& b, double cv, std::uint64_t seed) {
+void randomize_strength_normal(BondStore& b, double cv, std::uint64_t seed, StrengthDraw draw, StrengthCut cut) {
   Rng rng(seed);
   NormalDraws normal;
-  for (std::size_t k = 0; k < b.size(); ++k) {
-    const double z = normal(rng);  // drawn for every bond, so bond k's value depends only on seed
-    const double factor = std::max(0.05, 1.0 + cv * z);
-    b.sigma_c[k] *= factor;
-    b.tau_c[k] *= factor;
+  constexpr double kLimit = 0.05;
+  auto factor = [&] {
+    double f = 1.0 + cv * normal(rng);
+    if (cut == StrengthCut::kRedraw)
+      while (f < kLimit) f = 1.0 + cv * normal(rng);
+    return std::max(kLimit, f);
+  };
+  for (std::size_t k = 0; k < b.size(); ++k) {  // drawn for every bond, so bond k's value depends only on seed
+    const double fn = factor();
+    const double fs = draw == StrengthDraw::kIndependent ? factor() : fn;
+    b.sigma_c[k] *= fn;
+    b.tau_c[k] *= fs;
   }
 }
 

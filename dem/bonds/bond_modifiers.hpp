@@ -8,9 +8,19 @@
 
 namespace crushlab {
 
-// Normal distribution (report §3.4.1): strength = mean (1 + v N(0,1)), with the lower cut
-// 0.05 mean (values below are set to the cut); mean = the current strength of each bond.
-void randomize_strength_normal(BondStore& b, double cv, std::uint64_t seed);
+// Normal distribution (report §3.4.1): strength = mean (1 + v N(0,1)), mean = the current
+// strength of each bond, with a lower limit of 0.05 mean. The report's text ("these were
+// overwritten by a random value drawn from a normal distribution ... A lower limit of 0.05 σ_pb
+// was set for the random number") leaves two things open, both offered:
+//  - draw: kOneFactor (default, the runs so far): one value per bond scales its normal and shear
+//    strength alike; kIndependent: the normal and the shear strength drawn separately (PFC3D's
+//    pb_nstrength and pb_sstrength are two properties);
+//  - cut: kClip (default): a value below the limit is set to it (the mean rises a little:
+//    +0.3 % at v = 0.5); kRedraw: drawn again until above it (the truncated normal).
+enum class StrengthDraw { kOneFactor, kIndependent };
+enum class StrengthCut { kClip, kRedraw };
+void randomize_strength_normal(BondStore& b, double cv, std::uint64_t seed, StrengthDraw draw = StrengthDraw::kOneFactor,
+                               StrengthCut cut = StrengthCut::kClip);
 
 // Depletion (report §3.4.2): each bond is depleted when a uniform random number in [0, 1) is
 // below `fraction`; its strength (and, if asked, its stiffness) is set to 1% of the original.

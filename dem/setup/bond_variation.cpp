@@ -4,6 +4,15 @@
 
 namespace crushlab {
 
+const Keywords<StrengthDraw>& strength_draw_keywords() {
+  static const Keywords<StrengthDraw> k = {{"one_factor", StrengthDraw::kOneFactor}, {"independent", StrengthDraw::kIndependent}};
+  return k;
+}
+const Keywords<StrengthCut>& strength_cut_keywords() {
+  static const Keywords<StrengthCut> k = {{"clip", StrengthCut::kClip}, {"redraw", StrengthCut::kRedraw}};
+  return k;
+}
+
 std::uint64_t splitmix64(std::uint64_t x) {
   x += 0x9E3779B97F4A7C15ull;
   x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
@@ -22,6 +31,12 @@ Keys<BondVariation> bond_variation_keys(const std::string& p) {
       flag(p + "randomize_after_depletion", &V::randomize_after_depletion, "false", "the other bonds uniform in ±0.5 mean",
            "needs depleted_fraction > 0; not with strength_cv"),
       number(p + "strength_cv", &V::strength_cv, closed(0.0, 5.0), "0", "§3.4.1: normal distribution, coefficient of variation v, cut at 0.05 mean"),
+      choice(p + "strength_draw", &V::strength_draw, strength_draw_keywords(), "one_factor",
+             "strength_cv: one_factor (one value per bond scales its normal and shear strength) or independent "
+             "(the two drawn separately, as PFC3D's pb_nstrength and pb_sstrength could be); the report does not say"),
+      choice(p + "strength_cut", &V::strength_cut, strength_cut_keywords(), "clip",
+             "strength_cv: a value below 0.05 mean is clip (set to 0.05 mean) or redraw (drawn again: a truncated normal); "
+             "the report: \"a lower limit of 0.05 σ_pb was set for the random number\""),
   };
 }
 
@@ -30,6 +45,8 @@ BondVariation read_bond_variation(CheckedTable& vt) {
   read_keys(vt, bond_variation_keys(KeySchema::normalize(vt.path()) + "."), v);
   if (v.randomize_after_depletion && v.strength_cv > 0)
     vt.fail("strength_cv", "give either randomize_after_depletion or strength_cv, not both");
+  if ((vt.has("strength_draw") || vt.has("strength_cut")) && v.strength_cv == 0.0)
+    vt.fail(vt.has("strength_draw") ? "strength_draw" : "strength_cut", "applies to strength_cv > 0 only");
   if ((v.deplete_stiffness || v.randomize_after_depletion) && v.depleted_fraction == 0.0)
     vt.fail("depleted_fraction", "deplete_stiffness / randomize_after_depletion need depleted_fraction > 0");
   return v;
@@ -44,7 +61,7 @@ long apply_bond_variation(BondStore& bonds, const BondVariation& bv, std::uint64
                    ? deplete_then_randomize(bonds, bv.depleted_fraction, splitmix64(seed + 1), bv.deplete_stiffness)
                    : deplete(bonds, bv.depleted_fraction, splitmix64(seed + 1), bv.deplete_stiffness);
   }
-  if (bv.strength_cv > 0) randomize_strength_normal(bonds, bv.strength_cv, splitmix64(seed + 2));
+  if (bv.strength_cv > 0) randomize_strength_normal(bonds, bv.strength_cv, splitmix64(seed + 2), bv.strength_draw, bv.strength_cut);
   return depleted;
 }
 

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "bonds/bond_modifiers.hpp"
 #include "bonds/bond_store.hpp"
 #include "io/checked_table.hpp"
 #include "io/key_docs.hpp"
@@ -20,7 +21,12 @@ struct BondVariation {
   bool deplete_stiffness = false;                      //   ... and the stiffness too
   bool randomize_after_depletion = false;              //   rest uniform in +-0.5 mean
   double strength_cv = 0.0;                            // §3.4.1: normal, cut at 0.05 mean
+  StrengthDraw strength_draw = StrengthDraw::kOneFactor;  //   one factor for normal and shear, or two
+  StrengthCut strength_cut = StrengthCut::kClip;          //   below the cut: clipped or redrawn
 };
+
+const Keywords<StrengthDraw>& strength_draw_keywords();
+const Keywords<StrengthCut>& strength_cut_keywords();
 
 // The keys of one [bond_variation] table (all optional), under `prefix`.
 Keys<BondVariation> bond_variation_keys(const std::string& prefix);
