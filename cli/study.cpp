@@ -1,5 +1,4 @@
 #include "study.hpp"
-#include "setup/shared_keys.hpp"
 
 #include <signal.h>
 #include <sys/prctl.h>
@@ -377,6 +376,7 @@ std::string file_text(const std::string& path) {
 Cost crush_cost(const CrushCase& c, const std::string& root) {
   Cost k;
   const std::string case_text = file_text(c.file);
+  const double dt = release_time_step(c.test, c.seed, c.file);  // the variant's compression step at release
   std::array<double, 4> best{1e300, 1e300, 1e300, 1e300};
   for (const auto& [dir, s] : committed_runs(root, "docs/crush_runs")) {
     if (!s.has("performance") || !s.has("case_file") || !s.has("grain_diameter_m")) continue;
@@ -394,7 +394,7 @@ Cost crush_cost(const CrushCase& c, const std::string& root) {
       const double t = c.test.max_strain * c.test.grain_diameter / c.test.platen_velocity;
       // steps per simulated second follow the compression step at release (stiffer bonds, a
       // smaller step: the stiffness x4 variant costs ~2x)
-      const double steps = release_time_step(ref.test, ref.seed, ref.file) / release_time_step(c.test, c.seed, c.file);
+      const double steps = release_time_step(ref.test, ref.seed, ref.file) / dt;
       k.particle_steps = per * steps * double(c.tests) * double(c.test.grain.centres.size()) * t;
       k.rate = member(perf, "particle_steps_per_s") / std::max(1.0, member(perf, "workers"));
       k.from = dir;
@@ -417,6 +417,9 @@ Cost oedometer_cost(const OedometerCase& c, const std::string& root) {
   double micro = 0;
   for (const OedometerGrainKind& g : c.grains) micro += double(g.count) * double(g.grain.centres.size());
   micro += double(c.top_up_count) * double(c.top_up_grain.centres.size());
+  const OedometerStepPlan plan = plan_oedometer_steps(c);
+  const double dt = c.time_step > 0 ? c.time_step : estimated_automatic_step(c);
+  if (!(dt > 0 && std::isfinite(dt))) return k;
   for (const auto& [dir, s] : committed_runs(root, "docs/oedometer_runs")) {
     if (!s.has("performance") || !s.has("case_file") || !s.has("h0_m") || !s.has("sedimentation")) continue;
     const bool same = canonical_path(root, s["case_file"].str()) == canonical_path("", c.file);
@@ -427,9 +430,7 @@ Cost oedometer_cost(const OedometerCase& c, const std::string& root) {
     } catch (const CaseError&) {
       continue;
     }
-    const OedometerStepPlan plan = plan_oedometer_steps(c);
-    const double dt = c.time_step > 0 ? c.time_step : estimated_automatic_step(c);
-    if (!(dt > 0 && std::isfinite(dt)) || !(bulk > 0 && std::isfinite(bulk))) continue;
+    if (!(bulk > 0 && std::isfinite(bulk))) continue;
     const double travel = (1 - c.final_height_ratio) * bulk * plan.solid_height;
     const double load_steps = std::min(double(c.max_load_steps), std::ceil(travel / (c.platen_velocity * c.loading_time)));
     const double settle = std::min(c.sedimentation_max_time, member(s["sedimentation"], "time_s"));
@@ -685,15 +686,13 @@ void check_study(const std::string& file, const std::string& self, int jobs) {
   for (std::size_t i = 0; i < s.variants.size(); ++i) {
     const Cost& k = costs[i];
     const double h = k.particle_steps / k.rate / 3600;
-    all = all && std::isfinite(h);
-    if (std::isfinite(h)) {
-      total_h += h;
-      *std::min_element(free_at.begin(), free_at.end()) += h;
-    }
     if (!std::isfinite(h)) {  // no committed run of the protocol found beside this binary
+      all = false;
       std::printf("  %-40s cost not estimated (no committed run to scale)\n", s.variants[i].label.c_str());
       continue;
     }
+    total_h += h;
+    *std::min_element(free_at.begin(), free_at.end()) += h;
     std::printf("  %-40s %.3g particle-steps, %s on one thread (scaled from %s)\n", s.variants[i].label.c_str(),
                 k.particle_steps, format_duration(h * 3600).c_str(), k.from.c_str());
   }

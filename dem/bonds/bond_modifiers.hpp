@@ -16,7 +16,7 @@ namespace crushlab {
 //    strength alike; kIndependent: the normal and the shear strength drawn separately (PFC3D's
 //    pb_nstrength and pb_sstrength are two properties);
 //  - cut: kClip (default): a value below the limit is set to it (the mean rises a little:
-//    +0.3 % at v = 0.5); kRedraw: drawn again until above it (the truncated normal).
+//    +0.55 % at v = 0.5); kRedraw: drawn again until above it (the truncated normal, +3.4 %).
 enum class StrengthDraw { kOneFactor, kIndependent };
 enum class StrengthCut { kClip, kRedraw };
 void randomize_strength_normal(BondStore& b, double cv, std::uint64_t seed, StrengthDraw draw = StrengthDraw::kOneFactor,

@@ -368,13 +368,6 @@ CrushTestResult run_crushing_test(const CrushTestSpec& spec, long index, std::ui
   return r;
 }
 
-// Before a series starts (crushlab check and crush): the test of the case on test 0's set-up must
-// be able to end. The drop lasts at most drop.max_time at the clump's step, the compression
-// max_strain x D / platen_velocity at the compression step of the released grain between its
-// platens (the automatic step is re-estimated during the run; this is its value at release, the
-// platens moving). Either above kMaxSteps (1e9: ~3 h of a 365-micrograin grain at 1e8
-// particle-steps/s) is refused naming the keys; a fixed step above the critical estimate is
-// refused as the test itself would refuse it.
 namespace {
 // Test 0 of a series set up as at its drop (grain rotated, clump, platens placed); returns the
 // drop's step.
@@ -407,6 +400,13 @@ double release_time_step(const CrushTestSpec& spec, std::uint64_t series_seed, c
   return release_test0(spec, sim, r, file);
 }
 
+// Before a series starts (crushlab check and crush): the test of the case on test 0's set-up must
+// be able to end. The drop lasts at most drop.max_time at the clump's step, the compression
+// max_strain x D / platen_velocity at the compression step of the released grain between its
+// platens (the automatic step is re-estimated during the run; this is its value at release, the
+// platens moving). Either above kMaxSteps (1e9: ~3 h of a 365-micrograin grain at 1e8
+// particle-steps/s) is refused naming the keys; a fixed step above the critical estimate is
+// refused as the test itself would refuse it.
 void check_crushing_test_length(const CrushTestSpec& spec, std::uint64_t series_seed, const std::string& file) {
   const auto g = short_number;
   Simulation sim;
