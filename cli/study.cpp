@@ -202,7 +202,7 @@ void read_reference(CheckedTable& r, const StudyProtocol& p, Variant& v) {
 constexpr std::size_t kMaxVariants = 10000;
 // A variant's folder name (its label) and the suffixes crushlab adds (<label>.checkpoint.partial-<pid>,
 // <label>.report.log) stay within the file system's 255 bytes per name.
-constexpr std::size_t kMaxLabelBytes = 200;
+constexpr std::size_t kMaxLabelBytes = kFolderNameMaxBytes;
 
 std::string article(const std::string& kind) { return (kind == "oedometer" ? "an " : "a ") + kind; }
 

@@ -116,6 +116,13 @@ TEST(Robustness, HostileInputsBehindCaseFilesAreRefusedByCheck) {
        "is not a regular file"},
       {"newline", "cases/grains", with("cases/grains/grain_2mm_normal.toml", "name = \"grain_2mm_normal\"", "name = \"x\\nbond 0 0\""),
        "control character"},
+      // C1 control characters (U+0085 NEL, U+009B CSI: a terminal escape) and bytes that are not UTF-8
+      {"c1_nel", "cases/grains", with("cases/grains/grain_2mm_normal.toml", "name = \"grain_2mm_normal\"", "name = \"x\\u0085y\""),
+       "control characters or invalid UTF-8"},
+      {"c1_csi", "cases/crush", with("cases/crush/crush_2mm_reference.toml", "name = \"crush_2mm_reference\"", "name = \"x\\u009b2Jy\""),
+       "control characters or invalid UTF-8"},
+      {"not_utf8", "cases/crush", with("cases/crush/crush_2mm_reference.toml", "name = \"crush_2mm_reference\"", "name = 'x\xff\xfey'"),
+       "invalid utf-8"},  // toml++ refuses the file
       {"overflow", "cases/grains", with("cases/grains/grain_2mm_normal.toml", "diameter = 2.0e-3", "diameter = 1e300"), "overflow"},
       {"narrow_box", "cases/oedometer", with("cases/oedometer/oedometer_loose_reference.toml", "side = 16e-3", "side = 4.05e-3"),
        "its balls' reach"},
@@ -130,11 +137,11 @@ TEST(Robustness, HostileInputsBehindCaseFilesAreRefusedByCheck) {
       {"empty_study_name", "cases/studies", with("cases/studies/bond_strength_2mm.toml", "name = \"bond_strength_2mm\"", "name = \"\""),
        "name: '' is not a folder name"},
   };
+  fs::copy(kSrc + "/cases", d / "cases", fs::copy_options::recursive);  // the probes beside copies: relative paths resolve
   for (const Bad& b : bad) {
-    const fs::path f = fs::path(kSrc) / b.dir / ("hostile_probe_" + std::string(b.name) + "_" + std::to_string(::getpid()) + ".toml");
-    std::ofstream(f) << b.text;  // beside the original: its relative paths resolve
+    const fs::path f = d / b.dir / ("hostile_probe_" + std::string(b.name) + ".toml");
+    std::ofstream(f) << b.text;
     const CliRun r = run(d, "check " + f.string());
-    fs::remove(f);
     EXPECT_EQ(r.rc, 1) << b.name << ": " << r.out;
     EXPECT_NE(r.err.find(b.expect), std::string::npos) << b.name << ": " << r.err;
     EXPECT_NE(r.err.find(f.string()), std::string::npos) << b.name << ": the message names the case file: " << r.err;

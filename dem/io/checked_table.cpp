@@ -458,12 +458,35 @@ void CheckedTable::finish() const {
   }
 }
 
+// True if `s` is valid UTF-8 without a control character: C0 (< 0x20), DEL and C1 (U+0080..U+009F,
+// encoded C2 80..C2 9F) — a name ends up in file headers and terminal output, where a control
+// character would end a record or move the cursor, and an invalid byte sequence garbles both.
+static bool printable_utf8(const std::string& s) {
+  for (std::size_t i = 0; i < s.size();) {
+    const unsigned char c = static_cast<unsigned char>(s[i]);
+    if (c < 0x20 || c == 0x7f) return false;
+    if (c < 0x80) { ++i; continue; }
+    const int len = c >= 0xc2 && c <= 0xdf ? 2 : c >= 0xe0 && c <= 0xef ? 3 : c >= 0xf0 && c <= 0xf4 ? 4 : 0;
+    if (len == 0 || i + static_cast<std::size_t>(len) > s.size()) return false;
+    unsigned cp = c & (len == 2 ? 0x1fu : len == 3 ? 0x0fu : 0x07u);
+    for (int k = 1; k < len; ++k) {
+      const unsigned char t = static_cast<unsigned char>(s[i + static_cast<std::size_t>(k)]);
+      if ((t & 0xc0) != 0x80) return false;
+      cp = (cp << 6) | (t & 0x3fu);
+    }
+    const unsigned least[] = {0, 0, 0x80, 0x800, 0x10000};
+    if (cp < least[len] || cp > 0x10ffff || (cp >= 0xd800 && cp <= 0xdfff) || (cp >= 0x80 && cp <= 0x9f)) return false;
+    i += static_cast<std::size_t>(len);
+  }
+  return true;
+}
+
 void check_folder_name(const CheckedTable& t, const std::string& key, const std::string& name) {
-  bool control = false;
-  for (unsigned char ch : name) control = control || ch < 0x20 || ch == 0x7f;
-  if (name.empty() || name == "." || name == ".." || name.find('/') != std::string::npos || control || name.size() > 200)
-    t.fail(key, "'" + (control ? std::string("(a name with control characters)") : name.substr(0, 60)) + "' is not " + kFolderNameRule +
-                    " (it names the default results folder)");
+  const bool printable = printable_utf8(name);
+  if (name.empty() || name == "." || name == ".." || name.find('/') != std::string::npos || !printable ||
+      name.size() > kFolderNameMaxBytes)
+    t.fail(key, "'" + (printable ? name.substr(0, 60) : std::string("(a name with control characters or invalid UTF-8)")) +
+                    "' is not " + kFolderNameRule + " (it names the default results folder)");
 }
 
 }  // namespace crushlab

@@ -92,8 +92,12 @@ class CheckedTable {
 };
 
 // A name that becomes a folder (results/<name>): one path component — not empty, not "." or "..",
-// no '/', no control character, at most 200 bytes. Fails naming the key otherwise.
+// no '/', valid UTF-8 without a control character (C0, DEL, C1), at most kFolderNameMaxBytes bytes
+// (the file system's 255 per name, less what crushlab appends: .checkpoint.partial-<pid> and the like).
+// Fails naming the key otherwise.
+inline constexpr std::size_t kFolderNameMaxBytes = 200;
 void check_folder_name(const CheckedTable& t, const std::string& key, const std::string& name);
-inline constexpr const char* kFolderNameRule = "a folder name: not empty, not . or .., no '/' or control character, <= 200 bytes";
+inline constexpr const char* kFolderNameRule =
+    "a folder name: not empty, not . or .., no '/', valid UTF-8 without control characters, <= 200 bytes";
 
 }  // namespace crushlab
