@@ -414,9 +414,7 @@ Cost crush_cost(const CrushCase& c, const std::string& root) {
 // second and thread) turns the steps into time.
 Cost oedometer_cost(const OedometerCase& c, const std::string& root) {
   Cost k;
-  double micro = 0;
-  for (const OedometerGrainKind& g : c.grains) micro += double(g.count) * double(g.grain.centres.size());
-  micro += double(c.top_up_count) * double(c.top_up_grain.centres.size());
+  const double micro = specimen_micrograins(c);
   const OedometerStepPlan plan = plan_oedometer_steps(c);
   const double dt = c.time_step > 0 ? c.time_step : estimated_automatic_step(c);
   if (!(dt > 0 && std::isfinite(dt))) return k;

@@ -206,6 +206,12 @@ void check_run_length(const OedometerCase& c) {
 
 }  // namespace
 
+double specimen_micrograins(const OedometerCase& c) {
+  double n = 0;
+  for_each_grain_kind(c, [&](const GrainGeometry& g, long count) { n += double(count) * double(g.radii.size()); });
+  return n;
+}
+
 OedometerStepPlan plan_oedometer_steps(const OedometerCase& c) {
   OedometerStepPlan plan;
   double v_solid = 0, r_min = 1e300, dt_stable = 1e300;
@@ -219,8 +225,7 @@ OedometerStepPlan plan_oedometer_steps(const OedometerCase& c) {
     v_solid += count * M / c.material.density;
     dt_stable = std::min(dt_stable, clump_time_step(c.material, M, r_max, c.gravity, 1.0));
   };
-  for (const OedometerGrainKind& k : c.grains) kind(k.grain, k.count);
-  if (c.top_up_count > 0) kind(c.top_up_grain, c.top_up_count);
+  for_each_grain_kind(c, kind);
   plan.stable_sedimentation_step = dt_stable;
   plan.sedimentation_step = c.sedimentation_time_step > 0 ? c.sedimentation_time_step : 0.5 * dt_stable;
   plan.largest_compression_step = c.time_step > 0 ? c.time_step : largest_automatic_step(c.material, r_min);
@@ -230,7 +235,7 @@ OedometerStepPlan plan_oedometer_steps(const OedometerCase& c) {
 
 double estimated_automatic_step(const OedometerCase& c) {
   double dt = 1e300;
-  auto kind = [&](const GrainGeometry& g) {
+  for_each_grain_kind(c, [&](const GrainGeometry& g, long) {
     Simulation one;
     one.materials = {c.material};
     for (std::size_t i = 0; i < g.radii.size(); ++i) one.particles.add_sphere(g.centres[i], g.radii[i], c.material.density, 0);
@@ -241,9 +246,7 @@ double estimated_automatic_step(const OedometerCase& c) {
     one.initialize();
     const TimeStepEstimate est = apply_time_step_policy(one, TimeStepPolicy{}, "compression.time_step");
     if (std::isfinite(est.critical)) dt = std::min(dt, one.time_step());
-  };
-  for (const OedometerGrainKind& k : c.grains) kind(k.grain);
-  if (c.top_up_count > 0) kind(c.top_up_grain);
+  });
   // no spring in any grain (no bond): the step's upper bound from the smallest micrograin
   return dt < 1e300 ? dt : plan_oedometer_steps(c).largest_compression_step;
 }
@@ -257,7 +260,6 @@ OedometerCase read_oedometer_case(const std::string& path, const CaseOverrides& 
 
   read_micrograin_tables(top, c.material, c.bond);
 
-  double largest = 0, micrograins = 0;
   for (CheckedTable& gt : top.array_of_tables("grain")) {
     OedometerGrainKind k;
     read_grain_kind(gt, path, k.file, k.grain, k.diameter);
@@ -268,8 +270,6 @@ OedometerCase read_oedometer_case(const std::string& path, const CaseOverrides& 
     }
     gt.finish();
     check_fits_the_box(gt, k.grain, c.side);
-    largest = std::max(largest, k.diameter);
-    micrograins += double(k.count) * k.grain.radii.size();
     c.grains.push_back(std::move(k));
   }
   if (c.grains.empty()) top.fail("", "no [[grain]] entries (at least one kind of grain with path and count)");
@@ -287,9 +287,8 @@ OedometerCase read_oedometer_case(const std::string& path, const CaseOverrides& 
       vt->finish();
     }
     tu->finish();
-    micrograins += double(c.top_up_count) * c.top_up_grain.radii.size();
   }
-  check_memory_estimate(path, micrograins, kBytesPerParticle, "micrograins");
+  check_memory_estimate(path, specimen_micrograins(c), kBytesPerParticle, "micrograins");
 
   read_table(top, "compression", tail_keys(), c);
   read_table(top, "series", tail_keys(), c, "missing required table [series] (seed)");

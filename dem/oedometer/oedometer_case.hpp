@@ -74,6 +74,16 @@ struct OedometerCase {
 OedometerCase read_oedometer_case(const std::string& path, const CaseOverrides& overrides = {});  // overrides: io/case_override.hpp
 const KeySchema& oedometer_case_keys();
 
+// Every kind of grain of the specimen with its count: the [[grain]] kinds in order, then the
+// top-up's grain when it adds any. f(const GrainGeometry&, long count).
+template <class F>
+void for_each_grain_kind(const OedometerCase& c, F&& f) {
+  for (const OedometerGrainKind& k : c.grains) f(k.grain, k.count);
+  if (c.top_up_count > 0) f(c.top_up_grain, c.top_up_count);
+}
+// Micrograins of the whole specimen, the top-up's included.
+double specimen_micrograins(const OedometerCase& c);
+
 // What a case implies before anything runs (the checks of its run length, `crushlab check`'s cost):
 // the sedimentation step (the fixed one, or half the grains' stable step as rigid clumps), the
 // largest compression step (the fixed one, or the automatic step's upper bound from the smallest
