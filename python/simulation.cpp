@@ -30,6 +30,7 @@
 #include "io/case_override.hpp"
 #include "scene/scene_case.hpp"
 #include "scene/scene_run.hpp"
+#include "setup/shared_keys.hpp"
 #include "study.hpp"
 
 namespace py = pybind11;
@@ -421,15 +422,13 @@ void bind_simulation(py::module_& m) {
           "add_material",
           [](PySimulation& p, double E, double nu, double density, double friction, double damping_ratio, const std::string& name) {
             p.require_setup("add_material");
-            // the scene case's ranges (docs/case_files.md, material[])
-            if (!(E > 0 && std::isfinite(E)) || !(nu > -1 && nu < 0.5) || !(density > 0 && std::isfinite(density)) ||
-                !(friction >= 0 && std::isfinite(friction)) || !(damping_ratio >= 0 && damping_ratio <= 1))
-              throw py::value_error("Simulation.add_material: need E in (0, inf), nu in (-1, 0.5), density in (0, inf), friction in "
-                                    "[0, inf), damping_ratio in [0, 1] (finite; the scene case's ranges)");
             Material mat;
             mat.name = name.empty() ? "material " + std::to_string(p.sim.materials.size()) : name;
             mat.young_modulus = E, mat.poisson_ratio = nu, mat.density = density, mat.friction = friction;
             mat.damping_ratio = damping_ratio;
+            // the scene case's ranges (docs/case_files.md, material[]; setup/shared_keys.hpp kMaterialRanges)
+            if (const std::string bad = material_range_error(mat); !bad.empty())
+              throw py::value_error("Simulation.add_material: " + bad + " (the scene case's ranges: docs/case_files.md)");
             if (damping_ratio > 0) p.sim.settings.model.damping = DampingLaw::kViscous;
             p.sim.materials.push_back(mat);
             return p.sim.materials.size() - 1;

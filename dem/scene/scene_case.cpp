@@ -30,7 +30,7 @@ Material read_material(CheckedTable& t, const ContactModel& model) {
   if (has_ratio && has_e) t.fail("restitution", "give either damping_ratio or restitution, not both");
   if ((has_ratio || has_e) && model.damping == DampingLaw::kNone)
     t.fail(has_e ? "restitution" : "damping_ratio", "viscous damping needs [contact] damping = \"viscous\"");
-  if (has_ratio) m.damping_ratio = t.number("damping_ratio", closed(0.0, 1.0));
+  if (has_ratio) m.damping_ratio = t.number("damping_ratio", kMaterialRanges.damping_ratio);
   if (has_e) {
     const double e = t.number("restitution", right_closed(0.0, 1.0));
     m.damping_ratio = damping_ratio_from_restitution(e, model.normal == NormalLaw::kHertz ? 1.5 : 1.0);

@@ -6,11 +6,22 @@ Keys<Material> elastic_material_keys(const std::string& p, const std::string& fr
                                      const std::string& friction_meaning) {
   using M = Material;
   return {
-      number(p + "young_modulus", &M::young_modulus, positive(), "required", "Young's modulus E [Pa] (report Table 3: 90e9)"),
-      number(p + "poisson_ratio", &M::poisson_ratio, open(-1.0, 0.5), "required", "Poisson's ratio ν (report: 0.08)"),
-      number(p + "density", &M::density, positive(), "required", "ρ [kg/m³] (report: 2650)"),
-      number(p + "friction", &M::friction, non_negative(), friction_default, friction_meaning),
+      number(p + "young_modulus", &M::young_modulus, kMaterialRanges.young_modulus, "required", "Young's modulus E [Pa] (report Table 3: 90e9)"),
+      number(p + "poisson_ratio", &M::poisson_ratio, kMaterialRanges.poisson_ratio, "required", "Poisson's ratio ν (report: 0.08)"),
+      number(p + "density", &M::density, kMaterialRanges.density, "required", "ρ [kg/m³] (report: 2650)"),
+      number(p + "friction", &M::friction, kMaterialRanges.friction, friction_default, friction_meaning),
   };
+}
+
+std::string material_range_error(const Material& m) {
+  const MaterialRanges& r = kMaterialRanges;
+  const std::pair<const char*, std::pair<double, const Range*>> values[] = {
+      {"young_modulus", {m.young_modulus, &r.young_modulus}}, {"poisson_ratio", {m.poisson_ratio, &r.poisson_ratio}},
+      {"density", {m.density, &r.density}},                   {"friction", {m.friction, &r.friction}},
+      {"damping_ratio", {m.damping_ratio, &r.damping_ratio}}};
+  for (const auto& [key, v] : values)
+    if (!v.second->contains(v.first)) return std::string(key) + " = " + exact_number(v.first) + " is not in " + v.second->describe();
+  return "";
 }
 
 void read_elastic_material(CheckedTable& t, Material& m, const std::string& friction_default) {

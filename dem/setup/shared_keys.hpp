@@ -18,8 +18,20 @@
 
 namespace crushlab {
 
+// The ranges of a material's values, declared once: elastic_material_keys and the scene case's
+// damping_ratio read against them, and Python's Simulation.add_material checks its arguments
+// with material_range_error.
+struct MaterialRanges {
+  Range young_modulus = positive(), poisson_ratio = open(-1.0, 0.5), density = positive(), friction = non_negative(),
+        damping_ratio = closed(0.0, 1.0);
+};
+inline const MaterialRanges kMaterialRanges{};
+// The first value of `m` outside its range, as "poisson_ratio = 0.5 is not in (-1, 0.5)" (key names
+// of the case files); empty when every value is in range.
+std::string material_range_error(const Material& m);
+
 // young_modulus (0, inf) Pa, poisson_ratio (-1, 0.5), density (0, inf) kg/m^3 and friction
-// [0, inf); `friction_default` is "required" or the default ("0").
+// [0, inf) (kMaterialRanges); `friction_default` is "required" or the default ("0").
 Keys<Material> elastic_material_keys(const std::string& prefix, const std::string& friction_default,
                                      const std::string& friction_meaning);
 // Reads them from `t` (friction required when `friction_default` is "required").

@@ -266,5 +266,5 @@ def test_a_non_finite_state_set_from_python_is_refused():
 def test_materials_outside_the_case_ranges_are_refused(bad):
     args = dict(E=E, nu=NU, density=RHO, friction=0.5, damping_ratio=0.1)
     args.update(bad)
-    with pytest.raises(ValueError, match="the scene case's ranges"):
+    with pytest.raises(ValueError, match="is not in .*the scene case.s ranges"):
         crushlab.Simulation().add_material(**args)
