@@ -136,6 +136,41 @@ TEST(CrushCase, BadCasesNameFileAndKey) {
   }
 }
 
+// Step 1's two readings (crush_case.hpp InitialRotation), against their analytic distributions of
+// the loading axis a = R0^T e_z in the grain's frame, over 20000 draws:
+// - the report's Rz(alpha0) Rx(beta0): a = (0, sin beta0, cos beta0) exactly (one great circle);
+// - "uniform": a uniform on the unit sphere, so each component has mean 0 and mean square 1/3
+//   (standard error of the mean square sqrt(4/45 / n) = 0.0021; tolerance 0.01, ~5 sigma), and
+//   the fraction of axes within 30 degrees of a fixed axis (either way) is 1 - cos 30 = 0.134 (taken
+//   for the grain's x axis, which the report's reading never reaches; binomial sigma 0.0024).
+TEST(CrushTest, InitialRotationReadings) {
+  const int n = 20000;
+  Rng rng(7);
+  double sq[3] = {0, 0, 0}, mean[3] = {0, 0, 0}, near_x = 0, report_off_plane = 0;
+  for (int i = 0; i < n; ++i) {
+    CrushTestResult r;
+    draw_initial_rotation(InitialRotation::kZThenRotatedX, rng, r);
+    EXPECT_EQ(r.gamma0, 0.0);
+    const Vec3 a = initial_load_axis(r);
+    report_off_plane = std::max(report_off_plane, std::abs(a.x));
+    ASSERT_NEAR(a.y, std::sin(r.beta0), 1e-12);
+    ASSERT_NEAR(a.z, std::cos(r.beta0), 1e-12);
+    CrushTestResult u;
+    draw_initial_rotation(InitialRotation::kUniform, rng, u);
+    const Vec3 b = initial_load_axis(u);
+    ASSERT_NEAR(norm(b), 1.0, 1e-12);
+    const double c[3] = {b.x, b.y, b.z};
+    for (int k = 0; k < 3; ++k) mean[k] += c[k] / n, sq[k] += c[k] * c[k] / n;
+    near_x += (std::abs(b.x) >= std::cos(M_PI / 6) ? 1.0 : 0.0) / n;  // the two caps about +x and -x
+  }
+  EXPECT_LT(report_off_plane, 1e-12) << "the report's reading leaves the grain's y-z plane";
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(mean[k], 0.0, 0.02) << "component " << k;  // standard error 0.0041
+    EXPECT_NEAR(sq[k], 1.0 / 3.0, 0.01) << "component " << k;
+  }
+  EXPECT_NEAR(near_x, 1 - std::cos(M_PI / 6), 0.012);
+}
+
 TEST(CrushTest, SeedsAreDistinctAndReproducible) {
   EXPECT_EQ(crush_test_seed(7, 3), crush_test_seed(7, 3));
   EXPECT_NE(crush_test_seed(7, 3), crush_test_seed(7, 4));

@@ -12,6 +12,12 @@
 namespace crushlab {
 
 namespace {
+const Keywords<InitialRotation>& initial_rotation_keywords() {
+  static const Keywords<InitialRotation> k = {{"z_then_rotated_x", InitialRotation::kZThenRotatedX},
+                                               {"uniform", InitialRotation::kUniform}};
+  return k;
+}
+
 // Every key of a crushing case, once: the reader below walks it and crush_case_keys() documents it.
 const Keys<CrushCase>& crush_keys() {
   using C = CrushCase;
@@ -24,7 +30,11 @@ const Keys<CrushCase>& crush_keys() {
           nest(&T::material, elastic_material_keys("material.", "required", "ball-ball Coulomb μ (report: 0.55)")),
           nest(&T::bond, bond_property_keys("bond.")),
           nest(&T::variation, bond_variation_keys("bond_variation.")),
-          {number("drop.gravity", &T::gravity, positive(), "9.81", "g [m/s²], along −z"),
+          {choice("drop.initial_rotation", &T::initial_rotation, initial_rotation_keywords(), "z_then_rotated_x",
+                  "step 1's random rotation: the report's α0 about z then β0 about the rotated x axis, both uniform in "
+                  "[-π, π] (its loading axes lie on one great circle of the grain, the y-z plane of the grain file), or "
+                  "\"uniform\" (every orientation equally likely: α0, γ0 uniform, cos β0 uniform, R0 = Rz(α0) Rx(β0) Rz(γ0))"),
+           number("drop.gravity", &T::gravity, positive(), "9.81", "g [m/s²], along −z"),
            number("drop.gap", &T::drop_gap, non_negative(), "1e-6", "initial gap between the lowest micrograin and the base [m]"),
            number("drop.local_damping", &T::drop_damping, left_closed(0.0, 1.0), "0.7", "local damping of the clump during the drop"),
            number("drop.max_time", &T::drop_max_time, positive(), "0.5", "simulated time limit of the drop [s]"),

@@ -17,6 +17,17 @@
 
 namespace crushlab {
 
+// Step 1's random rotation of the grain (report §3.2; docs/crush_case.md "The initial rotation").
+//  kZThenRotatedX: R0 = Rz(α0) Rx(β0), α0 about z, then β0 about the rotated (still horizontal) x
+//    axis, both uniform in [-π, π] — the report's text, literally. The loading axis (world z) is then
+//    (0, sin β0, cos β0) in the grain's frame: α0 only spins the grain about the load, and every
+//    test loads the grain along one great circle of directions (the grain file's y-z plane) until
+//    the drop rolls it away from it.
+//  kUniform: a uniformly distributed rotation (the Haar measure on SO(3); Shoemake 1992, Graphics
+//    Gems III): R0 = Rz(α0) Rx(β0) Rz(γ0) with α0, γ0 uniform in [-π, π] and cos β0 uniform in
+//    [-1, 1], so every loading direction is equally likely.
+enum class InitialRotation : std::uint8_t { kZThenRotatedX, kUniform };
+
 struct CrushTestSpec {
   std::string grain_file;
   GrainGeometry grain;
@@ -24,6 +35,7 @@ struct CrushTestSpec {
   Material material;               // micrograins (report Table 3)
   BondProperties bond;             // reference parallel bonds (report Table 3)
   BondVariation variation;
+  InitialRotation initial_rotation = InitialRotation::kZThenRotatedX;  // step 1
   // drop (report §3.1 step 2)
   double gravity = 9.81;           // [m/s^2], along -z
   double drop_gap = 1e-6;          // initial gap between the lowest micrograin and the base [m]

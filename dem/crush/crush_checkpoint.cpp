@@ -1,16 +1,22 @@
 #include "crush/crush_checkpoint.hpp"
 
+#include <cstring>
+#include <fstream>
+
 #include "io/checkpoint_file.hpp"
 
 namespace crushlab {
 namespace {
 
-const char kMagic[8] = {'C', 'R', 'U', 'S', 'H', 'C', 'K', '2'};
+const char kMagic[8] = {'C', 'R', 'U', 'S', 'H', 'C', 'K', '3'};
+const char kMagicBeforeGamma0[8] = {'C', 'R', 'U', 'S', 'H', 'C', 'K', '2'};  // written before drop.initial_rotation
 
 // One visitor for both directions keeps the field list in one place.
 template <class IO>
-void fields(IO& io, CrushTestResult& r) {
-  io(r.index), io(r.seed), io(r.alpha0), io(r.beta0), io(r.alpha), io(r.beta), io(r.gamma);
+void fields(IO& io, CrushTestResult& r, bool with_gamma0 = true) {
+  io(r.index), io(r.seed), io(r.alpha0), io(r.beta0);
+  if (with_gamma0) io(r.gamma0);
+  io(r.alpha), io(r.beta), io(r.gamma);
   io(r.load_axis_in_grain.x), io(r.load_axis_in_grain.y), io(r.load_axis_in_grain.z);
   io(r.drop_settled), io(r.drop_time), io(r.drop_steps), io(r.drop_time_step);
   io(r.peak_force), io(r.peak_strain), io(r.strength);
@@ -40,7 +46,11 @@ void write_test_checkpoint(const std::string& path, const CrushTestResult& r) {
 
 CrushTestResult read_test_checkpoint(const std::string& path, const std::string& hint) {
   CrushTestResult r;
-  read_checkpoint_file(path, kMagic, "crushlab crushing-test checkpoint", [&](BinaryIn& i) { fields(i, r); }, hint);
+  char head[8] = {};
+  std::ifstream(path, std::ios::binary).read(head, sizeof head);
+  const bool before_gamma0 = std::memcmp(head, kMagicBeforeGamma0, sizeof head) == 0;
+  read_checkpoint_file(path, before_gamma0 ? kMagicBeforeGamma0 : kMagic, "crushlab crushing-test checkpoint",
+                       [&](BinaryIn& i) { fields(i, r, !before_gamma0); }, hint);
   return r;
 }
 

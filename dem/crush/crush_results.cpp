@@ -28,7 +28,7 @@ void write_crush_results(const std::string& path, const CrushCase& c, const std:
   h5.attribute("/", "crushlab_case", c.text);
   h5.attribute("/", "case_file", c.file);
   h5.attribute("/", "grain_file", c.test.grain_file);
-  std::vector<double> peak, strain_peak, a0, b0, a, b, g, valid, nfrag, largest;
+  std::vector<double> peak, strain_peak, a0, b0, g0, a, b, g, valid, nfrag, largest;
   std::vector<std::int64_t> seed;
   for (const CrushTestResult& r : tests) {
     const std::string p = "/tests/" + crush_test_name(r.index) + "/";
@@ -69,6 +69,7 @@ void write_crush_results(const std::string& path, const CrushCase& c, const std:
     strain_peak.push_back(r.peak_strain);
     a0.push_back(r.alpha0);
     b0.push_back(r.beta0);
+    g0.push_back(r.gamma0);
     a.push_back(r.alpha);
     b.push_back(r.beta);
     g.push_back(r.gamma);
@@ -84,6 +85,7 @@ void write_crush_results(const std::string& path, const CrushCase& c, const std:
   h5.write("/table/strain_at_peak", strain_peak, 1, "-");
   h5.write("/table/alpha0", a0, 1, "rad");
   h5.write("/table/beta0", b0, 1, "rad");
+  h5.write("/table/gamma0", g0, 1, "rad");
   h5.write("/table/alpha", a, 1, "rad");
   h5.write("/table/beta", b, 1, "rad");
   h5.write("/table/gamma", g, 1, "rad");

@@ -5,7 +5,7 @@
 //                broken_ratio{,_tension,_shear}, energy/*, fragment_sizes; attribute reason
 //   /tests/test_NNNN/platen_contacts/{peak,half_peak}/   wall, centre, point, force, radius;
 //                attributes force_top_N and strain (numbers; strings with 6 decimals before 2026-12-25)
-//   /table/      seed, index, peak_force, strain_at_peak, alpha0, beta0, alpha, beta, gamma, valid,
+//   /table/      seed, index, peak_force, strain_at_peak, alpha0, beta0, gamma0, alpha, beta, gamma, valid,
 //                fragments, largest_fragment_fraction (one row per test)
 // The series' name and grain diameter are read from its summary.json.
 #pragma once

@@ -38,13 +38,13 @@ std::string csv_field(const std::string& s) {
 
 void write_csv(const std::string& path, const std::vector<CrushTestResult>& tests) {
   std::ofstream f(path);
-  f << "test,seed,alpha0_rad,beta0_rad,alpha_rad,beta_rad,gamma_rad,peak_force_N,strain_at_peak,strength_Pa,"
+  f << "test,seed,alpha0_rad,beta0_rad,gamma0_rad,alpha_rad,beta_rad,gamma_rad,peak_force_N,strain_at_peak,strength_Pa,"
        "valid,reason,broken_tension,broken_shear,bonds,fragments,largest_fragment_micrograins,drop_settled,"
        "drop_time_s,compression_steps,time_step_min_s,time_step_max_s,energy_relative_error,wall_time_s\n";
   char b[1024];
   for (const CrushTestResult& r : tests) {
-    std::snprintf(b, sizeof b, "%ld,%llu,%.6f,%.6f,%.6f,%.6f,%.6f,%.6e,%.6e,%.6e,%d,", r.index,
-                  static_cast<unsigned long long>(r.seed), r.alpha0, r.beta0, r.alpha, r.beta, r.gamma, r.peak_force,
+    std::snprintf(b, sizeof b, "%ld,%llu,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6e,%.6e,%.6e,%d,", r.index,
+                  static_cast<unsigned long long>(r.seed), r.alpha0, r.beta0, r.gamma0, r.alpha, r.beta, r.gamma, r.peak_force,
                   r.peak_strain, r.strength, r.judgement.valid ? 1 : 0);
     f << b << csv_field(r.error.empty() ? r.judgement.reason : "error: " + r.error);
     std::snprintf(b, sizeof b, ",%ld,%ld,%ld,%zu,%u,%d,%.5e,%ld,%.4e,%.4e,%.3e,%.2f\n", r.broken_tension,

@@ -4,7 +4,7 @@
 // progress and ETA. Results, written atomically into the output folder:
 //   results.h5    per-test time series (/tests/NNNN/...) and the per-test table (/table/...):
 //                 crush/crush_results.hpp (its layout, writer and reader)
-//   tests.csv     seed, alpha0, beta0, alpha, beta, peak force, strain at peak, valid, reason, ...
+//   tests.csv     seed, alpha0, beta0, gamma0, alpha, beta, peak force, strain at peak, valid, reason, ...
 //   summary.json  Weibull fit of the valid tests (m, F0, sigma0, sigma_mean, s/sqrt(n), R^2),
 //                 counts, performance
 //   *.svg         force-strain with broken bonds, survival probability, Weibull plot, (alpha, beta) map

@@ -55,7 +55,10 @@ void euler_zxz(const Eigen::Matrix3d& R, double& alpha, double& beta, double& ga
 
 double compressive_force(const Wall& w) { return -dot(w.force, w.normal); }
 
-Eigen::Matrix3d initial_rotation(const CrushTestResult& r) { return rot_z(r.alpha0) * rot_x(r.beta0); }
+Eigen::Matrix3d initial_rotation(const CrushTestResult& r) {
+  const Eigen::Matrix3d R = rot_z(r.alpha0) * rot_x(r.beta0);
+  return r.gamma0 == 0.0 ? R : Eigen::Matrix3d(R * rot_z(r.gamma0));
+}
 
 }  // namespace
 
@@ -63,15 +66,29 @@ std::uint64_t crush_test_seed(std::uint64_t series_seed, long index) {
   return splitmix64(splitmix64(series_seed) ^ static_cast<std::uint64_t>(index));
 }
 
+void draw_initial_rotation(InitialRotation kind, Rng& rng, CrushTestResult& r) {
+  r.alpha0 = uniform(rng, -M_PI, M_PI);
+  if (kind == InitialRotation::kZThenRotatedX) {
+    r.beta0 = uniform(rng, -M_PI, M_PI);
+  } else {  // the Haar measure in z-x-z Euler angles: density sin(beta0) / (8 pi^2)
+    r.beta0 = std::acos(uniform(rng, -1.0, 1.0));
+    r.gamma0 = uniform(rng, -M_PI, M_PI);
+  }
+}
+
+Vec3 initial_load_axis(const CrushTestResult& r) {
+  const Eigen::Vector3d a = initial_rotation(r).transpose() * Eigen::Vector3d::UnitZ();
+  return {a.x(), a.y(), a.z()};
+}
+
 namespace {
 
-// --- 1. random rotation R0 = Rz(alpha0) Rx(beta0) about the grain's volume-weighted centroid;
-// the lowest micrograin drop_gap above the base. Returns the micrograin centres.
+// --- 1. random rotation R0 (draw_initial_rotation) about the grain's volume-weighted centroid; the
+// lowest micrograin drop_gap above the base. Returns the micrograin centres.
 std::vector<Vec3> rotate_grain(const CrushTestSpec& spec, Rng& rng, CrushTestResult& r) {
   const GrainGeometry& g = spec.grain;
   const std::size_t n = g.radii.size();
-  r.alpha0 = uniform(rng, -M_PI, M_PI);
-  r.beta0 = uniform(rng, -M_PI, M_PI);
+  draw_initial_rotation(spec.initial_rotation, rng, r);
   const Eigen::Matrix3d R0 = initial_rotation(r);
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
   double vol = 0;

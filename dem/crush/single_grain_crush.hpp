@@ -1,6 +1,7 @@
 // One single-grain crushing test (report §3.1), from a grain file and a seed:
 //  1. random rotation of the grain: alpha0 about z, then beta0 about the rotated x axis
-//     (R0 = Rz(alpha0) Rx(beta0), intrinsic z-x'), both uniform in [-pi, pi];
+//     (R0 = Rz(alpha0) Rx(beta0), intrinsic z-x'), both uniform in [-pi, pi] (the report's; or a
+//     uniform rotation, drop.initial_rotation = "uniform": crush_case.hpp InitialRotation);
 //  2. drop onto the frictional/frictionless base platen (z = 0) as one rigid clump under
 //     gravity with local damping, until at rest; the final orientation is reported as the
 //     proper Euler angles of R = Rz(alpha) Rx(beta) Rz(gamma) (beta in [0, pi]; with gamma = 0
@@ -22,6 +23,7 @@
 #include <vector>
 
 #include "crush/crush_validity.hpp"
+#include "core/random.hpp"
 #include "core/vec3.hpp"
 #include "crush/crush_case.hpp"
 
@@ -50,7 +52,7 @@ struct PlatenContacts {
 struct CrushTestResult {
   long index = 0;
   std::uint64_t seed = 0;
-  double alpha0 = 0, beta0 = 0;             // initial rotation [rad]
+  double alpha0 = 0, beta0 = 0, gamma0 = 0; // initial rotation Rz(alpha0) Rx(beta0) Rz(gamma0) [rad] (gamma0 = 0 but for "uniform")
   double alpha = 0, beta = 0, gamma = 0;    // at rest on the platen [rad]
   Vec3 load_axis_in_grain;                  // world z in the grain file's frame (unit)
   bool drop_settled = false;
@@ -75,6 +77,12 @@ struct CrushTestResult {
   // platen contacts at the exact peak, and at the sample before it nearest half of the peak force
   PlatenContacts contacts_at_peak, contacts_at_half_peak;
 };
+
+// Step 1: the initial rotation's angles of test r (alpha0, beta0, gamma0), drawn from rng as `kind`
+// says (crush_case.hpp InitialRotation), and the loading axis (world z) they put in the grain
+// file's frame, R0^T e_z (before the drop rolls the grain).
+void draw_initial_rotation(InitialRotation kind, Rng& rng, CrushTestResult& r);
+Vec3 initial_load_axis(const CrushTestResult& r);
 
 // Seed of test `index` in a series with seed `series_seed` (SplitMix64 of both).
 std::uint64_t crush_test_seed(std::uint64_t series_seed, long index);
