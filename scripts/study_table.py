@@ -5,8 +5,16 @@ Usage: python3 scripts/study_table.py <study results folder> [<more> ...] [--ref
 
 For every variant (variants/<label>/{tests.csv, summary.json}, as `crushlab study` writes them) and
 the report's values that the study file gives it (the study's summary.json `report` blocks):
-- n valid / n run, the Weibull modulus m and sigma0 with 95 % bootstrap intervals (2000 resamples
-  of the valid strengths, seed 1), sigma_mean +- its standard error, R^2 of the Weibull plot. The
+- n valid / n run / resting poses, the Weibull modulus m and sigma0 with 95 % bootstrap intervals,
+  sigma_mean +- its standard error (over poses), R^2 of the Weibull plot. The bootstrap resamples
+  resting poses, not tests (2000 resamples, seed 1): after the drop a grain rests in one of a few
+  stable poses (13-20 for 96 tests of the Table 2 grains: the report's step-1 rotation loads one
+  great circle of the grain, docs/crush_results.md), tests in one pose differ only by a spin about
+  the load, and their strengths are near-replicates, so the pose is the independent unit. A pose
+  is the rest orientation's (beta, gamma) rounded to 1e-3 rad (tests.csv); with
+  drop.initial_rotation = "uniform" every test has its own. The variants of one study crush the
+  same seeds, so the same poses (the drop is a rigid clump's): the ratio to the reference
+  resamples the poses once for both (paired). The
   estimator is crushlab's own (dem/analysis/weibull.cpp, as the report: McDowell 2001, survival
   P_s(i) = 1 - i/(n+1) of the ascending strengths, least squares of ln ln(1/P_s) on ln sigma;
   sigma0 = exp(-intercept/m));
@@ -37,6 +45,39 @@ def weibull_fit(s):
     return m, math.exp(mx - my / m), (sxy * sxy / (sxx * syy) if syy > 0 else float('nan'))
 
 
+def pose_of(row):
+    return (round(float(row['beta_rad']), 3), round(float(row['gamma_rad']), 3))
+
+
+def by_pose(rows):
+    """{pose: [strengths of its valid tests in MPa]}"""
+    g = {}
+    for r in rows:
+        if r['valid'] == '1':
+            g.setdefault(pose_of(r), []).append(float(r['strength_Pa']) / 1e6)
+    return g
+
+
+def pose_resamples(poses, B=2000, seed=1):
+    """B bootstrap resamples of the pose list (each a list of poses, with repetition), seed fixed."""
+    rng = random.Random(seed)
+    return [[rng.choice(poses) for _ in poses] for _ in range(B)]
+
+
+def fits_of_resamples(groups, samples):
+    """(m, sigma0) of each resample of poses, over the valid tests of the poses drawn (a pose this
+    variant has no valid test in adds nothing); resamples with fewer than two distinct values skipped."""
+    out = []
+    for sample in samples:
+        t = [v for p in sample for v in groups.get(p, [])]
+        if len(set(t)) < 2:
+            out.append(None)
+            continue
+        m, s0, _ = weibull_fit(t)
+        out.append((m, s0))
+    return out
+
+
 def resample_fits(draw, B=2000, seed=1):
     rng = random.Random(seed)
     out = []
@@ -58,7 +99,7 @@ def load_variant(folder):
     rows = list(csv.DictReader(open(os.path.join(folder, 'tests.csv'))))
     summary = json.load(open(os.path.join(folder, 'summary.json')))
     s = [float(r['strength_Pa']) / 1e6 for r in rows if r['valid'] == '1']
-    return rows, summary, s
+    return rows, summary, s, by_pose(rows)
 
 
 def fmt(v, d=2):
@@ -75,13 +116,19 @@ def study_table(folder, ref_label):
         if v['status'] != 'done' or not os.path.exists(os.path.join(vf, 'tests.csv')):
             var[v['label']] = None
             continue
-        rows, summ, s = load_variant(vf)
-        boot = resample_fits(lambda rng: [rng.choice(s) for _ in s]) if len(set(s)) > 1 else []
-        var[v['label']] = dict(v=v, rows=rows, summ=summ, s=s, boot=boot)
+        rows, summ, s, groups = load_variant(vf)
+        var[v['label']] = dict(v=v, rows=rows, summ=summ, s=s, groups=groups)
     labels = [v['label'] for v in st['variants']]
+    # one set of pose resamples for every variant: the union of their poses (the same seeds give the
+    # same poses), so that the ratios are paired
+    poses = sorted({p for x in var.values() if x for p in x['groups']})
+    samples = pose_resamples(poses)
+    for x in var.values():
+        if x:
+            x['boot'] = fits_of_resamples(x['groups'], samples)
     ref = ref_label if ref_label in var and var[ref_label] else next((l for l in labels if var[l]), None)
     print(f"### {st['study']} (`{st['study_file']}`, base `{st['base']}`)\n")
-    print('| variant | n valid / run | report n | m [95 %] | report m | sigma0 MPa [95 %] | report sigma0 | '
+    print('| variant | n valid / run / poses | report n | m [95 %] | report m | sigma0 MPa [95 %] | report sigma0 | '
           'sigma_mean MPa | report | R^2 | sigma0 / ref [95 %] | report ratio | build |')
     print('|---|---|---:|---|---:|---|---:|---|---:|---:|---|---:|---|')
     notes = []
@@ -93,16 +140,21 @@ def study_table(folder, ref_label):
             continue
         s, rep = x['s'], x['v'].get('report') or {}
         m, s0, r2 = weibull_fit(s)
-        (ml, mh), (sl, sh) = interval([b[0] for b in x['boot']]), interval([b[1] for b in x['boot']])
+        boot = [b for b in x['boot'] if b]
+        (ml, mh), (sl, sh) = interval([b[0] for b in boot]), interval([b[1] for b in boot])
         mean = sum(s) / len(s)
-        sem = math.sqrt(sum((v - mean) ** 2 for v in s) / (len(s) - 1) / len(s))
+        # standard error of the mean over poses: the pose means' spread, weighted by their tests
+        G = list(x['groups'].values())
+        k = len(G)
+        sem = (math.sqrt(sum((len(g) * (sum(g) / len(g) - mean)) ** 2 for g in G) * k / (k - 1)) / len(s)
+               if k > 1 else float('nan'))
         flags = {}
         if 'm' in rep and 'sigma0_MPa' in rep and 'n_valid' in rep:
             mr, s0r, nr = rep['m'], rep['sigma0_MPa'], int(rep['n_valid'])
             # the report's own spread: Weibull(mr, s0r) samples of its size (inverse transform)
             pb = resample_fits(lambda rng: [s0r * (-math.log(1 - rng.random())) ** (1 / mr) for _ in range(nr)], seed=2)
             for k, name in ((0, 'm'), (1, 'sigma0')):
-                d = interval([a[k] - b[k] for a, b in zip(x['boot'], pb)])
+                d = interval([a[k] - b[k] for a, b in zip(x['boot'], pb) if a])
                 flags[name] = not (d[0] <= 0 <= d[1])
                 if flags[name]:
                     ours, theirs = (m, mr) if k == 0 else (s0, s0r)
@@ -111,13 +163,13 @@ def study_table(folder, ref_label):
         ratio, rr = '-', '-'
         if ref and l != ref:
             y = var[ref]
-            rb = interval([a[1] / b[1] for a, b in zip(x['boot'], y['boot'])])
+            rb = interval([a[1] / b[1] for a, b in zip(x['boot'], y['boot']) if a and b])
             ratio = f'{s0 / weibull_fit(y["s"])[1]:.2f} [{rb[0]:.2f}, {rb[1]:.2f}]'
             if 'sigma0_MPa' in rep and 'sigma0_MPa' in rep_ref:
                 rr = f"{rep['sigma0_MPa'] / rep_ref['sigma0_MPa']:.2f}"
         star = lambda k: '**' if flags.get(k) else ''
         b = x['summ'].get('build', {}).get('git', 'not recorded')
-        print(f"| {l} | {len(s)} / {len(x['rows'])} | {rep.get('n_valid', '-')} | {star('m')}{m:.2f}{star('m')} [{ml:.2f}, {mh:.2f}] | "
+        print(f"| {l} | {len(s)} / {len(x['rows'])} / {len(x['groups'])} | {rep.get('n_valid', '-')} | {star('m')}{m:.2f}{star('m')} [{ml:.2f}, {mh:.2f}] | "
               f"{fmt(rep.get('m'))} | {star('sigma0')}{s0:.2f}{star('sigma0')} [{sl:.2f}, {sh:.2f}] | {fmt(rep.get('sigma0_MPa'))} | "
               f"{mean:.2f} ± {sem:.2f} | {fmt(rep.get('sigma_mean_MPa'))} | {r2:.3f} | {ratio} | {rr} | {b} |")
     print()

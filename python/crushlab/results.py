@@ -166,18 +166,32 @@ def weibull_fit(forces, diameter=1.0):
             "diameter_m": diameter}
 
 
-def weibull_bootstrap(forces, diameter=1.0, samples=2000, level=0.95, grid=None, seed=0):
+def weibull_bootstrap(forces, diameter=1.0, samples=2000, level=0.95, grid=None, seed=0, groups=None):
     """Percentile bootstrap of the Weibull fit: `samples` resamples (with replacement) of the
     forces, each fitted; returns the band of the fitted survival curve exp(-(F/F0)^m) on `grid`
     (forces [N]; default 200 points over the data's range widened by 30 %) and the intervals of
-    m and sigma0: {"grid", "lower", "upper", "median", "m": (lo, hi), "sigma0_Pa": (lo, hi)}."""
+    m and sigma0: {"grid", "lower", "upper", "median", "m": (lo, hi), "sigma0_Pa": (lo, hi)}.
+    groups: one label per force; then the groups are resampled, each with all its forces (a
+    cluster bootstrap: the tests of one resting pose are near-replicates, not independent)."""
     F = np.asarray(forces, dtype=float)
     rng = np.random.default_rng(seed)
     if grid is None:
         grid = np.geomspace(F.min() / 1.3, F.max() * 1.3, 200)
+    clusters = None
+    if groups is not None:
+        labels = list(groups)
+        if len(labels) != len(F):
+            raise ValueError(f"weibull_bootstrap: {len(labels)} group labels for {len(F)} forces")
+        index = {}
+        for i, g in enumerate(labels):
+            index.setdefault(g, []).append(i)
+        clusters = [np.array(v) for v in index.values()]
     curves, ms, s0 = [], [], []
     for _ in range(samples):
-        sample = rng.choice(F, size=len(F), replace=True)
+        if clusters is None:
+            sample = rng.choice(F, size=len(F), replace=True)
+        else:
+            sample = F[np.concatenate([clusters[k] for k in rng.integers(0, len(clusters), len(clusters))])]
         if sample.min() == sample.max():
             continue  # no slope in this resample
         f = weibull_fit(sample, diameter)
@@ -273,8 +287,21 @@ class CrushSeries(Results):
     def fit_weibull(self):
         return weibull_fit(self.valid_forces(), self.diameter)
 
-    def bootstrap(self, samples=2000, level=0.95, seed=0, grid=None):
-        return weibull_bootstrap(self.valid_forces(), self.diameter, samples, level, grid, seed)
+    def resting_poses(self):
+        """Per valid test, its resting pose after the drop: (beta, gamma) of tests.csv rounded to
+        1e-3 rad. Tests in one pose differ only by a spin about the load (near-replicates): a series
+        with the report's step-1 rotation rests in 13-20 poses for 96 tests (docs/study_results.md)."""
+        b = self.tests["beta_rad"][self.valid].astype(float)
+        g = self.tests["gamma_rad"][self.valid].astype(float)
+        return [(round(x, 3), round(y, 3)) for x, y in zip(b, g)]
+
+    def bootstrap(self, samples=2000, level=0.95, seed=0, grid=None, by="pose"):
+        """by="pose" (default): resample the resting poses, each with its tests; by="test":
+        resample the tests as if independent."""
+        if by not in ("pose", "test"):
+            raise ValueError(f'CrushSeries.bootstrap: by must be "pose" or "test", not {by!r}')
+        groups = self.resting_poses() if by == "pose" else None
+        return weibull_bootstrap(self.valid_forces(), self.diameter, samples, level, grid, seed, groups)
 
     @property
     def has_curves(self):

@@ -46,6 +46,33 @@ def test_bootstrap_band_holds_the_fit():
     assert band["m"][0] < fit["m"] < band["m"][1]
 
 
+def test_pose_bootstrap_counts_replicates_once():
+    # 20 strengths, each tested 5 times with the same result (the tests of one resting pose): resampling
+    # the tests as if independent narrows the interval of m by about sqrt(5); resampling the groups gives
+    # the spread of the 20 (widths within 30 % of the unreplicated data's, 1000 resamples each)
+    n, m, F0 = 20, 4.0, 200.0
+    ps = 1 - np.arange(1, n + 1) / (n + 1)
+    F = F0 * (-np.log(ps)) ** (1 / m)
+    rep, groups = np.repeat(F, 5), np.repeat(np.arange(n), 5)
+    width = lambda b: b["m"][1] - b["m"][0]
+    alone = width(results.weibull_bootstrap(F, samples=1000, seed=1))
+    by_group = width(results.weibull_bootstrap(rep, samples=1000, seed=1, groups=groups))
+    by_test = width(results.weibull_bootstrap(rep, samples=1000, seed=1))
+    assert by_group == pytest.approx(alone, rel=0.3)
+    assert by_test < 0.6 * alone
+    with pytest.raises(ValueError, match="group labels"):
+        results.weibull_bootstrap(F, groups=[0, 1])
+
+
+def test_series_bootstrap_resamples_resting_poses():
+    s = results.open(CRUSH)
+    poses = s.resting_poses()
+    assert len(poses) == int(s.valid.sum())
+    assert s.bootstrap(samples=50, seed=1, by="test")["samples"] > 0
+    with pytest.raises(ValueError, match="pose"):
+        s.bootstrap(by="seed")
+
+
 def test_committed_oedometer_records():
     t = results.open(OEDO)
     assert isinstance(t, results.Oedometer)
