@@ -205,6 +205,24 @@ TEST(CrushSeries, ShortSeriesOfThe2mmGrainEndToEnd) {
     EXPECT_EQ(q.broken[0], 0.0);  // the clump drop breaks nothing
     for (std::size_t k = 1; k < q.broken.size(); ++k) ASSERT_GE(q.broken[k], q.broken[k - 1]);
     EXPECT_NEAR(q.broken.back(), double(r.broken_tension + r.broken_shear) / r.bonds, 1e-12);
+    // where the breakage starts: every bond broken at the end has a break strain (the release's
+    // -1, else a sampled strain in [0, the last sample]), the intact ones none; the midpoints lie
+    // between the platens, at most half their gap from the nearer one (the grain is up to ~1.1 D
+    // tall with its protruding surface micrograins: 0.6 D)
+    ASSERT_EQ(r.bond_break_strain.size(), std::size_t(r.bonds));
+    ASSERT_EQ(r.bond_platen_distance.size(), std::size_t(r.bonds));
+    long broken_seen = 0;
+    for (std::size_t b = 0; b < r.bond_break_strain.size(); ++b) {
+      const double e = r.bond_break_strain[b];
+      EXPECT_EQ(std::isnan(e), r.bond_state[b] == 0) << "bond " << b;
+      if (!std::isnan(e)) {
+        ++broken_seen;
+        EXPECT_TRUE(e == -1.0 || (e >= 0 && e <= q.strain.back() + 1e-12)) << "bond " << b << ": " << e;
+      }
+      EXPECT_GT(r.bond_platen_distance[b], 0.0);
+      EXPECT_LE(r.bond_platen_distance[b], 0.6);
+    }
+    EXPECT_EQ(broken_seen, r.broken_tension + r.broken_shear);
     // quasi-static loading (report §3.2, Fig. 9): before the first bond breaks (breakage is a
     // dynamic event), top and bottom platen forces agree, |F_top - F_bottom| / F_top < 2%
     // wherever F_top > 10% of the peak

@@ -9,7 +9,7 @@ namespace crushlab {
 namespace {
 
 const char kMagic[8] = {'C', 'R', 'U', 'S', 'H', 'C', 'K', '3'};
-const char kMagicBeforeGamma0[8] = {'C', 'R', 'U', 'S', 'H', 'C', 'K', '2'};  // written before drop.initial_rotation
+const char kMagicBeforeGamma0[8] = {'C', 'R', 'U', 'S', 'H', 'C', 'K', '2'};  // before gamma0 and the bond breaks
 
 // One visitor for both directions keeps the field list in one place.
 template <class IO>
@@ -26,6 +26,7 @@ void fields(IO& io, CrushTestResult& r, bool with_gamma0 = true) {
   io(r.bonds), io(r.broken_tension), io(r.broken_shear), io(r.depleted), io(r.fragment_sizes);
   io(r.micrograins), io(r.steps), io(r.time_step_min), io(r.time_step_max), io(r.energy_relative_error);
   io(r.wall_seconds), io(r.particle_steps), io(r.final_position), io(r.bond_state), io(r.error);
+  if (with_gamma0) io(r.bond_break_strain), io(r.bond_platen_distance);  // CK3
   CrushRecord& s = r.record;
   for (std::vector<double>* v : {&s.strain, &s.displacement, &s.time, &s.force_top, &s.force_bottom,
                                  &s.force_difference, &s.broken_tension, &s.broken_shear, &s.broken,

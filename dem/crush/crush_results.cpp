@@ -52,6 +52,10 @@ void write_crush_results(const std::string& path, const CrushCase& c, const std:
     h5.write(p + "energy/residual", s.energy_residual, 1, "J");
     std::vector<std::int64_t> sizes(r.fragment_sizes.begin(), r.fragment_sizes.end());
     h5.write(p + "fragment_sizes", sizes);
+    if (!r.bond_break_strain.empty()) {  // per bond (grain-file order)
+      h5.write(p + "bonds/break_strain", r.bond_break_strain, 1, "-");
+      h5.write(p + "bonds/platen_distance", r.bond_platen_distance, 1, "-");
+    }
     h5.attribute(p, "reason", r.error.empty() ? r.judgement.reason : "error: " + r.error);
     for (const PlatenContacts* pc : {&r.contacts_at_peak, &r.contacts_at_half_peak}) {
       if (pc->wall.empty()) continue;

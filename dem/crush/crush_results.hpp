@@ -3,6 +3,9 @@
 //   /            attributes crushlab_case, case_file, grain_file and the build (setup/provenance.hpp)
 //   /tests/test_NNNN/   strain, displacement, time, force_top, force_bottom, force_difference,
 //                broken_ratio{,_tension,_shear}, energy/*, fragment_sizes; attribute reason
+//   /tests/test_NNNN/bonds/   break_strain (the sample's strain at which each bond of the grain file
+//                was first seen broken; -1 broken by the release, NaN intact), platen_distance
+//                (its midpoint's distance from the nearer platen at the start of the compression / D)
 //   /tests/test_NNNN/platen_contacts/{peak,half_peak}/   wall, centre, point, force, radius;
 //                attributes force_top_N and strain (numbers; strings with 6 decimals before 2026-12-25)
 //   /table/      seed, index, peak_force, strain_at_peak, alpha0, beta0, gamma0, alpha, beta, gamma, valid,

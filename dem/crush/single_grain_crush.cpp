@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <limits>
 #include <stdexcept>
 
 #include "analysis/fragments.hpp"
@@ -308,6 +309,15 @@ void compress(const CrushTestSpec& spec, Simulation& sim, double z_top0, CrushTe
   PlatenContacts now;
   Vec3 centroid = grain_centroid(sim);
   const Wall& top = sim.wall(crush_platens(sim).top);
+  const Wall& base = sim.wall(crush_platens(sim).base);
+  const BondStore& bonds = sim.bonds;
+  r.bond_break_strain.assign(bonds.size(), std::numeric_limits<double>::quiet_NaN());
+  r.bond_platen_distance.resize(bonds.size());
+  for (std::size_t b = 0; b < bonds.size(); ++b) {
+    const double z = 0.5 * (sim.particles.position[bonds.first[b]].z + sim.particles.position[bonds.second[b]].z);
+    r.bond_platen_distance[b] = std::min(z - base.point.z, top.point.z - z) / D;
+    if (bonds.failure[b] != BondFailure::kIntact) r.bond_break_strain[b] = -1.0;
+  }
   while (true) {
     const double strain = (z_top0 - top.point.z) / D;
     const double f = compressive_force(top);
@@ -321,6 +331,8 @@ void compress(const CrushTestSpec& spec, Simulation& sim, double z_top0, CrushTe
       if (const std::string bad = sim.first_non_finite(); !bad.empty())
         throw std::runtime_error("non-finite " + bad + " during the compression");
       record_sample(sim, strain, D, r.record);
+      for (std::size_t b = 0; b < bonds.size(); ++b)
+        if (bonds.failure[b] != BondFailure::kIntact && std::isnan(r.bond_break_strain[b])) r.bond_break_strain[b] = strain;
       centroid = grain_centroid(sim);
       capture_platen_contacts(sim, strain, centroid, now);
       before_peak.push_back(now);

@@ -72,6 +72,11 @@ struct CrushTestResult {
   double particle_steps = 0;                // drop + compression
   std::vector<Vec3> final_position;         // micrograins at the end (grain-file order)
   std::vector<std::uint8_t> bond_state;     // per bond at the end: 0 intact, 1 tension, 2 shear
+  // Where the breakage starts (issue 29 item 1), per bond in grain-file order: the strain of the
+  // sample at which it was first seen broken (-1: broken before the platen moved, by the release;
+  // NaN: intact at the end), and the distance of its midpoint from the nearer platen at the start
+  // of the compression, over D_macro (0 at a platen, 0.5 at mid-height).
+  std::vector<double> bond_break_strain, bond_platen_distance;
   std::string error;                        // non-empty: the test could not be run
   CrushRecord record;
   // platen contacts at the exact peak, and at the sample before it nearest half of the peak force

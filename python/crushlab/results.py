@@ -324,8 +324,11 @@ class CrushSeries(Results):
                 if "platen_contacts" in g else {}
         n = len(everything["strain"])
         t = Table({k: v for k, v in everything.items() if not k.startswith("platen_contacts/")
-                   and k != "fragment_sizes" and len(v) == n}, everything.units)
+                   and not k.startswith("bonds/") and k != "fragment_sizes" and len(v) == n}, everything.units)
         t.fragment_sizes = everything.get("fragment_sizes")
+        # per bond (grain-file order), in series written since 2026-12-25: break_strain (-1 broken by
+        # the release, NaN intact), platen_distance (midpoint from the nearer platen / D)
+        t.bonds = {k[len("bonds/"):]: v for k, v in everything.items() if k.startswith("bonds/")}
         t.platen_contacts = contacts
         t.attrs = attrs
         return t
