@@ -308,8 +308,11 @@ Study read_study(const std::string& file, const std::string& output_option) {
   for (std::size_t i = 0; i < s.variants.size(); ++i) {
     Variant& v = s.variants[i];
     v.folder = folder_name(v.label);
+    if (!printable_utf8(v.label))
+      throw CaseError(v.at + ": variant label with control characters or invalid UTF-8 (allowed: printable UTF-8; the "
+                             "label is printed and written into study.md, study.csv and summary.json)");
     if (v.folder.size() > kMaxLabelBytes)
-      throw CaseError(v.at + ": variant '" + v.label.substr(0, 40) + "...': the label has " +
+      throw CaseError(v.at + ": variant '" + utf8_prefix(v.label, 40) + "...': the label has " +
                       std::to_string(v.label.size()) + " bytes (allowed: at most " + std::to_string(kMaxLabelBytes) +
                       ", it names the variant's results folder)");
     for (std::size_t j = 0; j < i; ++j)

@@ -427,8 +427,12 @@ void bind_simulation(py::module_& m) {
             mat.young_modulus = E, mat.poisson_ratio = nu, mat.density = density, mat.friction = friction;
             mat.damping_ratio = damping_ratio;
             // the scene case's ranges (docs/case_files.md, material[]; setup/shared_keys.hpp kMaterialRanges)
-            if (const std::string bad = material_range_error(mat); !bad.empty())
+            if (std::string bad = material_range_error(mat); !bad.empty()) {
+              // the argument's name first, the case key it stands for beside it
+              for (const auto& [key, arg] : {std::pair<std::string, std::string>{"young_modulus", "E"}, {"poisson_ratio", "nu"}})
+                if (bad.rfind(key + " ", 0) == 0) bad = arg + " (" + key + ")" + bad.substr(key.size());
               throw py::value_error("Simulation.add_material: " + bad + " (the scene case's ranges: docs/case_files.md)");
+            }
             if (damping_ratio > 0) p.sim.settings.model.damping = DampingLaw::kViscous;
             p.sim.materials.push_back(mat);
             return p.sim.materials.size() - 1;

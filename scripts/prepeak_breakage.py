@@ -9,8 +9,9 @@ curves), over its valid tests (medians):
   E* = E / (1 - nu^2) (Johnson 1985, Contact Mechanics, Eq. 4.22 with one body rigid; each platen
   takes half the approach eps D), E and nu from `crushlab calibrate` (docs/calibration.md:
   uniaxial reference 37.5 GPa, 0.121);
-- the first bond broken after the release: its strain, the force then and that force over the peak,
-  and whether it failed in tension or in shear;
+- the first bond broken after the release: the strain and the force of the last sample before it
+  broke (the sample after it may already be past a force drop), that force over the peak, and
+  whether it failed in tension or in shear;
 - the bonds broken (after the release) at half the peak force and at the peak.
 
 With --paired REF, each series is also compared test by test (same test index, same seed) with
@@ -84,8 +85,9 @@ def main():
             half.append(b[ih])
             peak.append(b[ip])
             if (b > 0).any():
-                j = int(np.argmax(b > 0))
-                first.append((e[j], F[j], F[j] / F[ip], e[ip], F[ip]))
+                j = int(np.argmax(b > 0))  # the first sample with a broken bond: after the break
+                k = max(j - 1, 0)          # the last sample before it: strain and force at the break
+                first.append((e[k], F[k], F[k] / F[ip], e[ip], F[ip]))
                 mode.append('T' if bt[j] > 0 else 'S')
         first = np.array(first)
         print('%s (%d valid of %d tests, D = %.3g mm)' % (folder, len(T), len(every), D * 1e3))

@@ -12,9 +12,10 @@ the report's values that the study file gives it (the study's summary.json `repo
   great circle of the grain, docs/crush_results.md), tests in one pose differ only by a spin about
   the load, and their strengths are near-replicates, so the pose is the independent unit. A pose
   is the rest orientation's (beta, gamma) rounded to 1e-3 rad (tests.csv); with
-  drop.initial_rotation = "uniform" every test has its own. The variants of one study crush the
-  same seeds, so the same poses (the drop is a rigid clump's): the ratio to the reference
-  resamples the poses once for both (paired). The
+  drop.initial_rotation = "uniform" the 2 mm grain still rests in only 26 poses for 96 tests. The
+  variants of one study on one grain crush the same seeds, so the same poses (the drop is a rigid
+  clump's): then the ratio to the reference resamples the poses once for both (paired); variants
+  whose pose sets differ (other grains: sizes, resolutions) are resampled each on its own. The
   estimator is crushlab's own (dem/analysis/weibull.cpp, as the report: McDowell 2001, survival
   P_s(i) = 1 - i/(n+1) of the ascending strengths, least squares of ln ln(1/P_s) on ln sigma;
   sigma0 = exp(-intercept/m));
@@ -119,13 +120,21 @@ def study_table(folder, ref_label):
         rows, summ, s, groups = load_variant(vf)
         var[v['label']] = dict(v=v, rows=rows, summ=summ, s=s, groups=groups)
     labels = [v['label'] for v in st['variants']]
-    # one set of pose resamples for every variant: the union of their poses (the same seeds give the
-    # same poses), so that the ratios are paired
-    poses = sorted({p for x in var.values() if x for p in x['groups']})
-    samples = pose_resamples(poses)
+    # the variants that rest in the reference's poses (the same grain and seeds) share one set of
+    # pose resamples, so that their ratios are paired; any other variant resamples its own poses
+    # (then the ratio's interval pairs independent resamples)
+    # (the poses of all tests, valid or not: a pose whose tests were all rejected still counts)
     for x in var.values():
         if x:
-            x['boot'] = fits_of_resamples(x['groups'], samples)
+            x['poses'] = {pose_of(r) for r in x['rows']}
+    ref_poses = next((x['poses'] for l, x in var.items() if x and l == ref_label), None)
+    if ref_poses is None:
+        ref_poses = next((x['poses'] for x in var.values() if x), set())
+    shared = pose_resamples(sorted(ref_poses))
+    for x in var.values():
+        if x:
+            x['paired'] = x['poses'] == ref_poses
+            x['boot'] = fits_of_resamples(x['groups'], shared if x['paired'] else pose_resamples(sorted(x['poses']), seed=3))
     ref = ref_label if ref_label in var and var[ref_label] else next((l for l in labels if var[l]), None)
     print(f"### {st['study']} (`{st['study_file']}`, base `{st['base']}`)\n")
     print('| variant | n valid / run / poses | report n | m [95 %] | report m | sigma0 MPa [95 %] | report sigma0 | '

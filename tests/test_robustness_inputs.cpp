@@ -121,6 +121,8 @@ TEST(Robustness, HostileInputsBehindCaseFilesAreRefusedByCheck) {
        "control characters or invalid UTF-8"},
       {"c1_csi", "cases/crush", with("cases/crush/crush_2mm_reference.toml", "name = \"crush_2mm_reference\"", "name = \"x\\u009b2Jy\""),
        "control characters or invalid UTF-8"},
+      {"label_c1", "cases/studies", with("cases/studies/bond_strength_2mm.toml", "label = \"strength2x\"", "label = \"x\\u009by\""),
+       "variant label with control characters or invalid UTF-8"},
       {"not_utf8", "cases/crush", with("cases/crush/crush_2mm_reference.toml", "name = \"crush_2mm_reference\"", "name = 'x\xff\xfey'"),
        "invalid utf-8"},  // toml++ refuses the file
       {"overflow", "cases/grains", with("cases/grains/grain_2mm_normal.toml", "diameter = 2.0e-3", "diameter = 1e300"), "overflow"},

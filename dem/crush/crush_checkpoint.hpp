@@ -3,8 +3,10 @@
 // "<results dir>.checkpoint/test_NNNN.bin" (temporary file + rename, so a file is complete or
 // absent), next to "case.toml", the case text the series was started with. A resumed series
 // loads the finished tests and runs only the others; the checkpoint folder is removed once the
-// results folder is complete. Binary format: magic "CRUSHCK1", then the fields of
-// CrushTestResult in declaration order (little-endian, sizes as uint64).
+// results folder is complete. Binary format (io/checkpoint_file.hpp): magic "CRUSHCK3", the
+// fields of CrushTestResult in the order of crush_checkpoint.cpp's fields() (sizes as uint64, the
+// machine's byte order), an FNV-1a hash of them and the magic again. "CRUSHCK2" files (before
+// gamma0 and the per-bond break record, 2026-12-25) are still read.
 #pragma once
 #include <string>
 

@@ -461,7 +461,7 @@ void CheckedTable::finish() const {
 // True if `s` is valid UTF-8 without a control character: C0 (< 0x20), DEL and C1 (U+0080..U+009F,
 // encoded C2 80..C2 9F) — a name ends up in file headers and terminal output, where a control
 // character would end a record or move the cursor, and an invalid byte sequence garbles both.
-static bool printable_utf8(const std::string& s) {
+bool printable_utf8(const std::string& s) {
   for (std::size_t i = 0; i < s.size();) {
     const unsigned char c = static_cast<unsigned char>(s[i]);
     if (c < 0x20 || c == 0x7f) return false;
@@ -481,11 +481,18 @@ static bool printable_utf8(const std::string& s) {
   return true;
 }
 
+std::string utf8_prefix(const std::string& s, std::size_t max_bytes) {
+  if (s.size() <= max_bytes) return s;
+  std::size_t n = max_bytes;
+  while (n > 0 && (static_cast<unsigned char>(s[n]) & 0xc0) == 0x80) --n;  // s[n] continues a character
+  return s.substr(0, n);
+}
+
 void check_folder_name(const CheckedTable& t, const std::string& key, const std::string& name) {
   const bool printable = printable_utf8(name);
   if (name.empty() || name == "." || name == ".." || name.find('/') != std::string::npos || !printable ||
       name.size() > kFolderNameMaxBytes)
-    t.fail(key, "'" + (printable ? name.substr(0, 60) : std::string("(a name with control characters or invalid UTF-8)")) +
+    t.fail(key, "'" + (printable ? utf8_prefix(name, 60) : std::string("(a name with control characters or invalid UTF-8)")) +
                     "' is not " + kFolderNameRule + " (it names the default results folder)");
 }
 

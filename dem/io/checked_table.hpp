@@ -95,7 +95,11 @@ class CheckedTable {
 // no '/', valid UTF-8 without a control character (C0, DEL, C1), at most kFolderNameMaxBytes bytes
 // (the file system's 255 per name, less what crushlab appends: .checkpoint.partial-<pid> and the like).
 // Fails naming the key otherwise.
-inline constexpr std::size_t kFolderNameMaxBytes = 200;
+inline constexpr std::size_t kFolderNameMaxBytes = 200;  // kFolderNameRule says it too
+// True if s is valid UTF-8 without C0, DEL or C1 control characters (a name that is printed).
+bool printable_utf8(const std::string& s);
+// The longest prefix of s of at most max_bytes that does not cut a UTF-8 character (for messages).
+std::string utf8_prefix(const std::string& s, std::size_t max_bytes);
 void check_folder_name(const CheckedTable& t, const std::string& key, const std::string& name);
 inline constexpr const char* kFolderNameRule =
     "a folder name: not empty, not . or .., no '/', valid UTF-8 without control characters, <= 200 bytes";
