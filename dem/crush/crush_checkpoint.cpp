@@ -9,13 +9,13 @@ namespace crushlab {
 namespace {
 
 const char kMagic[8] = {'C', 'R', 'U', 'S', 'H', 'C', 'K', '3'};
-const char kMagicBeforeGamma0[8] = {'C', 'R', 'U', 'S', 'H', 'C', 'K', '2'};  // before gamma0 and the bond breaks
+const char kMagicCk2[8] = {'C', 'R', 'U', 'S', 'H', 'C', 'K', '2'};  // before gamma0 and the bond breaks
 
 // One visitor for both directions keeps the field list in one place.
 template <class IO>
-void fields(IO& io, CrushTestResult& r, bool with_gamma0 = true) {
+void fields(IO& io, CrushTestResult& r, bool current_format = true) {
   io(r.index), io(r.seed), io(r.alpha0), io(r.beta0);
-  if (with_gamma0) io(r.gamma0);
+  if (current_format) io(r.gamma0);  // CK3
   io(r.alpha), io(r.beta), io(r.gamma);
   io(r.load_axis_in_grain.x), io(r.load_axis_in_grain.y), io(r.load_axis_in_grain.z);
   io(r.drop_settled), io(r.drop_time), io(r.drop_steps), io(r.drop_time_step);
@@ -26,7 +26,7 @@ void fields(IO& io, CrushTestResult& r, bool with_gamma0 = true) {
   io(r.bonds), io(r.broken_tension), io(r.broken_shear), io(r.depleted), io(r.fragment_sizes);
   io(r.micrograins), io(r.steps), io(r.time_step_min), io(r.time_step_max), io(r.energy_relative_error);
   io(r.wall_seconds), io(r.particle_steps), io(r.final_position), io(r.bond_state), io(r.error);
-  if (with_gamma0) io(r.bond_break_strain), io(r.bond_platen_distance);  // CK3
+  if (current_format) io(r.bond_break_strain), io(r.bond_platen_distance);  // CK3
   CrushRecord& s = r.record;
   for (std::vector<double>* v : {&s.strain, &s.displacement, &s.time, &s.force_top, &s.force_bottom,
                                  &s.force_difference, &s.broken_tension, &s.broken_shear, &s.broken,
@@ -49,9 +49,9 @@ CrushTestResult read_test_checkpoint(const std::string& path, const std::string&
   CrushTestResult r;
   char head[8] = {};
   std::ifstream(path, std::ios::binary).read(head, sizeof head);
-  const bool before_gamma0 = std::memcmp(head, kMagicBeforeGamma0, sizeof head) == 0;
-  read_checkpoint_file(path, before_gamma0 ? kMagicBeforeGamma0 : kMagic, "crushlab crushing-test checkpoint",
-                       [&](BinaryIn& i) { fields(i, r, !before_gamma0); }, hint);
+  const bool ck2 = std::memcmp(head, kMagicCk2, sizeof head) == 0;
+  read_checkpoint_file(path, ck2 ? kMagicCk2 : kMagic, "crushlab crushing-test checkpoint",
+                       [&](BinaryIn& i) { fields(i, r, !ck2); }, hint);
   return r;
 }
 
