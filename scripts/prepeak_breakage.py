@@ -11,7 +11,7 @@ curves), over its valid tests (medians):
   uniaxial reference 37.5 GPa, 0.121);
 - the first bond broken after the release: the strain and the force of the last sample before it
   broke (the sample after it may already be past a force drop), that force over the peak, and
-  whether it failed in tension or in shear;
+  the failure mode of the bonds broken by that sample (the share in shear, by bond) and by the peak;
 - the bonds broken (after the release) at half the peak force and at the peak.
 
 With --paired REF, each series is also compared test by test (same test index, same seed) with
@@ -88,16 +88,22 @@ def main():
                 j = int(np.argmax(b > 0))  # the first sample with a broken bond: after the break
                 k = max(j - 1, 0)          # the last sample before it: strain and force at the break
                 first.append((e[k], F[k], F[k] / F[ip], e[ip], F[ip]))
-                mode.append('T' if bt[j] > 0 else 'S')
+                mode.append((bt[j], bs[j], bt[ip], bs[ip]))
         first = np.array(first)
         print('%s (%d valid of %d tests, D = %.3g mm)' % (folder, len(T), len(every), D * 1e3))
         print('  F_top at ' + ' / '.join('%.2f' % (100 * L) for L in LEVELS) + ' % strain: ' +
               ' / '.join('%.0f' % v for v in np.nanmedian(F_at, axis=0)) + ' N; continuum Hertz sphere (E %.3g GPa, nu %.3g): '
               % (a.E / 1e9, a.nu) + ' / '.join('%.0f' % hertz_sphere(a.E, a.nu, D, L) for L in LEVELS) + ' N')
         if len(first):
-            print('  first bond broken at %.2f %% strain, %.1f N = %.0f %% of the peak (%d tension / %d shear); peak %.2f %%, %.0f N'
-                  % (100 * np.median(first[:, 0]), np.median(first[:, 1]), 100 * np.median(first[:, 2]), mode.count('T'),
-                     mode.count('S'), 100 * np.median(first[:, 3]), np.median(first[:, 4])))
+            m = np.array(mode)
+            print('  first bond broken at %.2f %% strain, %.1f N = %.0f %% of the peak; peak %.2f %%, %.0f N'
+                  % (100 * np.median(first[:, 0]), np.median(first[:, 1]), 100 * np.median(first[:, 2]),
+                     100 * np.median(first[:, 3]), np.median(first[:, 4])))
+            print('  failure mode of the bonds broken by the first sample with a break: %.0f %% in shear (tests with'
+                  ' shear only / tension only / both: %d / %d / %d); of those broken by the peak: %.0f %% in shear'
+                  % (100 * m[:, 1].sum() / (m[:, 0] + m[:, 1]).sum(), np.sum((m[:, 0] == 0) & (m[:, 1] > 0)),
+                     np.sum((m[:, 0] > 0) & (m[:, 1] == 0)), np.sum((m[:, 0] > 0) & (m[:, 1] > 0)),
+                     100 * m[:, 3].sum() / (m[:, 2] + m[:, 3]).sum()))
         print('  bonds broken after the release: %.2f %% at half the peak force, %.2f %% at the peak'
               % (100 * np.median(half), 100 * np.median(peak)))
         if ref is not None and folder != a.paired:
