@@ -1,10 +1,14 @@
 #!/usr/bin/env python3
 """Two crushing series of the same case and seeds side by side: valid counts, Weibull m and sigma0
-(regression on the Weibull plot with Bernard median ranks, 95% bootstrap intervals), mean strength,
+(regression on the Weibull plot with Bernard median ranks, 95% bootstrap intervals over the resting
+poses — the independent unit, scripts/study_table.py — not over tests), mean strength,
 strain at the peak, energy residuals, time step, CPU time; two-sample Kolmogorov-Smirnov test on
-the valid strengths; two-proportion z test on the valid fractions; the build that made each. Usage: python3 scripts/compare_series.py <series dir A> <series dir B>
+the valid strengths and two-proportion z test on the valid fractions (both treat tests as
+independent, so with tests in few poses their p-values are too small); the build that made each. Usage: python3 scripts/compare_series.py <series dir A> <series dir B>
 (each with tests.csv and summary.json, as written by crushlab crush)."""
-import csv, json, math, sys, random
+import csv, json, math, os, sys, random
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from study_table import by_pose, pose_resamples
 def load(d):
     r = list(csv.DictReader(open(d + '/tests.csv')))
     return r, json.load(open(d + '/summary.json'))
@@ -23,10 +27,11 @@ def weib(s):  # regression on the Weibull plot, median ranks (Bernard)
     mx, my = sum(xs) / n, sum(ys) / n
     m = sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sum((x - mx) ** 2 for x in xs)
     return m, math.exp(mx - my / m)
-def boot(s, B=2000):
-    random.seed(1); ms = []; s0 = []
-    for _ in range(B):
-        t = [random.choice(s) for _ in s]
+def boot(groups, B=2000):
+    """Intervals of m and sigma0 over B resamples of the resting poses (seed 1)."""
+    ms = []; s0 = []
+    for sample in pose_resamples(sorted(groups), B):
+        t = [v for p in sample for v in groups[p]]
         if len(set(t)) < 2: continue  # a resample of one value has no Weibull slope: skipped
         m, q = weib(t); ms.append(m); s0.append(q)
     ms.sort(); s0.sort(); b = len(ms)
@@ -39,12 +44,12 @@ for name, d in [('A', sys.argv[1]), ('B', sys.argv[2])]:
     if len(set(s)) < 2:
         sys.exit(f"compare_series.py: {d}: {len(v)} valid test(s) with {len(set(s))} distinct strength(s): "
                  "a Weibull fit needs at least two different strengths")
-    m, s0 = weib(s); (ml, mh), (sl, sh) = boot(s)
+    m, s0 = weib(s); groups = by_pose(r); (ml, mh), (sl, sh) = boot(groups)
     mean = sum(s) / len(s); sd = math.sqrt(sum((x - mean) ** 2 for x in s) / (len(s) - 1))
     eps = sorted(float(x['strain_at_peak']) for x in v)
     en = sorted(float(x['energy_relative_error']) for x in r)
     wall = sum(float(x['wall_time_s']) for x in r)
-    print(f"{name}: valid {len(v)}/{len(r)}; summary m {sm['weibull']['m']:.3f} sigma0 {sm['weibull']['sigma0_Pa']/1e6:.2f} MPa;"
+    print(f"{name}: valid {len(v)}/{len(r)} in {len(groups)} poses; summary m {sm['weibull']['m']:.3f} sigma0 {sm['weibull']['sigma0_Pa']/1e6:.2f} MPa;"
           f" regression m {m:.2f} [{ml:.2f}, {mh:.2f}] sigma0 {s0:.2f} [{sl:.2f}, {sh:.2f}] MPa; mean {mean:.2f} +- {sd/math.sqrt(len(s)):.2f} MPa;"
           f" median strain at peak {eps[len(eps)//2]:.4f}; energy error median {en[len(en)//2]:.2e} max {en[-1]:.2e};"
           f" dt {r[0]['time_step_min_s']} s; steps median {sorted(int(x['compression_steps']) for x in r)[len(r)//2]}; CPU {wall/60:.1f} min")
