@@ -296,6 +296,38 @@ void capture_platen_contacts(const Simulation& sim, double strain, const Vec3& m
   c.strain = strain;
 }
 
+// The per-bond break record of a test (results.h5 /tests/test_NNNN/bonds/): each bond's midpoint
+// distance from the nearer platen at the start of the compression over D, and its break strain:
+// -1 for a bond already broken by the release, NaN while intact.
+void start_bond_record(const Simulation& sim, const Wall& top, const Wall& base, double D, CrushTestResult& r) {
+  const BondStore& bonds = sim.bonds;
+  r.bond_break_strain.assign(bonds.size(), std::numeric_limits<double>::quiet_NaN());
+  r.bond_platen_distance.resize(bonds.size());
+  for (std::size_t b = 0; b < bonds.size(); ++b) {
+    const double z = 0.5 * (sim.particles.position[bonds.first[b]].z + sim.particles.position[bonds.second[b]].z);
+    r.bond_platen_distance[b] = std::min(z - base.point.z, top.point.z - z) / D;
+    if (bonds.failure[b] != BondFailure::kIntact) r.bond_break_strain[b] = -1.0;
+  }
+}
+
+// At a sample: the bonds broken since the last sample get this sample's strain.
+void note_new_breaks(const BondStore& bonds, double strain, CrushTestResult& r) {
+  for (std::size_t b = 0; b < bonds.size(); ++b)
+    if (bonds.failure[b] != BondFailure::kIntact && std::isnan(r.bond_break_strain[b])) r.bond_break_strain[b] = strain;
+}
+
+// Of the sampled platen contacts up to the peak, those whose top force is nearest half the peak.
+PlatenContacts contacts_nearest_half_peak(const std::vector<PlatenContacts>& sampled, const CrushTestResult& r) {
+  PlatenContacts out;
+  double best = 1e300;
+  for (const PlatenContacts& c : sampled)
+    if (c.strain <= r.peak_strain && std::abs(c.force_top - 0.5 * r.peak_force) < best) {
+      best = std::abs(c.force_top - 0.5 * r.peak_force);
+      out = c;
+    }
+  return out;
+}
+
 // --- 5. compression at constant platen velocity to max_strain (strain = platen displacement /
 // D_macro), the peak tracked every step, the record every sample_strain, the time step
 // re-checked every 1000 steps; stops early after a fracture when asked.
@@ -310,14 +342,7 @@ void compress(const CrushTestSpec& spec, Simulation& sim, double z_top0, CrushTe
   Vec3 centroid = grain_centroid(sim);
   const Wall& top = sim.wall(crush_platens(sim).top);
   const Wall& base = sim.wall(crush_platens(sim).base);
-  const BondStore& bonds = sim.bonds;
-  r.bond_break_strain.assign(bonds.size(), std::numeric_limits<double>::quiet_NaN());
-  r.bond_platen_distance.resize(bonds.size());
-  for (std::size_t b = 0; b < bonds.size(); ++b) {
-    const double z = 0.5 * (sim.particles.position[bonds.first[b]].z + sim.particles.position[bonds.second[b]].z);
-    r.bond_platen_distance[b] = std::min(z - base.point.z, top.point.z - z) / D;
-    if (bonds.failure[b] != BondFailure::kIntact) r.bond_break_strain[b] = -1.0;
-  }
+  start_bond_record(sim, top, base, D, r);
   while (true) {
     const double strain = (z_top0 - top.point.z) / D;
     const double f = compressive_force(top);
@@ -331,8 +356,7 @@ void compress(const CrushTestSpec& spec, Simulation& sim, double z_top0, CrushTe
       if (const std::string bad = sim.first_non_finite(); !bad.empty())
         throw std::runtime_error("non-finite " + bad + " during the compression");
       record_sample(sim, strain, D, r.record);
-      for (std::size_t b = 0; b < bonds.size(); ++b)
-        if (bonds.failure[b] != BondFailure::kIntact && std::isnan(r.bond_break_strain[b])) r.bond_break_strain[b] = strain;
+      note_new_breaks(sim.bonds, strain, r);
       centroid = grain_centroid(sim);
       capture_platen_contacts(sim, strain, centroid, now);
       before_peak.push_back(now);
@@ -351,12 +375,7 @@ void compress(const CrushTestSpec& spec, Simulation& sim, double z_top0, CrushTe
     }
   }
   r.steps = steps;
-  double best = 1e300;
-  for (const PlatenContacts& c : before_peak)
-    if (c.strain <= r.peak_strain && std::abs(c.force_top - 0.5 * r.peak_force) < best) {
-      best = std::abs(c.force_top - 0.5 * r.peak_force);
-      r.contacts_at_half_peak = c;
-    }
+  r.contacts_at_half_peak = contacts_nearest_half_peak(before_peak, r);
 }
 
 // --- 6. validity judged from the curves (crush_validity.hpp); fragments over the intact bonds;
