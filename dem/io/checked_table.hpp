@@ -9,6 +9,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/vec3.hpp"
@@ -95,7 +96,7 @@ class CheckedTable {
 // no '/', valid UTF-8 without a control character (C0, DEL, C1), at most kFolderNameMaxBytes bytes
 // (the file system's 255 per name, less what crushlab appends: .checkpoint.partial-<pid> and the like).
 // Fails naming the key otherwise.
-inline constexpr std::size_t kFolderNameMaxBytes = 200;  // kFolderNameRule says it too
+inline constexpr std::size_t kFolderNameMaxBytes = 200;  // kFolderNameRule says it too (checked below)
 // True if s is valid UTF-8 without C0, DEL or C1 control characters (a name that is printed).
 bool printable_utf8(const std::string& s);
 // The longest prefix of s of at most max_bytes that does not cut a UTF-8 character (for messages).
@@ -103,5 +104,19 @@ std::string utf8_prefix(const std::string& s, std::size_t max_bytes);
 void check_folder_name(const CheckedTable& t, const std::string& key, const std::string& name);
 inline constexpr const char* kFolderNameRule =
     "a folder name: not empty, not . or .., no '/', valid UTF-8 without control characters, <= 200 bytes";
+
+// True if rule ends with "<= <n> bytes" (so that the documented rule cannot drift from the limit).
+constexpr bool states_byte_limit(std::string_view rule, std::size_t n) {
+  constexpr std::string_view tail = " bytes", head = "<= ";
+  if (rule.size() < tail.size() || rule.substr(rule.size() - tail.size()) != tail) return false;
+  rule.remove_suffix(tail.size());
+  do {
+    if (rule.empty() || rule.back() != static_cast<char>('0' + n % 10)) return false;
+    rule.remove_suffix(1);
+    n /= 10;
+  } while (n > 0);
+  return rule.size() >= head.size() && rule.substr(rule.size() - head.size()) == head;
+}
+static_assert(states_byte_limit(kFolderNameRule, kFolderNameMaxBytes), "kFolderNameRule must state kFolderNameMaxBytes");
 
 }  // namespace crushlab
