@@ -377,6 +377,12 @@ Command reads(Command c, std::string kind, const KeySchema& (*keys)(), std::stri
   c.one_thread = std::move(one_thread);
   return c;
 }
+// A command whose runs a study resumes: see Command::case_record.
+Command resumes(Command c, std::string case_record, std::vector<std::string> may_change = {}) {
+  c.case_record = std::move(case_record);
+  c.resume_may_change = std::move(may_change);
+  return c;
+}
 }  // namespace
 
 // The registry: `crushlab help` lists the commands in this order.
@@ -419,7 +425,7 @@ const std::vector<Command>& commands() {
           {"--output", "--overwrite", "--quiet", "--study", "--seeds", "--workers", "--set"},
           cmd_generate),
           "generation", generation_case_keys, check_generation),
-      reads(cmd("crush",
+      resumes(reads(cmd("crush",
              "  crushlab crush <series.toml> [--tests N] [--workers N] [--output DIR] [--overwrite] [--resume] [--quiet]\n"
              "      single-grain crushing test series (report §3): per-test curves, tests.csv, Weibull fit\n"
              "      in summary.json, plots (SVG); results go to [output] directory (default results/<name>);\n"
@@ -427,6 +433,7 @@ const std::vector<Command>& commands() {
           {"--tests", "--workers", "--output", "--overwrite", "--resume", "--quiet", "--set"},
           cmd_crush),
           "crush", crush_case_keys, check_crush, {"n_valid", "m", "sigma0_MPa", "sigma_mean_MPa"}, "--workers"),
+          "results.h5"),
       cmd("size-effect",
              "  crushlab size-effect <series dir> <series dir>... --output DIR [--overwrite]\n"
              "      Weibull fit per crushing series and the size effect sigma0 ~ D^b across them\n"
@@ -446,13 +453,14 @@ const std::vector<Command>& commands() {
              "      prints particle-steps per second, time and memory per particle\n",
           {"--packing", "--steps", "--warmup", "--threads"},
           cmd_bench),
-      reads(cmd("oedometer",
+      resumes(reads(cmd("oedometer",
              "  crushlab oedometer <case.toml> [--output DIR] [--overwrite] [--resume] [--threads N] [--load-steps N] [--quiet]\n"
              "      high-pressure oedometer test (report §4): specimen from the cell grid, sedimentation,\n"
              "      load steps to 0.375 h0; records, snapshots, checkpoint after every load step (--resume)\n",
           {"--output", "--overwrite", "--resume", "--threads", "--load-steps", "--quiet", "--set"},
           cmd_oedometer),
           "oedometer", oedometer_case_keys, check_oedometer, {"h0_mm", "e_core", "K0", "final_sigma_z_MPa", "final_e"}, "--threads"),
+          "records.h5", oedometer_resume_limits()),
       cmd("oedometer-report",
              "  crushlab oedometer-report <results dir> [--points 2,6,15,41,62,69 | --points-stress 27e3,112e3,...]\n"
              "                            [--output DIR] [--overwrite]\n"

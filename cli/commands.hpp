@@ -43,6 +43,10 @@ struct Command {
   std::string (*check)(const std::string& file, const CaseOverrides& set) = nullptr;
   std::vector<std::string> headlines;  // study table columns of a finished run (study.hpp)
   std::string one_thread;              // the option that makes a run use one thread ("--workers 1")
+  // For the study runner: the file of a finished results folder whose root attribute crushlab_case
+  // is the case text it was run with, and the keys a resumed run may change (results_folder.hpp).
+  std::string case_record;
+  std::vector<std::string> resume_may_change;
 };
 
 // The crushlab executable: this process (/proc/self/exe), unless set_cli_executable named it (the

@@ -9,6 +9,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -21,6 +22,7 @@
 #include "crush/single_grain_crush.hpp"
 #include "io/case_error.hpp"
 #include "io/checked_table.hpp"
+#include "io/hdf5_file.hpp"
 #include "io/json_reader.hpp"
 #include "io/json_writer.hpp"
 #include "io/mpi_ranks.hpp"
@@ -164,6 +166,17 @@ std::string folder_name(const std::string& label) {
   for (unsigned char ch : label) f += std::isalnum(ch) || ch == '-' || ch == '_' || ch == '.' || ch == '=' ? char(ch) : '_';
   if (f.find_first_not_of('.') == std::string::npos) f = std::string(f.size(), '_');  // not "." or ".."
   return f;
+}
+
+// The names crushlab gives to files and folders beside a variant's results folder
+// variants/<folder>: a label whose folder name looks like one of them would collide with (or be
+// removed as) another variant's checkpoint, log or leftover temporary folder. "" if none.
+std::string reserved_suffix(const std::string& folder) {
+  for (const char* end : {".checkpoint", ".log"})
+    if (folder.size() >= std::strlen(end) && folder.compare(folder.size() - std::strlen(end), std::string::npos, end) == 0) return end;
+  for (const char* mid : {".checkpoint.", ".partial-", ".tmp-"})
+    if (folder.find(mid) != std::string::npos) return mid;
+  return "";
 }
 
 // The overrides of a `set` table (flattened to dotted keys).
@@ -315,6 +328,10 @@ Study read_study(const std::string& file, const std::string& output_option) {
       throw CaseError(v.at + ": variant '" + utf8_prefix(v.label, 40) + "...': the label has " +
                       std::to_string(v.label.size()) + " bytes (allowed: at most " + std::to_string(kMaxLabelBytes) +
                       ", it names the variant's results folder)");
+    if (const std::string suffix = reserved_suffix(v.folder); !suffix.empty())
+      throw CaseError(v.where + ": the label's folder name '" + v.folder + "' ends in or holds '" + suffix +
+                      "', which crushlab puts beside a results folder (<folder>.checkpoint, <folder>.log, "
+                      "<folder>.report.log, <folder>.partial-<pid>, <folder>.tmp-<pid>): choose another label");
     for (std::size_t j = 0; j < i; ++j)
       if (s.variants[j].label == v.label || s.variants[j].folder == v.folder)
         throw CaseError(v.where + ": the label is given twice (first at " + s.variants[j].where +
@@ -702,6 +719,67 @@ void check_study(const std::string& file, const std::string& self, int jobs) {
               all ? "" : " (without the variants not estimated)", format_duration(wall_h * 3600).c_str(), n);
 }
 
+namespace {
+
+// --overwrite of a study folder: the variants of the study it held go (their results folders,
+// checkpoints and logs: crushlab's, beside each other in variants/), so that the folder tells how
+// it was made; anything else in variants/ (not crushlab's) stays.
+void clear_variants(const std::string& variants) {
+  std::error_code ec;
+  if (!fs::is_directory(variants, ec)) return;
+  std::vector<fs::path> gone;
+  for (const auto& e : fs::directory_iterator(variants, ec)) {
+    const std::string name = e.path().filename().string();
+    const bool log = name.size() > 4 && name.compare(name.size() - 4, 4, ".log") == 0 && e.is_regular_file(ec);
+    const bool ck = name.size() > 11 && name.compare(name.size() - 11, 11, ".checkpoint") == 0 &&
+                    fs::exists(e.path() / "case.toml", ec) && !e.is_symlink(ec);
+    const bool results = e.is_directory(ec) && !e.is_symlink(ec) && is_results_folder(e.path().string());
+    if (log || ck) gone.push_back(e.path());
+    if (results) {
+      check_results_folder(e.path().string(), true);  // refuses one that holds files of the user's
+      gone.push_back(e.path());
+    }
+  }
+  for (const fs::path& g : gone) fs::remove_all(g, ec);
+}
+
+// Before the first variant starts, every variant is checked, so that a study does not compute for
+// hours and then fail on a later variant: a finished one (kept) must have been run with the case
+// text it would be run with now (the base case or an override edited since is refused, not mixed
+// into the table); an interrupted one must be resumable from its checkpoint; and every folder a
+// variant will write must be a place its run may write (check_results_folder).
+void check_variants_before_running(const Study& s, const std::string& dir, const StudyOptions& o) {
+  const StudyProtocol& p = *s.protocol;
+  for (const Variant& v : s.variants) {
+    const std::string folder = dir + "/variants/" + v.folder, ck = checkpoint_folder_path(folder);
+    std::string text;
+    parse_case_file(s.base, &text, v.set);
+    std::error_code ec;
+    const bool finished = fs::exists(folder + "/summary.json", ec);
+    if (finished && !o.overwrite) {
+      std::string recorded;
+      try {
+        recorded = Hdf5Reader(folder + "/" + p.case_record).attribute("/", "crushlab_case");
+      } catch (const CaseError& e) {
+        throw CaseError(folder + ": variant '" + v.label + "' is finished, but its case text cannot be read (" + e.what() +
+                        "), so it cannot be told whether it is this variant; pass --overwrite to run the study afresh");
+      }
+      if (recorded != text)
+        throw CaseError(folder + ": variant '" + v.label + "' was run with another case text than " + s.base +
+                        " with its overrides gives now (the base case, or a file it names, changed since); restore it, or pass "
+                        "--overwrite to run the study afresh");
+      continue;
+    }
+    if (!o.overwrite && fs::exists(ck + "/case.toml", ec) &&
+        !resumable_with(file_text(ck + "/case.toml"), text, p.resume_may_change))
+      throw CaseError(ck + ": variant '" + v.label + "' was started from another case text than " + s.base +
+                      " with its overrides gives now; restore it, or pass --overwrite to start the study afresh");
+    if (fs::exists(folder, ec) || fs::is_symlink(folder, ec)) check_results_folder(folder, true);
+  }
+}
+
+}  // namespace
+
 // The study folder, checked and made ready: ours (its study.toml is this study's text: --resume),
 // another study's (--overwrite), or new (it appears whole: its study.toml and variants/).
 void prepare_study_folder(const Study& s, const std::string& file, const std::string& dir, const StudyOptions& o) {
@@ -712,6 +790,9 @@ void prepare_study_folder(const Study& s, const std::string& file, const std::st
       if (!fs::is_empty(dir, ec))
         throw CaseError(dir + ": exists and holds no study (no study.toml): not a study folder of crushlab; choose another output");
     } else {
+      if (!is_results_folder(dir))
+        throw CaseError(dir + ": holds a study.toml but no " + std::string(kResultsMarker) +
+                        ": not a study folder crushlab made; choose another output");
       const std::string theirs = file_text(dir + "/study.toml");
       if (theirs != s.text && !o.overwrite)
         throw CaseError(dir + ": holds the results of another study (its study.toml differs from " + file +
@@ -721,6 +802,7 @@ void prepare_study_folder(const Study& s, const std::string& file, const std::st
                               "or --overwrite to run every variant afresh");
     }
   }
+  check_variants_before_running(s, dir, o);
   check_output_location(dir, "study folder");
   if (fs::exists(dir, ec) && fs::is_empty(dir, ec)) fs::remove(dir);
   if (!fs::exists(dir, ec)) {
@@ -729,11 +811,13 @@ void prepare_study_folder(const Study& s, const std::string& file, const std::st
     fs::create_directories(staged.path() + "/variants");
     staged.commit();
   } else {
+    if (o.overwrite) clear_variants(dir + "/variants");
     write_text_file(dir + "/study.toml.tmp", s.text);
     fs::rename(dir + "/study.toml.tmp", dir + "/study.toml");
     fs::create_directories(dir + "/variants");
   }
 }
+
 
 void run_study(const std::string& file, const StudyOptions& o) {
   const Study s = read_study(file, o.output);
@@ -788,7 +872,9 @@ void run_study(const std::string& file, const StudyOptions& o) {
       if (step == 0) {
         args.insert(args.end(), {p.name, s.base, "--output", folder(i), "--quiet", p.one_thread, "1"});
         for (const CaseOverride& c : s.variants[i].set) args.insert(args.end(), {"--set", c.key + "=" + c.value});
-        args.push_back(o.overwrite ? "--overwrite" : "--resume");
+        // --overwrite alone: afresh; --resume (with --overwrite: what cannot be resumed starts afresh)
+        if (o.overwrite) args.push_back("--overwrite");
+        if (o.resume || !o.overwrite) args.push_back("--resume");
       } else {
         args.insert(args.end(), {"oedometer-report", folder(i)});
         if (o.overwrite) args.push_back("--overwrite");
@@ -808,7 +894,12 @@ void run_study(const std::string& file, const StudyOptions& o) {
       continue;
     }
     ++done;
-    const std::string why = ok ? "" : last_error(folder(c.variant) + (c.step == 0 ? ".log" : ".report.log"));
+    const std::string log = folder(c.variant) + (c.step == 0 ? ".log" : ".report.log");
+    if (WIFSIGNALED(status)) {  // a killed process writes no error line: the study writes it
+      std::ofstream(log, std::ios::app) << "error: killed by signal " << WTERMSIG(status) << " (" << strsignal(WTERMSIG(status))
+                                        << "); its checkpoint stays: the study's --resume continues it\n";
+    }
+    const std::string why = ok ? "" : last_error(log);
     failed += ok ? 0 : 1;
     const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double eta = el / double(done) * double(to_run - done);

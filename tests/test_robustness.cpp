@@ -262,10 +262,18 @@ TEST(Robustness, OverwriteReplacesOnlyCrushlabResultsFolders) {
   ASSERT_EQ(r.rc, 0) << r.err;
   EXPECT_TRUE(fs::exists(here / "res" / ".crushlab-results"));
   EXPECT_FALSE(fs::exists(here / "res" / ".checkpoint")) << "the checkpoint belongs beside the folder";
+  // ... but not while it holds a file crushlab did not write there (the marker lists what it wrote)
   std::ofstream(here / "res" / "extra") << "x";
+  fs::create_directories(here / "res" / "notes");
+  r = run(d, "run scene.toml --quiet --threads 1 --output res --overwrite", cd);
+  EXPECT_EQ(r.rc, 1) << r.err;
+  EXPECT_NE(r.err.find("holds extra, notes/, which crushlab did not write there"), std::string::npos) << r.err;
+  EXPECT_EQ(r.out.find("finished"), std::string::npos) << "computed before refusing";
+  EXPECT_EQ(slurp(here / "res" / "extra"), "x");
+  fs::remove(here / "res" / "extra");
+  fs::remove(here / "res" / "notes");
   r = run(d, "run scene.toml --quiet --threads 1 --output res --overwrite", cd);
   ASSERT_EQ(r.rc, 0) << r.err;
-  EXPECT_FALSE(fs::exists(here / "res" / "extra"));
   // ... so is one of an older crushlab (no marker; its summary.json names crushlab)
   fs::remove(here / "res" / ".crushlab-results");
   r = run(d, "run scene.toml --quiet --threads 1 --output res --overwrite", cd);

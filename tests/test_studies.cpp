@@ -10,6 +10,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -286,6 +287,87 @@ TEST(Study, OedometerStudyTabulatesHeightVoidRatioAndK0) {
   fs::remove_all(d);
 }
 
+// The pid of a running crushlab process whose command line holds all of `texts` (-1: none).
+pid_t process_with_arguments(const std::vector<std::string>& texts) {
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    std::ifstream in(e.path() / "cmdline");
+    std::string cmd((std::istreambuf_iterator<char>(in)), {});
+    bool all = cmd.find("crushlab") != std::string::npos;
+    for (const std::string& t : texts) all = all && cmd.find(t) != std::string::npos;
+    if (all) return static_cast<pid_t>(std::atol(e.path().filename().c_str()));
+  }
+  return -1;
+}
+
+// The defects a hostile-input probe found (2026-12-25): a finished variant of an edited base case
+// was reused; --overwrite removed a file of the user's inside a variant folder and left the
+// variants of the study it replaced; a variant killed by a signal failed without a reason.
+TEST(Study, ResumeRefusesAnEditedBaseAndOverwriteKeepsWhatCrushlabDidNotWrite) {
+  const fs::path d = scratch("edited");
+  const fs::path base = d / "base.toml", study = d / "s.toml", out = d / "out";
+  {
+    std::string t = slurp(kCrush);  // its grain by absolute path, so that the copy finds it
+    const std::string rel = "\"../../cases/grains/";
+    ASSERT_NE(t.find(rel), std::string::npos);
+    t.replace(t.find(rel), rel.size(), "\"" + kSrc + "/cases/grains/");
+    std::ofstream(base) << t;
+  }
+  std::ofstream(study) << "name = \"s\"\nbase = \"base.toml\"\n"
+                       << "set = { \"compression.max_strain\" = 0.01, \"series.tests\" = 1 }\n"
+                       << "[[variant]]\nlabel = \"a\"\n[[variant]]\nlabel = \"b\"\nset = { \"bond.tensile_strength\" = 930e6 }\n";
+  ASSERT_EQ(run_crushlab("study " + study.string() + " --output " + out.string() + " --jobs 1", d / "log"), 0) << slurp(d / "log");
+  const std::string csv = slurp(out / "study.csv");
+
+  // the base case edited: --resume refuses before anything runs, the table stays
+  const std::string text = slurp(base);
+  std::ofstream(base, std::ios::app) << "\n[drop]\ninitial_rotation = \"uniform\"\n";
+  EXPECT_EQ(run_crushlab("study " + study.string() + " --output " + out.string() + " --resume", d / "log"), 1) << slurp(d / "log");
+  EXPECT_NE(slurp(d / "log").find("variant 'a' was run with another case text"), std::string::npos) << slurp(d / "log");
+  EXPECT_EQ(slurp(d / "log").find("[1/"), std::string::npos) << "a variant ran before the refusal";
+  EXPECT_EQ(slurp(out / "study.csv"), csv);
+  std::ofstream(base, std::ios::trunc) << text;
+  ASSERT_EQ(run_crushlab("study " + study.string() + " --output " + out.string() + " --resume", d / "log"), 0) << slurp(d / "log");
+  EXPECT_EQ(slurp(out / "study.csv"), csv);
+
+  // a file of the user's inside a variant's folder: --overwrite refuses (before anything runs) and keeps it
+  std::ofstream(out / "variants" / "a" / "mine.txt") << "mine";
+  EXPECT_EQ(run_crushlab("study " + study.string() + " --output " + out.string() + " --overwrite", d / "log"), 1);
+  EXPECT_NE(slurp(d / "log").find("holds mine.txt, which crushlab did not write there"), std::string::npos) << slurp(d / "log");
+  EXPECT_EQ(slurp(out / "variants" / "a" / "mine.txt"), "mine");
+  EXPECT_TRUE(fs::exists(out / "variants" / "b" / "summary.json"));
+  fs::remove(out / "variants" / "a" / "mine.txt");
+
+  // --overwrite with another study (variant a only): b's folder and log go, a file of the user's in variants/ stays
+  std::ofstream(out / "variants" / "notes.txt") << "notes";
+  const fs::path other = d / "other.toml";
+  std::ofstream(other) << "name = \"o\"\nbase = \"base.toml\"\nset = { \"compression.max_strain\" = 0.01, \"series.tests\" = 1 }\n"
+                       << "[[variant]]\nlabel = \"a\"\n";
+  ASSERT_EQ(run_crushlab("study " + other.string() + " --output " + out.string() + " --overwrite", d / "log"), 0) << slurp(d / "log");
+  EXPECT_FALSE(fs::exists(out / "variants" / "b"));
+  EXPECT_FALSE(fs::exists(out / "variants" / "b.log"));
+  EXPECT_EQ(slurp(out / "variants" / "notes.txt"), "notes");
+  EXPECT_EQ(csv_field(slurp(out / "study.csv"), "b", "status"), "no row b");
+
+  // a variant killed by a signal: the study says so in its log and in the table
+  const fs::path killed = d / "killed";
+  std::ofstream(d / "long.toml") << "name = \"l\"\nbase = \"base.toml\"\nset = { \"series.tests\" = 20 }\n[[variant]]\nlabel = \"a\"\n";
+  const pid_t pid = spawn_silently(CRUSHLAB_BINARY, {"study", (d / "long.toml").string(), "--output", killed.string(), "--jobs", "1"});
+  pid_t child = -1;
+  for (int i = 0; i < 3000 && child < 0; ++i) {
+    child = process_with_arguments({"crush", (killed / "variants" / "a").string()});
+    if (child < 0) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_GT(child, 0);
+  ::kill(child, SIGKILL);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) != 0);
+  EXPECT_NE(slurp(killed / "variants" / "a.log").find("error: killed by signal 9"), std::string::npos) << slurp(killed / "variants" / "a.log");
+  EXPECT_NE(csv_field(slurp(killed / "study.csv"), "a", "status").find("failed: error: killed by signal 9"), std::string::npos)
+      << slurp(killed / "study.csv");
+  fs::remove_all(d);
+}
+
 TEST(Study, BadStudiesAreRefusedBeforeAnythingRuns) {
   const fs::path d = scratch("bad");
   const std::string head = "base = \"" + kCrush + "\"\n";
@@ -304,6 +386,10 @@ TEST(Study, BadStudiesAreRefusedBeforeAnythingRuns) {
       {head + "[sweep]\nmode = \"zip\"\nvalues = { \"series.tests\" = [1, 2], \"series.seed\" = [1] }\n", "zipped lists"},
       {head, "the study has no variants"},
       {head + "[[variant]]\nlabel = \"a\"\nreport = { m = 3.78, sigma_0 = 21.4 }\n", "variant[0].report.sigma_0: unknown key"},
+      // a folder name that crushlab gives to a variant's checkpoint, log or temporary folder
+      {head + "[[variant]]\nlabel = \"a.checkpoint\"\n[[variant]]\nlabel = \"a\"\n", "ends in or holds '.checkpoint', which crushlab puts beside"},
+      {head + "[[variant]]\nlabel = \"a.log\"\n", "ends in or holds '.log'"},
+      {head + "[[variant]]\nlabel = \"a.partial-99999\"\n", "ends in or holds '.partial-'"},
   };
   for (std::size_t i = 0; i < bad.size(); ++i) {
     const fs::path f = d / ("bad" + std::to_string(i) + ".toml");
@@ -320,6 +406,10 @@ TEST(Study, BadStudiesAreRefusedBeforeAnythingRuns) {
   write_crush_study(good);
   fs::create_directories(d / "other");
   std::ofstream(d / "other" / "study.toml") << "base = \"x.toml\"\n";
+  EXPECT_EQ(run_crushlab("study " + good.string() + " --output " + (d / "other").string() + " --resume", d / "log"), 1);
+  EXPECT_NE(slurp(d / "log").find("holds a study.toml but no .crushlab-results: not a study folder crushlab made"),
+            std::string::npos) << slurp(d / "log");  // a study.toml alone does not make a folder crushlab's
+  std::ofstream(d / "other" / ".crushlab-results") << "";
   EXPECT_EQ(run_crushlab("study " + good.string() + " --output " + (d / "other").string(), d / "log"), 1);
   EXPECT_NE(slurp(d / "log").find("holds the results of another study"), std::string::npos) << slurp(d / "log");
   EXPECT_EQ(slurp(d / "other" / "study.toml"), "base = \"x.toml\"\n");

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <algorithm>
+#include <set>
 #include <sstream>
 
 #include <toml++/toml.h>
@@ -73,7 +74,54 @@ void check_not_enclosing(const std::string& dir) {
                     ", which cannot be a results folder; choose a new folder for the results");
 }
 
+// The marker of a results folder: a line saying what it is, then every entry crushlab wrote into
+// it (relative paths, folders with a trailing '/', sorted), so that --overwrite can tell the
+// user's files from crushlab's.
+constexpr const char* kMarkerHead = "a results folder written by crushlab: --overwrite may replace it\n";
+constexpr const char* kManifestHead = "written:\n";
+
+std::string marker_text(const fs::path& folder) {
+  std::vector<std::string> entries;
+  for (const auto& e : fs::recursive_directory_iterator(folder)) {
+    std::string rel = e.path().lexically_relative(folder).generic_string();
+    if (rel == kResultsMarker) continue;
+    if (e.is_directory() && !e.is_symlink()) rel += "/";
+    entries.push_back(rel);
+  }
+  std::sort(entries.begin(), entries.end());
+  std::string text = std::string(kMarkerHead) + kManifestHead;
+  for (const std::string& r : entries) text += r + "\n";
+  return text;
+}
+
 }  // namespace
+
+std::vector<std::string> entries_not_written_by_crushlab(const std::string& dir) {
+  std::ifstream f(fs::path(dir) / kResultsMarker);
+  std::string line;
+  bool listed = false;
+  std::set<std::string> written;
+  while (std::getline(f, line)) {
+    if (listed) written.insert(line);
+    listed = listed || line + "\n" == kManifestHead;
+  }
+  std::vector<std::string> foreign;
+  if (!listed) return foreign;  // a marker of a build before 2026-12-25 lists nothing: cannot tell
+  std::error_code ec;
+  const fs::path root(dir);
+  for (auto it = fs::recursive_directory_iterator(root, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+    const bool folder = it->is_directory(ec) && !it->is_symlink(ec);
+    const std::string rel = it->path().lexically_relative(root).generic_string();
+    if (rel == kResultsMarker || written.count(folder ? rel + "/" : rel)) continue;
+    if (folder && is_results_folder(it->path().string())) {  // a results folder crushlab wrote inside (a report)
+      for (const std::string& r : entries_not_written_by_crushlab(it->path().string())) foreign.push_back(rel + "/" + r);
+    } else {
+      foreign.push_back(folder ? rel + "/" : rel);
+    }
+    if (folder) it.disable_recursion_pending();
+  }
+  return foreign;
+}
 
 void note_input_file(const std::string& path) {
   std::error_code ec;
@@ -106,6 +154,14 @@ void check_results_folder(const std::string& dir, bool overwrite) {
     throw CaseError(dir + ": exists and is not a crushlab results folder (it holds no " + kResultsMarker +
                     " or crushlab summary.json); --overwrite replaces only a folder crushlab wrote: move it away or "
                     "choose another output folder");
+  const std::vector<std::string> foreign = entries_not_written_by_crushlab(d);
+  if (!foreign.empty()) {
+    std::string list;
+    for (std::size_t i = 0; i < foreign.size() && i < 3; ++i) list += (i ? ", " : "") + foreign[i];
+    if (foreign.size() > 3) list += " and " + std::to_string(foreign.size() - 3) + " more";
+    throw CaseError(dir + ": holds " + list + ", which crushlab did not write there; --overwrite replaces only what crushlab "
+                    "wrote: move " + (foreign.size() == 1 ? "it" : "them") + " away first, or choose another output folder");
+  }
 }
 
 void check_output_location(const std::string& dir, const std::string& what) {
@@ -171,7 +227,7 @@ StagedFolder::StagedFolder(std::string dir, bool overwrite) : dir_(results_folde
     tmp_ = dir_ + ".partial-" + std::to_string(::getpid());
     fs::remove_all(tmp_);
     fs::create_directories(tmp_);
-    write_text_file(tmp_ + "/" + kResultsMarker, "a results folder written by crushlab: --overwrite may replace it\n");
+    write_text_file(tmp_ + "/" + kResultsMarker, kMarkerHead);
   } catch (const std::exception& e) {
     std::error_code ec2;  // the constructor failed: the destructor will not run
     if (!tmp_.empty()) fs::remove_all(tmp_, ec2);
@@ -192,6 +248,7 @@ StagedFolder::~StagedFolder() {
 void StagedFolder::commit() {
   check_results_folder(dir_, overwrite_);
   try {
+    write_text_file(tmp_ + "/" + kResultsMarker, marker_text(tmp_));  // with the list of what it holds
     for (const auto& e : fs::recursive_directory_iterator(tmp_))
       if (e.is_regular_file()) sync_file(e.path().string());
     if (fs::exists(dir_)) fs::remove_all(dir_);  // only reached with overwrite
@@ -275,6 +332,11 @@ bool same_but(const std::string& a, const std::string& b, const std::vector<std:
 }
 
 }  // namespace
+
+bool resumable_with(const std::string& started_with, const std::string& case_text, const std::vector<std::string>& may_change) {
+  std::vector<std::string> changed;
+  return started_with == case_text || (!may_change.empty() && same_but(started_with, case_text, may_change, changed));
+}
 
 bool settle_checkpoint_folder(const std::string& ck, const std::string& dir, const std::string& case_text,
                               const std::string& case_file, bool overwrite, bool resume,

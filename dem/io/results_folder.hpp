@@ -24,6 +24,11 @@ std::string checkpoint_folder_path(const std::string& dir);
 // it), or a summary.json naming crushlab (folders written before the marker).
 inline constexpr const char* kResultsMarker = ".crushlab-results";
 bool is_results_folder(const std::string& dir);
+// What a results folder holds that crushlab did not write into it (relative paths, folders with a
+// trailing '/'): the entries its marker does not list, looked for inside the results folders
+// crushlab wrote within it (an oedometer test's report/) too. Empty for a folder whose marker
+// lists nothing (written before 2026-12-25: it cannot be told).
+std::vector<std::string> entries_not_written_by_crushlab(const std::string& dir);
 // Every input file a command reads is noted here (the readers of io do it: case files, grain and
 // packing files, HDF5 and JSON results, tests.csv), so that a results folder never replaces one:
 // check_results_folder refuses a folder that holds a noted input (before the run and again just
@@ -92,6 +97,11 @@ bool settle_checkpoint_folder(const std::string& ck, const std::string& dir, con
                               const std::string& case_file, bool overwrite, bool resume,
                               const std::vector<std::string>& required, const std::string& what,
                               const std::vector<std::string>& may_change = {});
+
+// Whether a checkpoint started from the case text `started_with` may be continued by a run of
+// `case_text`: the same text, or the same but for the keys of `may_change` (settle_checkpoint_folder's
+// rule; the study runner checks every variant with it before the first one starts).
+bool resumable_with(const std::string& started_with, const std::string& case_text, const std::vector<std::string>& may_change);
 
 // A new checkpoint folder ck holding case.toml (the run's case text); when that cannot be written
 // (a full disk) ck is removed again and the OutputError passed on: no empty case.toml is left.

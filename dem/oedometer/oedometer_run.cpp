@@ -643,12 +643,16 @@ void compress(const OedometerCase& c, State& s, const std::string& ck, const Oed
 
 }  // namespace
 
+const std::vector<std::string>& oedometer_resume_limits() {
+  static const std::vector<std::string> keys{"sedimentation.max_time", "compression.max_load_steps", "output.checkpoint_minutes"};
+  return keys;
+}
+
 std::string run_oedometer(const OedometerCase& c, const OedometerOptions& o) {
   const std::string dir = o.output.empty() ? c.output_directory : o.output;
   const std::string ck = checkpoint_folder_path(dir);
-  // limits may change on --resume (a long sedimentation that reached its max_time continues)
   const bool resume = settle_checkpoint_folder(ck, dir, c.text, c.file, o.overwrite, o.resume, {"state.bin"}, "this test",
-                                               {"sedimentation.max_time", "compression.max_load_steps", "output.checkpoint_minutes"});
+                                               oedometer_resume_limits());
   check_results_folder(dir, o.overwrite);
   check_output_location(dir, "results folder");
   remove_stale_partials(dir);

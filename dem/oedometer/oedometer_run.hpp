@@ -37,5 +37,8 @@ struct OedometerOptions : RunOptions {  // threads > 0 overrides all cores
 
 // Returns the results folder. Throws CaseError / OutputError / RunFailed.
 std::string run_oedometer(const OedometerCase& c, const OedometerOptions& o);
+// The keys that may change when a test is resumed (limits, not physics: a long sedimentation that
+// reached its max_time continues).
+const std::vector<std::string>& oedometer_resume_limits();
 
 }  // namespace crushlab
