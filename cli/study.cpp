@@ -87,6 +87,9 @@ std::string case_kind(const std::string& file) {
   if (has("mesh") || has("load")) return "fem";
   if (has("compression") || has("series")) return "crush";
   if (has("grain")) return "generation";
+  if (has("variant") || has("sweep"))
+    throw CaseError(file + ": not a study file: it has " + (has("variant") ? "[[variant]]" : "[sweep]") +
+                    " but names no base case (a study needs base = \"<case.toml>\", the case its variants change)");
   throw CaseError(file + ": cannot tell what kind of case this is: a scene case has [simulation]; a grain [grain] and "
                   "[output]; a crushing series [grain], [compression] and [series]; an oedometer [box] and [[grain]]; "
                   "a calibration [specimen] and [test]; a bridge [dem]; a FEM case [mesh] or [load] "
@@ -228,6 +231,7 @@ Study read_study(const std::string& file, const std::string& output_option) {
   s.name = top.string("name", fs::path(file).stem().string());
   check_folder_name(top, "name", s.name);
   fs::path base = top.string("base");
+  if (base.empty()) top.fail("base", "expected a non-empty path to the base case (base = \"<case.toml>\")");
   if (base.is_relative()) base = fs::path(file).parent_path() / base;
   s.base = base.lexically_normal().string();
   s.output = top.string("output", "results/studies/" + s.name);
@@ -275,7 +279,10 @@ Study read_study(const std::string& file, const std::string& output_option) {
     std::size_t count = zip ? 0 : 1;
     for (const auto& [k, n] : keys) {
       const toml::array* a = n->as_array();
-      if (!a || a->empty())
+      if (!a)
+        throw CaseError(line_of(file, n) + ": sweep.values." + k + ": expected an array of values, e.g. [" + toml_text(*n) +
+                        "] (one value is a [[variant]] with set = { ... })");
+      if (a->empty())
         throw CaseError(line_of(file, n) + ": sweep.values." + k + ": expected a non-empty array of values (an empty sweep runs nothing)");
       if (zip && count && a->size() != count)
         throw CaseError(line_of(file, n) + ": sweep.values." + k + ": " + std::to_string(a->size()) +

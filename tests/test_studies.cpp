@@ -390,6 +390,8 @@ TEST(Study, BadStudiesAreRefusedBeforeAnythingRuns) {
       {head + "[[variant]]\nlabel = \"a.checkpoint\"\n[[variant]]\nlabel = \"a\"\n", "ends in or holds '.checkpoint', which crushlab puts beside"},
       {head + "[[variant]]\nlabel = \"a.log\"\n", "ends in or holds '.log'"},
       {head + "[[variant]]\nlabel = \"a.partial-99999\"\n", "ends in or holds '.partial-'"},
+      {"base = \"\"\n[[variant]]\nlabel = \"a\"\n", ":1: base: expected a non-empty path to the base case"},
+      {head + "[sweep]\nvalues = { \"series.tests\" = 3 }\n", ":3: sweep.values.series.tests: expected an array of values, e.g. [3]"},
   };
   for (std::size_t i = 0; i < bad.size(); ++i) {
     const fs::path f = d / ("bad" + std::to_string(i) + ".toml");
@@ -401,6 +403,10 @@ TEST(Study, BadStudiesAreRefusedBeforeAnythingRuns) {
     EXPECT_NE(slurp(d / "log").find(bad[i].message), std::string::npos) << i << ": " << slurp(d / "log");
     EXPECT_FALSE(fs::exists(d / "out")) << i;
   }
+  // a study without its base: check says what is missing
+  std::ofstream(d / "nobase.toml") << "[[variant]]\nlabel = \"a\"\n";
+  EXPECT_EQ(run_crushlab("check " + (d / "nobase.toml").string(), d / "log"), 1);
+  EXPECT_NE(slurp(d / "log").find("not a study file: it has [[variant]] but names no base case"), std::string::npos) << slurp(d / "log");
   // an output folder that holds another study's results, or is not a study folder
   const fs::path good = d / "good.toml";
   write_crush_study(good);
