@@ -436,6 +436,17 @@ TEST(CrushSeries, ResumesFromCheckpointsOfFinishedTests) {
   EXPECT_GT(s.tests[1].peak_force, 0.0);
   EXPECT_FALSE(fs::exists(ck));
   EXPECT_TRUE(fs::exists(dir + "/tests.csv"));
+  // the summary's performance: this run's part, and the whole series (the loaded test included)
+  EXPECT_EQ(s.tests_loaded, 1);
+  std::ifstream in(dir + "/summary.json");
+  const std::string summary((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(summary.find("\"tests_loaded_from_checkpoint\": 1"), std::string::npos) << summary;
+  const std::size_t at = summary.find("\"test_time_all_tests_s\": ");
+  ASSERT_NE(at, std::string::npos) << summary;
+  EXPECT_NEAR(std::stod(summary.substr(at + 25)), 12345.0 + s.tests[1].wall_seconds, 1e-6 * 12345.0);
+  const std::size_t ps = summary.find("\"particle_steps_all_tests\": ");
+  ASSERT_NE(ps, std::string::npos);
+  EXPECT_NEAR(std::stod(summary.substr(ps + 28)), r0.particle_steps + s.tests[1].particle_steps, 1e-9 * r0.particle_steps);
   fs::remove_all(dir);
 }
 

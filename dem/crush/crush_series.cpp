@@ -231,6 +231,11 @@ void write_summary(const std::string& path, const CrushCase& c, const CrushSerie
   j.begin_object("performance");
   j.value("wall_time_s", out.wall_seconds).value("workers", workers).value("mpi_ranks", ranks::size());
   j.value("particle_steps", out.particle_steps).value("particle_steps_per_s", out.particle_steps / std::max(out.wall_seconds, 1e-9));
+  // the figures above are this run's; a resumed run also loaded tests run before: the whole series
+  double all_steps = 0, all_test_seconds = 0;
+  for (const CrushTestResult& r : out.tests) all_steps += r.particle_steps, all_test_seconds += r.wall_seconds;
+  j.value("tests_loaded_from_checkpoint", out.tests_loaded).value("particle_steps_all_tests", all_steps);
+  j.value("test_time_all_tests_s", all_test_seconds);
   j.end_object();
   j.begin_array("outputs");
   for (const auto& f : files) j.begin_object().value("file", f).end_object();
@@ -309,6 +314,7 @@ CrushSeriesResult run_crush_series(const CrushCase& c, const CrushOptions& o_in)
       had_checkpoint = fs::exists(ck);
       settled = true;
       todo = load_checkpoints(c, ck, n, out.tests);
+      out.tests_loaded = n - static_cast<long>(todo.size());
     } catch (const std::exception& e) {
       if (settled) forget_unfinished_checkpoint(ck, had_checkpoint);
       if (!several) throw;

@@ -28,7 +28,8 @@ struct CrushSeriesResult {
   std::string directory;
   std::vector<CrushTestResult> tests;
   long valid = 0;
-  double wall_seconds = 0, particle_steps = 0;
+  double wall_seconds = 0, particle_steps = 0;  // of this run (a resumed run: of its part only)
+  long tests_loaded = 0;                         // tests loaded from the checkpoint (--resume)
 };
 
 CrushSeriesResult run_crush_series(const CrushCase& c, const CrushOptions& o);
