@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -728,21 +729,36 @@ void check_study(const std::string& file, const std::string& self, int jobs) {
 
 namespace {
 
-// --overwrite of a study folder: the variants of the study it held go (their results folders,
-// checkpoints and logs: crushlab's, beside each other in variants/), so that the folder tells how
-// it was made; anything else in variants/ (not crushlab's) stays.
-void clear_variants(const std::string& variants) {
+// --overwrite of a study folder: what variants/ holds of variants this study does not have (the
+// study it replaces: their results folders, checkpoints and logs, crushlab's) goes, so that the
+// folder tells how it was made; the variants of this study are replaced by their own runs (with
+// --overwrite alone their logs start afresh too). Anything else in variants/ (not crushlab's) stays.
+void clear_variants(const std::string& variants, const Study& s, bool fresh_logs) {
   std::error_code ec;
   if (!fs::is_directory(variants, ec)) return;
+  std::set<std::string> ours;
+  for (const Variant& v : s.variants) ours.insert(v.folder);
+  auto strip = [](const std::string& name, const std::string& end) {
+    return name.size() > end.size() && name.compare(name.size() - end.size(), end.size(), end) == 0
+               ? name.substr(0, name.size() - end.size()) : std::string();
+  };
   std::vector<fs::path> gone;
   for (const auto& e : fs::directory_iterator(variants, ec)) {
     const std::string name = e.path().filename().string();
-    const bool log = name.size() > 4 && name.compare(name.size() - 4, 4, ".log") == 0 && e.is_regular_file(ec);
-    const bool ck = name.size() > 11 && name.compare(name.size() - 11, 11, ".checkpoint") == 0 &&
-                    fs::exists(e.path() / "case.toml", ec) && !e.is_symlink(ec);
-    const bool results = e.is_directory(ec) && !e.is_symlink(ec) && is_results_folder(e.path().string());
-    if (log || ck) gone.push_back(e.path());
-    if (results) {
+    const bool link = e.is_symlink(ec);
+    std::string owner = strip(name, ".report.log");
+    if (owner.empty()) owner = strip(name, ".log");
+    const bool log = !owner.empty() && e.is_regular_file(ec) && !link;
+    if (log) {
+      if (!ours.count(owner) || fresh_logs) gone.push_back(e.path());
+      continue;
+    }
+    owner = strip(name, ".checkpoint");
+    if (!owner.empty()) {
+      if (!ours.count(owner) && !link && fs::exists(e.path() / "case.toml", ec)) gone.push_back(e.path());
+      continue;
+    }
+    if (!ours.count(name) && !link && e.is_directory(ec) && is_results_folder(e.path().string())) {
       check_results_folder(e.path().string(), true);  // refuses one that holds files of the user's
       gone.push_back(e.path());
     }
@@ -818,7 +834,7 @@ void prepare_study_folder(const Study& s, const std::string& file, const std::st
     fs::create_directories(staged.path() + "/variants");
     staged.commit();
   } else {
-    if (o.overwrite) clear_variants(dir + "/variants");
+    if (o.overwrite) clear_variants(dir + "/variants", s, !o.resume);
     write_text_file(dir + "/study.toml.tmp", s.text);
     fs::rename(dir + "/study.toml.tmp", dir + "/study.toml");
     fs::create_directories(dir + "/variants");
