@@ -31,13 +31,15 @@ diff "$work/one/study.csv" "$work/two/study.csv" || { echo "FAIL: 2 ranks tabula
 for v in a b c; do
   grep -q '"mpi_ranks": 1' "$work/two/variants/$v/summary.json" || { echo "FAIL: variant $v did not run as one process"; exit 1; }
 done
-# a variant that fails on rank 1 (b: an unwritable results folder is its failure here)
-mkdir -p "$work/three/variants"; cp "$work/tiny.toml" "$work/three/study.toml"
-mkdir -p "$work/three/variants/b"; echo "not crushlab's" > "$work/three/variants/b/mine.txt"
+# a variant that fails on rank 1 when it runs (b: its checkpoint folder is a file of the user's,
+# which the run refuses to resume; the study's checks before the first variant cannot see it):
+# the one-process study's folder, b's results removed
+cp -r "$work/one" "$work/three"; rm -rf "$work/three/variants/b" "$work/three/study.csv"
+echo "not crushlab's" > "$work/three/variants/b.checkpoint"
 if "${mpi[@]}" "$bin" study "$work/tiny.toml" --output "$work/three" --jobs 1 --resume > "$work/three.log" 2>&1; then
   echo "FAIL: a study with a failed variant exited 0"; cat "$work/three.log"; exit 1
 fi
-grep -q '^"b",.*"failed: ' "$work/three/study.csv" || { echo "FAIL: rank 1's failed variant is not tabulated"; cat "$work/three/study.csv"; exit 1; }
+grep -q '^"b",.*"failed: ' "$work/three/study.csv" || { echo "FAIL: rank 1's failed variant is not tabulated"; cat "$work/three.log"; exit 1; }
 grep -q '^"a",.*"done"' "$work/three/study.csv" || { echo "FAIL: rank 0's variant is not tabulated"; exit 1; }
-[ -f "$work/three/variants/b/mine.txt" ] || { echo "FAIL: a file crushlab did not write was removed"; exit 1; }
+grep -q "not crushlab's" "$work/three/variants/b.checkpoint" || { echo "FAIL: a file crushlab did not write was changed"; exit 1; }
 echo "PASS"
