@@ -347,6 +347,9 @@ bool settle_checkpoint_folder(const std::string& ck, const std::string& dir, con
     if (resume) std::fprintf(stderr, "note: --resume: %s does not exist, nothing to resume; starting %s afresh\n", ck.c_str(), what.c_str());
     return false;
   }
+  if (!fs::is_directory(ck))
+    throw CaseError(ck + ": is not a folder (a file of yours?), where this run keeps its checkpoint; move it away or choose "
+                         "another output folder");
   auto discard = [&](const std::string& why) {
     fs::remove_all(ck);
     std::fprintf(stderr, "note: %s: %s; removed it\n", ck.c_str(), why.c_str());
