@@ -175,9 +175,13 @@ std::string folder_name(const std::string& label) {
 // The names crushlab gives to files and folders beside a variant's results folder
 // variants/<folder>: a label whose folder name looks like one of them would collide with (or be
 // removed as) another variant's checkpoint, log or leftover temporary folder. "" if none.
+bool ends_with(const std::string& s, const std::string& end) {
+  return s.size() >= end.size() && s.compare(s.size() - end.size(), end.size(), end) == 0;
+}
+
 std::string reserved_suffix(const std::string& folder) {
   for (const char* end : {".checkpoint", ".log"})
-    if (folder.size() >= std::strlen(end) && folder.compare(folder.size() - std::strlen(end), std::string::npos, end) == 0) return end;
+    if (ends_with(folder, end)) return end;
   for (const char* mid : {".checkpoint.", ".partial-", ".tmp-"})
     if (folder.find(mid) != std::string::npos) return mid;
   return "";
@@ -738,9 +742,8 @@ void clear_variants(const std::string& variants, const Study& s, bool fresh_logs
   if (!fs::is_directory(variants, ec)) return;
   std::set<std::string> ours;
   for (const Variant& v : s.variants) ours.insert(v.folder);
-  auto strip = [](const std::string& name, const std::string& end) {
-    return name.size() > end.size() && name.compare(name.size() - end.size(), end.size(), end) == 0
-               ? name.substr(0, name.size() - end.size()) : std::string();
+  auto strip = [](const std::string& name, const std::string& end) {  // "" unless name is <owner><end>
+    return name.size() > end.size() && ends_with(name, end) ? name.substr(0, name.size() - end.size()) : std::string();
   };
   std::vector<fs::path> gone;
   for (const auto& e : fs::directory_iterator(variants, ec)) {
@@ -840,7 +843,6 @@ void prepare_study_folder(const Study& s, const std::string& file, const std::st
     fs::create_directories(dir + "/variants");
   }
 }
-
 
 void run_study(const std::string& file, const StudyOptions& o) {
   const Study s = read_study(file, o.output);

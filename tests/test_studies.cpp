@@ -173,14 +173,19 @@ void write_crush_study(const fs::path& f) {
                    << "[[variant]]\nlabel = \"b\"\nset = { \"series.tests\" = 2, bond = { tensile_strength = 930e6 } }\n";
 }
 
-bool process_with_argument(const std::string& text) {
+// The pid of a running crushlab process whose command line holds all of `texts` (-1: none).
+pid_t process_with_arguments(const std::vector<std::string>& texts) {
   for (const auto& e : fs::directory_iterator("/proc")) {
     std::ifstream in(e.path() / "cmdline");
     std::string cmd((std::istreambuf_iterator<char>(in)), {});
-    if (cmd.find("crushlab") != std::string::npos && cmd.find(text) != std::string::npos) return true;
+    bool all = cmd.find("crushlab") != std::string::npos;
+    for (const std::string& t : texts) all = all && cmd.find(t) != std::string::npos;
+    if (all) return static_cast<pid_t>(std::atol(e.path().filename().c_str()));
   }
-  return false;
+  return -1;
 }
+
+bool process_with_argument(const std::string& text) { return process_with_arguments({text}) > 0; }
 
 }  // namespace
 
@@ -287,17 +292,6 @@ TEST(Study, OedometerStudyTabulatesHeightVoidRatioAndK0) {
   fs::remove_all(d);
 }
 
-// The pid of a running crushlab process whose command line holds all of `texts` (-1: none).
-pid_t process_with_arguments(const std::vector<std::string>& texts) {
-  for (const auto& e : fs::directory_iterator("/proc")) {
-    std::ifstream in(e.path() / "cmdline");
-    std::string cmd((std::istreambuf_iterator<char>(in)), {});
-    bool all = cmd.find("crushlab") != std::string::npos;
-    for (const std::string& t : texts) all = all && cmd.find(t) != std::string::npos;
-    if (all) return static_cast<pid_t>(std::atol(e.path().filename().c_str()));
-  }
-  return -1;
-}
 
 // The defects a hostile-input probe found (2026-12-25): a finished variant of an edited base case
 // was reused; --overwrite removed a file of the user's inside a variant folder and left the

@@ -381,8 +381,9 @@ bool settle_checkpoint_folder(const std::string& ck, const std::string& dir, con
     if (overwrite) return discard("it holds no " + missing + " (cut off while it was being created), cannot be resumed");
     throw CaseError(ck + ": holds no " + missing + " (cut off while it was being created), so it cannot be resumed; pass --overwrite to start afresh");
   }
-  std::vector<std::string> changed;
-  if (started_with != case_text && !may_change.empty() && same_but(started_with, case_text, may_change, changed)) {
+  if (started_with != case_text && resumable_with(started_with, case_text, may_change)) {
+    std::vector<std::string> changed;  // for the note
+    same_but(started_with, case_text, may_change, changed);
     std::string list;
     for (const std::string& k : changed) list += (list.empty() ? "" : ", ") + k;
     std::fprintf(stderr, "note: %s: resuming with %s changed in %s (limits, not physics)\n", ck.c_str(),
