@@ -771,7 +771,8 @@ void clear_variants(const std::string& variants, const Study& s, bool fresh_logs
 
 // Before the first variant starts, every variant is checked, so that a study does not compute for
 // hours and then fail on a later variant: a finished one (kept) must have been run with the case
-// text it would be run with now (the base case or an override edited since is refused, not mixed
+// it would be run with now, the same TOML but for comments and layout (the base case or an override
+// edited since is refused, not mixed
 // into the table); an interrupted one must be resumable from its checkpoint; and every folder a
 // variant will write must be a place its run may write (check_results_folder).
 void check_variants_before_running(const Study& s, const std::string& dir, const StudyOptions& o) {
@@ -789,6 +790,13 @@ void check_variants_before_running(const Study& s, const std::string& dir, const
       } catch (const CaseError& e) {
         throw CaseError(folder + ": variant '" + v.label + "' is finished, but its case text cannot be read (" + e.what() +
                         "), so it cannot be told whether it is this variant; pass --overwrite to run the study afresh");
+      }
+      if (recorded != text && same_case(recorded, text)) {
+        // the same case (the same parsed TOML): a comment, the layout or the header line naming the
+        // overrides differ (e.g. a series run by hand with --set key=word, which the study writes 'word')
+        std::fprintf(stderr, "note: %s: kept: its case text as run differs from the one this study gives now in comments or layout only\n",
+                     folder.c_str());
+        continue;
       }
       if (recorded != text)
         throw CaseError(folder + ": variant '" + v.label + "' was run with another case text than " + s.base +

@@ -319,6 +319,13 @@ TEST(Study, ResumeRefusesAnEditedBaseAndOverwriteKeepsWhatCrushlabDidNotWrite) {
   EXPECT_NE(slurp(d / "log").find("variant 'a' was run with another case text"), std::string::npos) << slurp(d / "log");
   EXPECT_EQ(slurp(d / "log").find("[1/"), std::string::npos) << "a variant ran before the refusal";
   EXPECT_EQ(slurp(out / "study.csv"), csv);
+  // only a comment added: the same case, the finished variants are kept (nothing runs), with a note
+  std::ofstream(base, std::ios::trunc) << text << "\n# a comment added after the run\n";
+  ASSERT_EQ(run_crushlab("study " + study.string() + " --output " + out.string() + " --resume", d / "log"), 0) << slurp(d / "log");
+  EXPECT_NE(slurp(d / "log").find("kept: its case text as run differs from the one this study gives now in comments or layout only"),
+            std::string::npos) << slurp(d / "log");
+  EXPECT_EQ(slurp(d / "log").find("[1/"), std::string::npos) << "a finished variant ran again";
+  EXPECT_EQ(slurp(out / "study.csv"), csv);
   std::ofstream(base, std::ios::trunc) << text;
   ASSERT_EQ(run_crushlab("study " + study.string() + " --output " + out.string() + " --resume", d / "log"), 0) << slurp(d / "log");
   EXPECT_EQ(slurp(out / "study.csv"), csv);

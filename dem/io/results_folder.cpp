@@ -333,6 +333,11 @@ bool same_but(const std::string& a, const std::string& b, const std::vector<std:
 
 }  // namespace
 
+bool same_case(const std::string& a, const std::string& b) {
+  std::vector<std::string> changed;
+  return a == b || same_but(a, b, {}, changed);
+}
+
 bool resumable_with(const std::string& started_with, const std::string& case_text, const std::vector<std::string>& may_change) {
   std::vector<std::string> changed;
   return started_with == case_text || (!may_change.empty() && same_but(started_with, case_text, may_change, changed));

@@ -103,6 +103,11 @@ bool settle_checkpoint_folder(const std::string& ck, const std::string& dir, con
 // rule; the study runner checks every variant with it before the first one starts).
 bool resumable_with(const std::string& started_with, const std::string& case_text, const std::vector<std::string>& may_change);
 
+// Whether two case texts are the same case: they parse to the same TOML (they may differ in comments
+// and layout, the header line naming the overrides included). The study runner keeps a finished
+// variant by this rule.
+bool same_case(const std::string& a, const std::string& b);
+
 // A new checkpoint folder ck holding case.toml (the run's case text); when that cannot be written
 // (a full disk) ck is removed again and the OutputError passed on: no empty case.toml is left.
 void create_checkpoint_folder(const std::string& ck, const std::string& case_text);
