@@ -102,8 +102,8 @@ TEST(Robustness, CheckValidatesEveryKindOfCaseLikeItsCommand) {
 // exit 1 naming the file and what is wrong: a device as the grain file (it would never end), a
 // control character in a name (it would end up as a record in a file header), a generation box
 // whose size overflows, an oedometer box narrower than its grain's true extent or one with
-// billions of cells per row, a tension lattice whose grips hold every layer, FEM meshes no
-// machine holds.
+// billions of cells per row, a case or study file over 1 MiB, a tension lattice whose grips hold
+// every layer, FEM meshes no machine holds.
 TEST(Robustness, HostileInputsBehindCaseFilesAreRefusedByCheck) {
   const fs::path d = scratch("hostile");
   auto with = [&](const std::string& file, const std::string& from, const std::string& to) {
@@ -138,6 +138,11 @@ TEST(Robustness, HostileInputsBehindCaseFilesAreRefusedByCheck) {
        "name: '../escape' is not a folder name"},
       {"empty_study_name", "cases/studies", with("cases/studies/bond_strength_2mm.toml", "name = \"bond_strength_2mm\"", "name = \"\""),
        "name: '' is not a folder name"},
+      // a case or study file over 1 MiB (a wrong file passed as the case, or a runaway generated one)
+      {"huge_case", "cases/crush", slurp(kSrc + "/cases/crush/crush_2mm_reference.toml") + "# " + std::string(1u << 20, 'x') + "\n",
+       "bytes; a case or study file holds at most 1048576 bytes"},
+      {"huge_study", "cases/studies", slurp(kSrc + "/cases/studies/bond_strength_2mm.toml") + "# " + std::string(1u << 20, 'x') + "\n",
+       "bytes; a case or study file holds at most 1048576 bytes"},
   };
   fs::copy(kSrc + "/cases", d / "cases", fs::copy_options::recursive);  // the probes beside copies: relative paths resolve
   for (const Bad& b : bad) {

@@ -190,6 +190,12 @@ toml::table parse_case_file(const std::string& path, std::string* text, const Ca
   refuse_non_regular_input(path, "a case file");
   std::ifstream in(path);
   if (!in) throw CaseError(path + ": cannot open case file" + (std::filesystem::exists(path, ec) ? "" : " (no such file)"));
+  // A case (or study) file is a page of keys; its data (grains, meshes, specimens) are files it names.
+  // The cap refuses a wrong file (a grain or a log passed as the case) before it is parsed.
+  constexpr std::uintmax_t kMaxCaseFileBytes = 1u << 20;
+  if (const std::uintmax_t size = std::filesystem::file_size(path, ec); !ec && size > kMaxCaseFileBytes)
+    throw CaseError(path + ": is " + std::to_string(size) + " bytes; a case or study file holds at most " +
+                    std::to_string(kMaxCaseFileBytes) + " bytes (1 MiB) of keys (the data it uses belong in the files it names)");
   note_input_file(path);
   std::stringstream ss;
   ss << in.rdbuf();
