@@ -433,7 +433,7 @@ const std::vector<Command>& commands() {
           {"--tests", "--workers", "--output", "--overwrite", "--resume", "--quiet", "--set"},
           cmd_crush),
           "crush", crush_case_keys, check_crush, {"n_valid", "m", "sigma0_MPa", "sigma_mean_MPa"}, "--workers"),
-          "results.h5"),
+          "results.h5", crush_resume_limits()),
       cmd("size-effect",
              "  crushlab size-effect <series dir> <series dir>... --output DIR [--overwrite]\n"
              "      Weibull fit per crushing series and the size effect sigma0 ~ D^b across them\n"

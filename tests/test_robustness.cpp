@@ -3,7 +3,8 @@
 //  - output paths that cannot be written are refused before any computation (exit 1, one line);
 //  - a full disk (a file-size limit on the process; a 2 MiB tmpfs when running as root) ends in
 //    one clear error, exit 1, and leaves neither a results folder nor a temporary one;
-//  - a crushing series killed with SIGKILL and resumed gives the tests.csv of a straight run;
+//  - a crushing series killed with SIGKILL and resumed gives the tests.csv of a straight run, also
+//    when it is killed in the middle of a test (the test continues from its state in progress);
 //    leftovers of killed runs are recognised: a stale checkpoint next to complete results, stale
 //    ".partial-<pid>" folders, a grain file's .json without the grain file;
 //  - --overwrite replaces only what crushlab wrote: never /, the current folder or its
@@ -190,6 +191,53 @@ TEST(Robustness, KilledSeriesResumesToTheSameResultsAndLeftoversAreHandled) {
   r = run(d, "crush " + c + " --output " + (d / "next").string() + " --quiet --tests 1");
   EXPECT_EQ(r.rc, 0) << r.err;
   EXPECT_FALSE(fs::exists(d / "next.partial-999999999"));
+  fs::remove_all(d);
+}
+
+// A long test killed in the middle resumes from its state in progress (output.checkpoint_minutes),
+// not from its start, to the same numbers as a straight run; a damaged state in progress is noted
+// and the test runs from its start, to the same numbers again.
+TEST(Robustness, KilledTestResumesFromItsStateInProgress) {
+  const fs::path d = scratch("in_progress");
+  write_tiny_series(d / "tiny.toml");
+  const std::string c = (d / "tiny.toml").string();
+  const std::string one = " --tests 1 --set compression.max_strain=0.02";
+  CliRun r = run(d, "crush " + c + one + " --set output.checkpoint_minutes=0 --output " + (d / "straight").string() + " --quiet");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const std::string reference = without_wall_time(slurp(d / "straight" / "tests.csv"));
+
+  const fs::path out = d / "killed";
+  const fs::path state = out.string() + ".checkpoint/test_0000.in_progress";
+  const std::vector<std::string> args{"crush", c, "--tests", "1", "--set", "compression.max_strain=0.02", "--set",
+                                      "output.checkpoint_minutes=0.0005", "--output", out.string(), "--quiet"};
+  const pid_t pid = crushlab_test::spawn_silently(kBin, args);
+  const auto t0 = std::chrono::steady_clock::now();
+  while (!fs::exists(state) && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(120))
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // a few more states in progress
+  ::kill(pid, SIGKILL);
+  ::waitpid(pid, nullptr, 0);
+  ASSERT_TRUE(fs::exists(state)) << "no state in progress was written";
+  ASSERT_FALSE(fs::exists(out / "tests.csv")) << "the test ended before it was killed: make it longer";
+  fs::copy(out.string() + ".checkpoint", d / "checkpoint_copy", fs::copy_options::recursive);
+  r = run(d, "crush " + c + one + " --set output.checkpoint_minutes=0.0005 --output " + out.string() + " --resume");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.out.find("1 test(s) continue from their state in progress"), std::string::npos) << r.out;
+  EXPECT_EQ(r.err.find("running that test from its start"), std::string::npos) << r.err;
+  EXPECT_EQ(without_wall_time(slurp(out / "tests.csv")), reference);
+  EXPECT_FALSE(fs::exists(out.string() + ".checkpoint"));
+
+  // the same state cut in half: noted, the test runs from its start (and may change the interval)
+  fs::remove_all(out);
+  fs::copy(d / "checkpoint_copy", out.string() + ".checkpoint", fs::copy_options::recursive);
+  {
+    const std::string bytes = slurp(state);
+    std::ofstream(state, std::ios::binary | std::ios::trunc) << bytes.substr(0, bytes.size() / 2);
+  }
+  r = run(d, "crush " + c + one + " --set output.checkpoint_minutes=0.0005 --output " + out.string() + " --resume");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.err.find("running that test from its start"), std::string::npos) << r.err;
+  EXPECT_EQ(without_wall_time(slurp(out / "tests.csv")), reference);
   fs::remove_all(d);
 }
 

@@ -64,13 +64,20 @@ const Keys<CrushCase>& crush_keys() {
        integer("series.seed", &C::seed, 0, 1L << 62, "required", "series seed (test i uses SplitMix64 of it and i)"),
        integer("series.workers", &C::workers, 0, 256, "0", "worker threads; 0: all cores"),
        documented<C>({"output.directory", "string", "results/<name>", "not empty", "results folder (never replaced without `--overwrite`)"}),
-       documented<C>({"output.plots", "bool", "true", "", "write the SVG plots and the ParaView snapshot"})},
+       documented<C>({"output.plots", "bool", "true", "", "write the SVG plots and the ParaView snapshot"}),
+       documented<C>({"output.checkpoint_minutes", "number", "10", "[0, inf)",
+                      "wall-clock minutes between checkpoints of a test in progress (<dir>.checkpoint/test_NNNN.in_progress; --resume continues it bit-identically, and may change this key); every finished test is checkpointed regardless; 0: none within a test"})},
   });
   return keys;
 }
 }  // namespace
 
 const KeySchema& crush_case_keys() { return case_schema("crush", crush_keys()); }
+
+const std::vector<std::string>& crush_resume_limits() {
+  static const std::vector<std::string> keys{"output.checkpoint_minutes"};
+  return keys;
+}
 
 CrushCase read_crush_case(const std::string& path, const CaseOverrides& overrides) {
   CrushCase c;
@@ -115,7 +122,7 @@ CrushCase read_crush_case(const std::string& path, const CaseOverrides& override
     top.fail("compression.stop_below_peak", "must not exceed 1 - validity.min_drop (the drop must be seen)");
   read_table(top, "series", crush_keys(), c, "missing required table [series] (tests, seed)");
 
-  read_output_table(top, c.name, c.output_directory, c.plots);  // [output] (optional)
+  read_output_table(top, c.name, c.output_directory, c.plots, &c.checkpoint_minutes);  // [output] (optional)
   top.finish();
   check_crushing_test_length(t, c.seed, path);  // a test that cannot end is refused before it starts
   return c;

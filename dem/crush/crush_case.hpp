@@ -5,6 +5,7 @@
 #pragma once
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "bonds/bond_store.hpp"
 #include "contact/contact_model.hpp"
@@ -69,11 +70,14 @@ struct CrushCase {
   int workers = 0;                 // 0: all cores
   std::string output_directory;
   bool plots = true;
+  double checkpoint_minutes = 10;  // wall-clock minutes between checkpoints of a test in progress (0: none)
 };
 
 // Throws CaseError naming file, key and allowed range.
 CrushCase read_crush_case(const std::string& path, const CaseOverrides& overrides = {});  // overrides: io/case_override.hpp
 // The key table the reader reads from (docs/crush_case.md shows it).
 const KeySchema& crush_case_keys();
+// The keys a resumed series may change (limits, not physics): output.checkpoint_minutes.
+const std::vector<std::string>& crush_resume_limits();
 
 }  // namespace crushlab

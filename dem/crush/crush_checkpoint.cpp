@@ -40,6 +40,9 @@ void fields(IO& io, CrushTestResult& r, bool current_format = true) {
 
 }  // namespace
 
+void visit_test_result(BinaryOut& o, CrushTestResult& r) { fields(o, r); }
+void visit_test_result(BinaryIn& i, CrushTestResult& r) { fields(i, r); }
+
 void write_test_checkpoint(const std::string& path, const CrushTestResult& r) {
   // the writer only reads the record
   write_checkpoint_file(path, kMagic, [&](BinaryOut& o) { fields(o, const_cast<CrushTestResult&>(r)); });

@@ -19,5 +19,9 @@ void write_test_checkpoint(const std::string& path, const CrushTestResult& r);
 // Throws std::runtime_error naming the file if it is not a complete checkpoint; `hint` ends the
 // message (as read_checkpoint_file's).
 CrushTestResult read_test_checkpoint(const std::string& path, const std::string& hint = kStartAfreshHint);
+// The fields of a result, in the order of the format above: a test in progress writes them with its
+// state (single_grain_crush.cpp, CrushTestCheckpoint).
+void visit_test_result(BinaryOut& o, CrushTestResult& r);
+void visit_test_result(BinaryIn& i, CrushTestResult& r);
 
 }  // namespace crushlab

@@ -67,7 +67,7 @@ std::vector<long> load_checkpoints(const CrushCase& c, const std::string& ck, lo
   }
   if (!fs::exists(ck + "/case.toml")) write_text_file(ck + "/case.toml", c.text);
   std::vector<long> todo;
-  long loaded = 0;
+  long loaded = 0, in_progress = 0;
   for (long i = 0; i < n; ++i) {
     const std::string f = ck + "/" + crush_test_name(i) + ".bin";
     if (fs::exists(f)) {
@@ -80,8 +80,10 @@ std::vector<long> load_checkpoints(const CrushCase& c, const std::string& ck, lo
       }
     }
     todo.push_back(i);
+    in_progress += fs::exists(ck + "/" + crush_test_name(i) + ".in_progress");
   }
   if (loaded > 0) std::printf("resuming: %ld of %ld tests loaded from %s\n", loaded, n, ck.c_str());
+  if (in_progress > 0) std::printf("resuming: %ld test(s) continue from their state in progress\n", in_progress);
   return todo;
 }
 
@@ -114,14 +116,17 @@ void run_tests(const CrushCase& c, const CrushOptions& o, const std::string& ck,
     for (long t = next++; t < n_run; t = next++) {
       const long i = todo[t];
       CrushTestResult r;
+      const CrushTestCheckpoint in_progress{ck + "/" + crush_test_name(i) + ".in_progress", 60.0 * c.checkpoint_minutes};
       try {
         stop_if_requested("between two tests");
-        r = run_crushing_test(c.test, i, crush_test_seed(c.seed, i), stop_at_sample);
+        r = run_crushing_test(c.test, i, crush_test_seed(c.seed, i), stop_at_sample, c.checkpoint_minutes > 0 ? &in_progress : nullptr);
       } catch (const Interrupted&) {
         interrupted = true;
         next = n_run;
         return;
       } catch (const std::exception& e) {
+        std::error_code ec;
+        fs::remove(in_progress.path, ec);  // it would end in the same error
         r.index = i;
         r.seed = crush_test_seed(c.seed, i);
         r.error = e.what();
@@ -133,6 +138,8 @@ void run_tests(const CrushCase& c, const CrushOptions& o, const std::string& ck,
       if (r.error.empty()) {
         try {
           write_test_checkpoint(ck + "/" + crush_test_name(i) + ".bin", r);
+          std::error_code ec;
+          fs::remove(in_progress.path, ec);  // the finished test replaces its state in progress
         } catch (const Interrupted&) {  // this test is checkpointed; stop before the next
           interrupted = true;
           next = n_run;
@@ -249,18 +256,20 @@ void write_summary(const std::string& path, const CrushCase& c, const CrushSerie
 static void write_series(const CrushCase& c, const CrushOptions& o, const std::string& dir, long n, int workers,
                   CrushSeriesResult& out);
 
-// After an error: a checkpoint that holds no finished test is removed (nothing to resume);
-// one with finished tests is kept and the user told how to continue or discard it.
+// After an error: a checkpoint that holds no test, finished or in progress, is removed (nothing to
+// resume); one with tests is kept and the user told how to continue or discard it.
 static void forget_unfinished_checkpoint(const std::string& ck, bool had_checkpoint) {
   std::error_code ec;
-  long finished = 0;
-  for (const auto& e : fs::directory_iterator(ck, ec))
+  long finished = 0, in_progress = 0;
+  for (const auto& e : fs::directory_iterator(ck, ec)) {
     finished += e.path().extension() == ".bin";
-  if (finished == 0 && !had_checkpoint) {
+    in_progress += e.path().extension() == ".in_progress";
+  }
+  if (finished == 0 && in_progress == 0 && !had_checkpoint) {
     fs::remove_all(ck, ec);
-  } else if (finished > 0) {
-    std::fprintf(stderr, "note: %ld finished test(s) are kept in %s: --resume continues the series, --overwrite starts afresh\n",
-                 finished, ck.c_str());
+  } else if (finished > 0 || in_progress > 0) {
+    std::fprintf(stderr, "note: %ld finished test(s) and %ld test(s) in progress are kept in %s: --resume continues the series, "
+                 "--overwrite starts afresh\n", finished, in_progress, ck.c_str());
   }
 }
 
@@ -307,7 +316,7 @@ CrushSeriesResult run_crush_series(const CrushCase& c, const CrushOptions& o_in)
   if (root) {
     bool settled = false;
     try {
-      settle_checkpoint_folder(ck, dir, c.text, c.file, o.overwrite, o.resume, {}, "this series");
+      settle_checkpoint_folder(ck, dir, c.text, c.file, o.overwrite, o.resume, {}, "this series", crush_resume_limits());
       check_results_folder(dir, o.overwrite);
       check_output_location(dir, "results folder");
       remove_stale_partials(dir);

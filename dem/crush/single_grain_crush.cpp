@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <functional>
 #include <limits>
 #include <stdexcept>
@@ -19,6 +20,8 @@
 #include "contact/pair_properties.hpp"
 #include "contact/hertz_normal.hpp"
 #include "setup/run_length.hpp"
+#include "crush/crush_checkpoint.hpp"
+#include "io/checkpoint_file.hpp"
 
 namespace crushlab {
 
@@ -328,54 +331,132 @@ PlatenContacts contacts_nearest_half_peak(const std::vector<PlatenContacts>& sam
   return out;
 }
 
-// --- 5. compression at constant platen velocity to max_strain (strain = platen displacement /
-// D_macro), the peak tracked every step, the record every sample_strain, the time step
-// re-checked every 1000 steps; stops early after a fracture when asked.
-void compress(const CrushTestSpec& spec, Simulation& sim, double z_top0, CrushTestResult& r, const CrushSampleObserver& observe) {
-  const double D = spec.grain_diameter;
-  double next_sample = 0.0;
+// The compression's own variables (besides the simulation and the result so far): what a test in
+// progress keeps with its state (CrushTestCheckpoint).
+struct Compression {
+  double z_top0 = 0;       // the top platen's height at the start (strain 0)
+  double next_sample = 0;  // strain of the next record sample
   long steps = 0;
+  Vec3 centroid;           // the grain's centroid at the last sample (the frame of the platen contacts)
   // the sampled contacts before the current peak whose force is nearest half of it so far
   // candidates: one per sample below the running peak (a later, higher peak re-chooses among them)
   std::vector<PlatenContacts> before_peak;
+  double seconds_before = 0;  // wall-clock time of the test before this run (a resumed test)
+  bool unsaved = false;       // a write of the state in progress failed: no more tries
+  std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now(), saved = started;  // this run
+
+  template <class IO>
+  void visit(IO& io) {
+    io(z_top0), io(next_sample), io(steps), io(centroid), io(seconds_before);
+    std::uint64_t n = before_peak.size();
+    io(n);
+    if (n > (1u << 24)) throw std::runtime_error("a test in progress with " + std::to_string(n) + " samples before its peak");
+    before_peak.resize(n);
+    for (PlatenContacts& c : before_peak)
+      io(c.force_top), io(c.strain), io(c.wall), io(c.centre), io(c.point), io(c.force), io(c.radius);
+  }
+  double seconds() const { return seconds_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(); }
+};
+
+const char kInProgressMagic[8] = {'C', 'R', 'U', 'S', 'H', 'I', 'P', '1'};
+
+void write_test_in_progress(const std::string& path, Simulation& sim, CrushTestResult& r, Compression& c) {
+  const double before = c.seconds_before;
+  c.seconds_before = c.seconds();
+  write_checkpoint_file(path, kInProgressMagic, [&](BinaryOut& o) {
+    sim.visit_state(o);
+    visit_test_result(o, r);
+    c.visit(o);
+  });
+  c.seconds_before = before;
+  c.saved = std::chrono::steady_clock::now();
+}
+
+// Test `index` (seed `seed`) in progress from `path`, if a sound file of that test is there.
+bool resume_test_in_progress(const std::string& path, long index, std::uint64_t seed, Simulation& sim, CrushTestResult& r,
+                             Compression& c) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) return false;
+  try {
+    read_checkpoint_file(path, kInProgressMagic, "crushlab crushing test in progress", [&](BinaryIn& i) {
+      sim.visit_state(i);
+      visit_test_result(i, r);
+      c.visit(i);
+    }, "");
+    if (r.index != index || r.seed != seed)
+      throw std::runtime_error(path + ": holds test " + std::to_string(r.index) + " (seed " + std::to_string(r.seed) +
+                               "), not test " + std::to_string(index));
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "note: %s; running that test from its start\n", e.what());
+    sim = Simulation();
+    r = CrushTestResult();
+    c = Compression();
+    return false;
+  }
+  sim.restored();
+  c.started = c.saved = std::chrono::steady_clock::now();
+  return true;
+}
+
+// --- 5. compression at constant platen velocity to max_strain (strain = platen displacement /
+// D_macro), the peak tracked every step, the record every sample_strain, the time step
+// re-checked every 1000 steps; stops early after a fracture when asked. start_compression sets
+// up what compress continues (also from a test in progress).
+void start_compression(const CrushTestSpec& spec, Simulation& sim, double z_top0, CrushTestResult& r, Compression& c) {
+  c.z_top0 = z_top0;
+  c.centroid = grain_centroid(sim);
+  start_bond_record(sim, sim.wall(crush_platens(sim).top), sim.wall(crush_platens(sim).base), spec.grain_diameter, r);
+}
+
+void compress(const CrushTestSpec& spec, Simulation& sim, Compression& c, CrushTestResult& r, const CrushSampleObserver& observe,
+              const CrushTestCheckpoint* checkpoint) {
+  const double D = spec.grain_diameter;
   PlatenContacts now;
-  Vec3 centroid = grain_centroid(sim);
   const Wall& top = sim.wall(crush_platens(sim).top);
-  const Wall& base = sim.wall(crush_platens(sim).base);
-  start_bond_record(sim, top, base, D, r);
   while (true) {
-    const double strain = (z_top0 - top.point.z) / D;
+    const double strain = (c.z_top0 - top.point.z) / D;
     const double f = compressive_force(top);
     if (f > r.peak_force) {
       r.peak_force = f;
       r.peak_strain = strain;
-      capture_platen_contacts(sim, strain, centroid, r.contacts_at_peak);
+      capture_platen_contacts(sim, strain, c.centroid, r.contacts_at_peak);
     }
     bool sampled = false;
-    if (strain >= next_sample - 1e-12 * spec.sample_strain) {
+    if (strain >= c.next_sample - 1e-12 * spec.sample_strain) {
       if (const std::string bad = sim.first_non_finite(); !bad.empty())
         throw std::runtime_error("non-finite " + bad + " during the compression");
       record_sample(sim, strain, D, r.record);
       note_new_breaks(sim.bonds, strain, r);
-      centroid = grain_centroid(sim);
-      capture_platen_contacts(sim, strain, centroid, now);
-      before_peak.push_back(now);
-      next_sample += spec.sample_strain;
+      c.centroid = grain_centroid(sim);
+      capture_platen_contacts(sim, strain, c.centroid, now);
+      c.before_peak.push_back(now);
+      c.next_sample += spec.sample_strain;
       sampled = true;
-      if (observe && observe(sim, strain, centroid)) break;
+      if (observe && observe(sim, strain, c.centroid)) break;
     }
     if (strain >= spec.max_strain) break;
     if (sampled && fractured_and_unloaded(spec, r, f)) break;
     sim.step();
-    ++steps;
-    if (steps % 1000 == 0) {
+    ++c.steps;
+    if (c.steps % 1000 == 0) {
       apply_time_step_policy(sim, spec.time_step, "compression.time_step");
       r.time_step_min = std::min(r.time_step_min, sim.time_step());
       r.time_step_max = std::max(r.time_step_max, sim.time_step());
     }
+    // a test in progress is kept between two steps, where the loop starts again on resume; a write
+    // that fails (a full disk) is told once and the test goes on (its finished checkpoint then fails)
+    if (checkpoint && sampled && !c.unsaved &&
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - c.saved).count() >= checkpoint->seconds) {
+      try {
+        write_test_in_progress(checkpoint->path, sim, r, c);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "note: test %ld: its state in progress cannot be kept (%s); it goes on without\n", r.index, e.what());
+        c.unsaved = true;
+      }
+    }
   }
-  r.steps = steps;
-  r.contacts_at_half_peak = contacts_nearest_half_peak(before_peak, r);
+  r.steps = c.steps;
+  r.contacts_at_half_peak = contacts_nearest_half_peak(c.before_peak, r);
 }
 
 // --- 6. validity judged from the curves (crush_validity.hpp); fragments over the intact bonds;
@@ -396,23 +477,27 @@ void judge_and_find_fragments(const CrushTestSpec& spec, const Simulation& sim, 
 
 }  // namespace
 
-CrushTestResult run_crushing_test(const CrushTestSpec& spec, long index, std::uint64_t seed, const CrushSampleObserver& observe) {
-  const auto t_start = std::chrono::steady_clock::now();
+CrushTestResult run_crushing_test(const CrushTestSpec& spec, long index, std::uint64_t seed, const CrushSampleObserver& observe,
+                                  const CrushTestCheckpoint* checkpoint) {
   CrushTestResult r;
-  r.index = index;
-  r.seed = seed;
-  const double n = static_cast<double>(spec.grain.radii.size());
-  r.micrograins = static_cast<long>(spec.grain.radii.size());
-  Rng rng(seed);
   Simulation sim;
-  set_up_grain_and_platens(spec, rotate_grain(spec, rng, r), seed, sim, r);
-  drop_as_clump(spec, sim, r);
-  const double z_top0 = place_platens(spec, sim);
-  release_grain(spec, sim, r);
-  compress(spec, sim, z_top0, r, observe);
+  Compression c;
+  if (!checkpoint || !resume_test_in_progress(checkpoint->path, index, seed, sim, r, c)) {
+    r.index = index;
+    r.seed = seed;
+    r.micrograins = static_cast<long>(spec.grain.radii.size());
+    Rng rng(seed);
+    set_up_grain_and_platens(spec, rotate_grain(spec, rng, r), seed, sim, r);
+    drop_as_clump(spec, sim, r);
+    const double z_top0 = place_platens(spec, sim);
+    release_grain(spec, sim, r);
+    start_compression(spec, sim, z_top0, r, c);
+  }
+  compress(spec, sim, c, r, observe, checkpoint);
   judge_and_find_fragments(spec, sim, r);
+  const double n = static_cast<double>(spec.grain.radii.size());
   r.particle_steps = n * r.drop_steps + n * r.steps;
-  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  r.wall_seconds = c.seconds();
   return r;
 }
 

@@ -106,8 +106,19 @@ struct CrushPlatens {
 };
 CrushPlatens crush_platens(const Simulation& sim);
 
+// A test in progress kept on disk, so that a long test that is killed resumes where it was and not
+// from its start: every `seconds` of wall-clock time (checked at the record samples) its whole
+// state — the simulation, the result so far, the compression's own variables — is written to
+// `path` (temporary file + rename); a test started while a sound file for it is at `path` continues
+// from it, bit-identically to a run that never stopped. A file that is damaged or of another test
+// is noted and the test starts afresh. The caller removes the file once the test is finished.
+struct CrushTestCheckpoint {
+  std::string path;
+  double seconds = 600;
+};
+
 CrushTestResult run_crushing_test(const CrushTestSpec& spec, long index, std::uint64_t seed,
-                                  const CrushSampleObserver& observe = nullptr);
+                                  const CrushSampleObserver& observe = nullptr, const CrushTestCheckpoint* checkpoint = nullptr);
 
 // The compression time step of the series' test 0 at its release between the platens (the
 // automatic step, re-estimated during the run, or the fixed one). A fixed step above the critical

@@ -60,13 +60,16 @@ void read_micrograin_tables(CheckedTable& top, Material& material, BondPropertie
   bt->finish();
 }
 
-void read_output_table(CheckedTable& top, const std::string& name, std::string& directory, bool& plots) {
+void read_output_table(CheckedTable& top, const std::string& name, std::string& directory, bool& plots,
+                       double* checkpoint_minutes) {
   directory = "results/" + name;
   plots = true;
+  if (checkpoint_minutes) *checkpoint_minutes = 10;
   if (auto ot = top.table("output")) {
     directory = ot->string("directory", directory);
     if (directory.empty()) ot->fail("directory", "must not be empty");
     plots = ot->boolean("plots", true);
+    if (checkpoint_minutes) *checkpoint_minutes = ot->number("checkpoint_minutes", non_negative(), 10.0);
     ot->finish();
   }
 }

@@ -51,9 +51,10 @@ Keys<TimeStepPolicy> time_step_keys(const std::string& prefix, const std::string
 // tables of a bonded-micrograin case (report Table 3): crushing, oedometer, calibration.
 void read_micrograin_tables(CheckedTable& top, Material& material, BondProperties& bond);
 
-// The optional [output] table of directory (default results/<name>, not empty) and plots (bool,
-// default true).
-void read_output_table(CheckedTable& top, const std::string& name, std::string& directory, bool& plots);
+// The optional [output] table of directory (default results/<name>, not empty), plots (bool,
+// default true) and, when `checkpoint_minutes` is given, checkpoint_minutes (>= 0, default 10).
+void read_output_table(CheckedTable& top, const std::string& name, std::string& directory, bool& plots,
+                       double* checkpoint_minutes = nullptr);
 
 // `name`: the case's name, by default the case file's stem.
 template <class T>
