@@ -769,6 +769,20 @@ void clear_variants(const std::string& variants, const Study& s, bool fresh_logs
   for (const fs::path& g : gone) fs::remove_all(g, ec);
 }
 
+// The case file a finished variant's results name ("" when they name none or cannot be read).
+std::string recorded_case_file(const std::string& record) {
+  try {
+    return Hdf5Reader(record).attribute("/", "case_file");
+  } catch (const std::exception&) {
+    return "";
+  }
+}
+
+bool same_file(const std::string& a, const std::string& b) {
+  std::error_code ec;
+  return !a.empty() && fs::equivalent(a, b, ec) && !ec;
+}
+
 // Before the first variant starts, every variant is checked, so that a study does not compute for
 // hours and then fail on a later variant: a finished one (kept) must have been run with the case
 // it would be run with now, the same TOML but for comments and layout (the base case or an override
@@ -791,9 +805,10 @@ void check_variants_before_running(const Study& s, const std::string& dir, const
         throw CaseError(folder + ": variant '" + v.label + "' is finished, but its case text cannot be read (" + e.what() +
                         "), so it cannot be told whether it is this variant; pass --overwrite to run the study afresh");
       }
-      if (recorded != text && same_case(recorded, text)) {
-        // the same case (the same parsed TOML): a comment, the layout or the header line naming the
-        // overrides differ (e.g. a series run by hand with --set key=word, which the study writes 'word')
+      if (recorded != text && same_case(recorded, text) && same_file(recorded_case_file(folder + "/" + p.case_record), s.base)) {
+        // the same case (the same parsed TOML, of the same case file: the files it names resolve
+        // alike): a comment, the layout or the header line naming the overrides differ (e.g. a
+        // series run by hand with --set key=word, which the study writes 'word')
         std::fprintf(stderr, "note: %s: kept: its case text as run differs from the one this study gives now in comments or layout only\n",
                      folder.c_str());
         continue;

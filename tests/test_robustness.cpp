@@ -31,6 +31,7 @@
 #include "cli_test_helpers.hpp"
 #include "io/case_error.hpp"
 #include "io/checkpoint_file.hpp"
+#include "io/hdf5_file.hpp"
 #include "robustness_helpers.hpp"
 
 namespace fs = std::filesystem;
@@ -125,6 +126,25 @@ void write_tiny_series(const fs::path& f) {
                       "max_strain = 0.003\nsample_strain = 1e-4\n[series]\ntests = 4\nseed = 11\nworkers = 1\n[output]\nplots = false\n";
 }
 
+// The records of test 0 in a crushing series' results.h5, every bit of them (NaN included): what
+// a resumed test must reproduce beyond the 7 digits of tests.csv.
+std::string test0_records(const fs::path& results) {
+  const crushlab::Hdf5Reader h5(results.string());
+  std::string bits;
+  const std::string t = "/tests/test_0000/";
+  for (const char* d : {"strain", "time", "force_top", "force_bottom", "broken_ratio", "energy/strain_bonds", "energy/kinetic",
+                        "energy/dissipated_slip", "energy/residual", "bonds/break_strain", "platen_contacts/peak/radius",
+                        "platen_contacts/half_peak/radius"}) {
+    const std::vector<double> v = h5.doubles(t + d);
+    bits += std::string(d) + ":" + std::string(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(double));
+  }
+  for (const char* d : {"platen_contacts/peak/force", "platen_contacts/half_peak/point"}) {
+    const std::vector<crushlab::Vec3> v = h5.vectors(t + d);
+    bits += std::string(d) + ":" + std::string(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(crushlab::Vec3));
+  }
+  return bits;
+}
+
 std::string without_wall_time(const std::string& csv) {
   std::string out, line;
   std::istringstream in(csv);
@@ -195,8 +215,9 @@ TEST(Robustness, KilledSeriesResumesToTheSameResultsAndLeftoversAreHandled) {
 }
 
 // A long test killed in the middle resumes from its state in progress (output.checkpoint_minutes),
-// not from its start, to the same numbers as a straight run; a damaged state in progress is noted
-// and the test runs from its start, to the same numbers again.
+// not from its start, to the same numbers as a straight run, bit for bit in its records (also
+// when resumed with checkpoint_minutes = 0: no new state is written, the old one is used); a
+// damaged state in progress is noted and the test runs from its start, to the same numbers again.
 TEST(Robustness, KilledTestResumesFromItsStateInProgress) {
   const fs::path d = scratch("in_progress");
   write_tiny_series(d / "tiny.toml");
@@ -220,11 +241,13 @@ TEST(Robustness, KilledTestResumesFromItsStateInProgress) {
   ASSERT_TRUE(fs::exists(state)) << "no state in progress was written";
   ASSERT_FALSE(fs::exists(out / "tests.csv")) << "the test ended before it was killed: make it longer";
   fs::copy(out.string() + ".checkpoint", d / "checkpoint_copy", fs::copy_options::recursive);
-  r = run(d, "crush " + c + one + " --set output.checkpoint_minutes=0.0005 --output " + out.string() + " --resume");
+  // resumed with checkpoint_minutes = 0 (a limit --resume may change): no new state, the old one is used
+  r = run(d, "crush " + c + one + " --set output.checkpoint_minutes=0 --output " + out.string() + " --resume");
   ASSERT_EQ(r.rc, 0) << r.err;
   EXPECT_NE(r.out.find("1 test(s) continue from their state in progress"), std::string::npos) << r.out;
   EXPECT_EQ(r.err.find("running that test from its start"), std::string::npos) << r.err;
   EXPECT_EQ(without_wall_time(slurp(out / "tests.csv")), reference);
+  EXPECT_TRUE(test0_records(out / "results.h5") == test0_records(d / "straight" / "results.h5")) << "the records differ in some bit";
   EXPECT_FALSE(fs::exists(out.string() + ".checkpoint"));
 
   // the same state cut in half: noted, the test runs from its start (and may change the interval)

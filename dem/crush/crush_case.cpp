@@ -66,7 +66,7 @@ const Keys<CrushCase>& crush_keys() {
        documented<C>({"output.directory", "string", "results/<name>", "not empty", "results folder (never replaced without `--overwrite`)"}),
        documented<C>({"output.plots", "bool", "true", "", "write the SVG plots and the ParaView snapshot"}),
        documented<C>({"output.checkpoint_minutes", "number", "10", "[0, inf)",
-                      "wall-clock minutes between checkpoints of a test in progress (<dir>.checkpoint/test_NNNN.in_progress; --resume continues it bit-identically, and may change this key); every finished test is checkpointed regardless; 0: none within a test"})},
+                      "wall-clock minutes between checkpoints of a test in progress (<dir>.checkpoint/test_NNNN.in_progress; --resume continues it bit-identically, and may change this key); every finished test is checkpointed regardless; 0: none written within a test (one an earlier run left is still resumed)"})},
   });
   return keys;
 }

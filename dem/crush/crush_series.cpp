@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <sstream>
@@ -116,10 +117,12 @@ void run_tests(const CrushCase& c, const CrushOptions& o, const std::string& ck,
     for (long t = next++; t < n_run; t = next++) {
       const long i = todo[t];
       CrushTestResult r;
-      const CrushTestCheckpoint in_progress{ck + "/" + crush_test_name(i) + ".in_progress", 60.0 * c.checkpoint_minutes};
+      // output.checkpoint_minutes = 0 writes no state in progress but resumes one left by an earlier run
+      const CrushTestCheckpoint in_progress{ck + "/" + crush_test_name(i) + ".in_progress",
+                                            c.checkpoint_minutes > 0 ? 60.0 * c.checkpoint_minutes : std::numeric_limits<double>::infinity()};
       try {
         stop_if_requested("between two tests");
-        r = run_crushing_test(c.test, i, crush_test_seed(c.seed, i), stop_at_sample, c.checkpoint_minutes > 0 ? &in_progress : nullptr);
+        r = run_crushing_test(c.test, i, crush_test_seed(c.seed, i), stop_at_sample, &in_progress);
       } catch (const Interrupted&) {
         interrupted = true;
         next = n_run;

@@ -345,12 +345,15 @@ struct Compression {
   bool unsaved = false;       // a write of the state in progress failed: no more tries
   std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now(), saved = started;  // this run
 
+  // `samples`: the record's length, one candidate per sample (read before the file's hash is
+  // checked: a damaged count must not allocate)
   template <class IO>
-  void visit(IO& io) {
+  void visit(IO& io, std::size_t samples) {
     io(z_top0), io(next_sample), io(steps), io(centroid), io(seconds_before);
     std::uint64_t n = before_peak.size();
     io(n);
-    if (n > (1u << 24)) throw std::runtime_error("a test in progress with " + std::to_string(n) + " samples before its peak");
+    if (n != samples) throw std::runtime_error("a test in progress with " + std::to_string(n) + " platen contacts for " +
+                                               std::to_string(samples) + " samples");
     before_peak.resize(n);
     for (PlatenContacts& c : before_peak)
       io(c.force_top), io(c.strain), io(c.wall), io(c.centre), io(c.point), io(c.force), io(c.radius);
@@ -361,31 +364,34 @@ struct Compression {
 const char kInProgressMagic[8] = {'C', 'R', 'U', 'S', 'H', 'I', 'P', '1'};
 
 void write_test_in_progress(const std::string& path, Simulation& sim, CrushTestResult& r, Compression& c) {
-  const double before = c.seconds_before;
-  c.seconds_before = c.seconds();
+  Compression kept = c;  // with the time so far
+  kept.seconds_before = c.seconds();
   write_checkpoint_file(path, kInProgressMagic, [&](BinaryOut& o) {
     sim.visit_state(o);
     visit_test_result(o, r);
-    c.visit(o);
+    kept.visit(o, r.record.strain.size());
   });
-  c.seconds_before = before;
   c.saved = std::chrono::steady_clock::now();
 }
 
-// Test `index` (seed `seed`) in progress from `path`, if a sound file of that test is there.
-bool resume_test_in_progress(const std::string& path, long index, std::uint64_t seed, Simulation& sim, CrushTestResult& r,
-                             Compression& c) {
+// Test `index` (seed `seed`) of `spec` in progress from `path`, if a sound file of that test is there.
+bool resume_test_in_progress(const std::string& path, const CrushTestSpec& spec, long index, std::uint64_t seed, Simulation& sim,
+                             CrushTestResult& r, Compression& c) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) return false;
   try {
     read_checkpoint_file(path, kInProgressMagic, "crushlab crushing test in progress", [&](BinaryIn& i) {
       sim.visit_state(i);
       visit_test_result(i, r);
-      c.visit(i);
+      c.visit(i, r.record.strain.size());
     }, "");
     if (r.index != index || r.seed != seed)
       throw std::runtime_error(path + ": holds test " + std::to_string(r.index) + " (seed " + std::to_string(r.seed) +
                                "), not test " + std::to_string(index));
+    if (r.micrograins != static_cast<long>(spec.grain.radii.size()) || r.bonds != static_cast<long>(spec.grain.bonds.size()))
+      throw std::runtime_error(path + ": holds a grain of " + std::to_string(r.micrograins) + " micrograins and " +
+                               std::to_string(r.bonds) + " bonds, not the case's grain");
+    sim.restored();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "note: %s; running that test from its start\n", e.what());
     sim = Simulation();
@@ -393,7 +399,6 @@ bool resume_test_in_progress(const std::string& path, long index, std::uint64_t 
     c = Compression();
     return false;
   }
-  sim.restored();
   c.started = c.saved = std::chrono::steady_clock::now();
   return true;
 }
@@ -482,7 +487,7 @@ CrushTestResult run_crushing_test(const CrushTestSpec& spec, long index, std::ui
   CrushTestResult r;
   Simulation sim;
   Compression c;
-  if (!checkpoint || !resume_test_in_progress(checkpoint->path, index, seed, sim, r, c)) {
+  if (!checkpoint || !resume_test_in_progress(checkpoint->path, spec, index, seed, sim, r, c)) {
     r.index = index;
     r.seed = seed;
     r.micrograins = static_cast<long>(spec.grain.radii.size());

@@ -112,6 +112,7 @@ CrushPlatens crush_platens(const Simulation& sim);
 // `path` (temporary file + rename); a test started while a sound file for it is at `path` continues
 // from it, bit-identically to a run that never stopped. A file that is damaged or of another test
 // is noted and the test starts afresh. The caller removes the file once the test is finished.
+// seconds = infinity: a state in progress is resumed from but none is written.
 struct CrushTestCheckpoint {
   std::string path;
   double seconds = 600;

@@ -6,6 +6,7 @@
 #pragma once
 #include <cstdint>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "engine/simulation.hpp"
@@ -17,12 +18,15 @@ void Simulation::visit_state(IO& io) {
   particles.visit_state(io);
   std::uint64_t nm = materials.size(), nw = walls_.size();
   io(nm);
+  // counts read before the file's hash is checked: a damaged one must not allocate gigabytes
+  if (nm > (1u << 16)) throw std::runtime_error("a checkpoint with " + std::to_string(nm) + " materials");
   materials.resize(nm);
   for (Material& m : materials) {
     io(m.name), io(m.young_modulus), io(m.poisson_ratio), io(m.density), io(m.friction), io(m.damping_ratio);
     io(m.normal_stiffness), io(m.shear_stiffness);
   }
   io(nw);
+  if (nw > (1u << 20)) throw std::runtime_error("a checkpoint with " + std::to_string(nw) + " walls");
   walls_.resize(nw);
   for (Wall& w : walls_) w.visit_state(io);
   bonds.visit_state(io);

@@ -366,7 +366,7 @@ bool settle_checkpoint_folder(const std::string& ck, const std::string& dir, con
     std::ifstream f(ck + "/case.toml");
     started_with.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
   }
-  if (fs::exists(dir + "/summary.json") && (!has_case || started_with == case_text))
+  if (fs::exists(dir + "/summary.json") && (!has_case || resumable_with(started_with, case_text, may_change)))
     return discard("left by a run that completed its results folder " + dir);
   if (overwrite && !resume) return discard("--overwrite starts " + what + " afresh");
   if (has_case) {  // stopped before its first checkpoint: no state, no work in it to keep
