@@ -833,6 +833,7 @@ void check_variants_before_running(const Study& s, const std::string& dir, const
 // another study's (--overwrite), or new (it appears whole: its study.toml and variants/).
 void prepare_study_folder(const Study& s, const std::string& file, const std::string& dir, const StudyOptions& o) {
   std::error_code ec;
+  bool restated = false;  // its study.toml is this study's but for comments and layout: rewritten below
   if (fs::exists(dir, ec)) {
     if (!fs::is_directory(dir, ec)) throw CaseError(dir + ": is a file, not a study folder");
     if (!fs::exists(dir + "/study.toml")) {
@@ -843,7 +844,14 @@ void prepare_study_folder(const Study& s, const std::string& file, const std::st
         throw CaseError(dir + ": holds a study.toml but no " + std::string(kResultsMarker) +
                         ": not a study folder crushlab made; choose another output");
       const std::string theirs = file_text(dir + "/study.toml");
-      if (theirs != s.text && !o.overwrite)
+      // the same study but for comments and layout (an edited comment must not cost a re-run)
+      if (theirs != s.text && same_case(theirs, s.text) && !o.overwrite) {
+        if (!o.resume)
+          throw CaseError(dir + ": holds the results of this study; pass --resume to continue it (finished variants are kept), "
+                                "or --overwrite to run every variant afresh");
+        restated = true;
+      }
+      if (theirs != s.text && !restated && !o.overwrite)
         throw CaseError(dir + ": holds the results of another study (its study.toml differs from " + file +
                         "); choose another output, or --overwrite to replace them");
       if (theirs == s.text && !o.resume && !o.overwrite)
@@ -853,6 +861,11 @@ void prepare_study_folder(const Study& s, const std::string& file, const std::st
   }
   check_variants_before_running(s, dir, o);
   check_output_location(dir, "study folder");
+  if (restated) {
+    write_text_file(dir + "/study.toml", s.text);
+    std::fprintf(stderr, "note: %s/study.toml: differed from %s in comments or layout only; rewritten with its text\n", dir.c_str(),
+                 file.c_str());
+  }
   if (fs::exists(dir, ec) && fs::is_empty(dir, ec)) fs::remove(dir);
   if (!fs::exists(dir, ec)) {
     StagedFolder staged(dir, false);

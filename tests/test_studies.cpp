@@ -329,6 +329,19 @@ TEST(Study, ResumeRefusesAnEditedBaseAndOverwriteKeepsWhatCrushlabDidNotWrite) {
   std::ofstream(base, std::ios::trunc) << text;
   ASSERT_EQ(run_crushlab("study " + study.string() + " --output " + out.string() + " --resume", d / "log"), 0) << slurp(d / "log");
   EXPECT_EQ(slurp(out / "study.csv"), csv);
+  // a comment edited into the study file: the same study (--resume keeps every variant, nothing
+  // runs, its study.toml takes the new text); without --resume it asks for it
+  const std::string study_text = slurp(study);
+  std::ofstream(study, std::ios::app) << "# a note added after the run\n";
+  EXPECT_EQ(run_crushlab("study " + study.string() + " --output " + out.string(), d / "log"), 1);
+  EXPECT_NE(slurp(d / "log").find("pass --resume to continue it"), std::string::npos) << slurp(d / "log");
+  ASSERT_EQ(run_crushlab("study " + study.string() + " --output " + out.string() + " --resume", d / "log"), 0) << slurp(d / "log");
+  EXPECT_NE(slurp(d / "log").find("differed from"), std::string::npos) << slurp(d / "log");
+  EXPECT_EQ(slurp(d / "log").find("[1/"), std::string::npos) << "a finished variant ran again";
+  EXPECT_EQ(slurp(out / "study.toml"), slurp(study));
+  EXPECT_EQ(slurp(out / "study.csv"), csv);
+  std::ofstream(study, std::ios::trunc) << study_text;
+  ASSERT_EQ(run_crushlab("study " + study.string() + " --output " + out.string() + " --resume", d / "log"), 0) << slurp(d / "log");
 
   // a file of the user's inside a variant's folder: --overwrite refuses (before anything runs) and keeps it
   std::ofstream(out / "variants" / "a" / "mine.txt") << "mine";
