@@ -134,6 +134,47 @@ TEST(BondModifiers, DepletionThenUniformRandomisation) {
   for (double x : rest) EXPECT_LE(x, 1.5 * kMean);
 }
 
+// The text's reading of report §3.4.2's depleted "v = 0.25" series: the bonds that are not depleted
+// drawn from the normal law of v = 0.25 within ±0.5 mean. Clipped, Phi(-2) = 2.28 % of them sit at
+// each limit; redrawn, none does and the standard deviation is that of the normal truncated at
+// ±2 s.d., v sqrt(1 - 2 a phi(a) / (2 Phi(a) - 1)) with a = 2 (0.880 v); the depleted bonds
+// (flagged) keep their 1 % untouched, and every other bond gets the value it gets without flags.
+TEST(BondModifiers, NormalDrawWithinABandSkipsTheDepletedBonds) {
+  const double cv = 0.25, band = 0.5, a = band / cv;
+  const double phi = std::exp(-0.5 * a * a) / std::sqrt(2 * M_PI), Phi = 0.5 * std::erfc(a / std::sqrt(2.0));  // Phi(-a)
+  const double n = double(kBonds);
+  BondStore clip = make_store(), redraw = make_store();
+  randomize_strength_normal(clip, cv, 11, StrengthDraw::kOneFactor, StrengthCut::kClip, band);
+  randomize_strength_normal(redraw, cv, 11, StrengthDraw::kOneFactor, StrengthCut::kRedraw, band);
+  long low = 0, high = 0, outside = 0;
+  for (std::size_t k = 0; k < clip.size(); ++k) {
+    low += clip.sigma_c[k] == 0.5 * kMean;
+    high += clip.sigma_c[k] == 1.5 * kMean;
+    outside += clip.sigma_c[k] < 0.5 * kMean * (1 - 1e-12) || clip.sigma_c[k] > 1.5 * kMean * (1 + 1e-12);
+    outside += redraw.sigma_c[k] <= 0.5 * kMean || redraw.sigma_c[k] >= 1.5 * kMean;
+  }
+  EXPECT_EQ(outside, 0);
+  EXPECT_NEAR(low / n, Phi, 5 * std::sqrt(Phi * (1 - Phi) / n));
+  EXPECT_NEAR(high / n, Phi, 5 * std::sqrt(Phi * (1 - Phi) / n));
+  const Stats r = stats(redraw.sigma_c);
+  const double sd = kMean * cv * std::sqrt(1 - 2 * a * phi / (1 - 2 * Phi));
+  EXPECT_NEAR(r.mean, kMean, 5 * sd / std::sqrt(n));
+  EXPECT_NEAR(r.sd, sd, 0.01 * sd);
+
+  BondStore plain = make_store(), depleted = make_store();
+  randomize_strength_normal(plain, cv, 11, StrengthDraw::kOneFactor, StrengthCut::kClip, band);
+  std::vector<std::uint8_t> flags;
+  const long nd = deplete(depleted, 0.1, 5, false, &flags);
+  randomize_strength_normal(depleted, cv, 11, StrengthDraw::kOneFactor, StrengthCut::kClip, band, &flags);
+  long kept = 0, same = 0;
+  for (std::size_t k = 0; k < depleted.size(); ++k) {
+    if (flags[k]) kept += depleted.sigma_c[k] == 0.01 * kMean && depleted.tau_c[k] == 0.01 * kMean;
+    else same += depleted.sigma_c[k] == plain.sigma_c[k];
+  }
+  EXPECT_EQ(kept, nd);
+  EXPECT_EQ(same, static_cast<long>(kBonds) - nd);
+}
+
 TEST(BondModifiers, ReproducibleFromTheSeed) {
   BondStore a = make_store(), b = make_store(), c = make_store();
   deplete_then_randomize(a, 0.1, 42, true);

@@ -1,22 +1,29 @@
 #include "bonds/bond_modifiers.hpp"
 
+#include <algorithm>
+#include <limits>
+
 #include "core/random.hpp"
 
 namespace crushlab {
 
-void randomize_strength_normal(BondStore& b, double cv, std::uint64_t seed, StrengthDraw draw, StrengthCut cut) {
+void randomize_strength_normal(BondStore& b, double cv, std::uint64_t seed, StrengthDraw draw, StrengthCut cut, double band,
+                               const std::vector<std::uint8_t>* skip) {
   Rng rng(seed);
   NormalDraws normal;
   constexpr double kLimit = 0.05;
+  const double lo = band > 0 ? std::max(kLimit, 1.0 - band) : kLimit;
+  const double hi = band > 0 ? 1.0 + band : std::numeric_limits<double>::infinity();
   auto factor = [&] {
     double f = 1.0 + cv * normal(rng);
     if (cut == StrengthCut::kRedraw)
-      while (f < kLimit) f = 1.0 + cv * normal(rng);
-    return std::max(kLimit, f);
+      while (f < lo || f > hi) f = 1.0 + cv * normal(rng);
+    return std::clamp(f, lo, hi);
   };
   for (std::size_t k = 0; k < b.size(); ++k) {  // drawn for every bond, so bond k's value depends only on seed
     const double fn = factor();
     const double fs = draw == StrengthDraw::kIndependent ? factor() : fn;
+    if (skip && (*skip)[k]) continue;
     b.sigma_c[k] *= fn;
     b.tau_c[k] *= fs;
   }

@@ -3,6 +3,7 @@
 // and shear alike (the report uses sigma_c = tau_c = sigma_pb).
 #pragma once
 #include <cstdint>
+#include <vector>
 
 #include "bonds/bond_store.hpp"
 
@@ -17,10 +18,16 @@ namespace crushlab {
 //    pb_nstrength and pb_sstrength are two properties);
 //  - cut: kClip (default): a value below the limit is set to it (the mean rises a little:
 //    +0.55 % at v = 0.5); kRedraw: drawn again until above it (the truncated normal, +3.4 %).
+// band > 0 limits the factor to [max(0.05, 1 - band), 1 + band] (clipped or redrawn alike): the
+// report's depleted "v = 0.25" series (§3.4.2: the remaining bonds randomised "as described in the
+// previous section", "within ±0.5·μ around the mean"). Bonds flagged in `skip` (the depleted ones:
+// "randomizing the remaining 90% or 80%") keep their strength; every bond draws its number(s)
+// all the same, so that bond k's value depends only on the seed.
 enum class StrengthDraw { kOneFactor, kIndependent };
 enum class StrengthCut { kClip, kRedraw };
 void randomize_strength_normal(BondStore& b, double cv, std::uint64_t seed, StrengthDraw draw = StrengthDraw::kOneFactor,
-                               StrengthCut cut = StrengthCut::kClip);
+                               StrengthCut cut = StrengthCut::kClip, double band = 0.0,
+                               const std::vector<std::uint8_t>* skip = nullptr);
 
 // Depletion (report §3.4.2): each bond is depleted when a uniform random number in [0, 1) is
 // below `fraction`; its strength (and, if asked, its stiffness) is set to 1% of the original.
@@ -28,8 +35,9 @@ void randomize_strength_normal(BondStore& b, double cv, std::uint64_t seed, Stre
 long deplete(BondStore& b, double fraction, std::uint64_t seed, bool stiffness_too,
              std::vector<std::uint8_t>* depleted = nullptr);
 
-// Depletion, then randomisation of the remaining bonds uniformly within +-0.5 mean (report
-// §3.4.2, the "v = 0.25 and depleted" series).
+// Depletion, then randomisation of the remaining bonds uniformly within +-0.5 mean (one reading
+// of report §3.4.2's "v = 0.25 and depleted" series, its standard deviation 0.29 mean; the text's
+// own is the normal draw of v = 0.25 within ±0.5 mean: randomize_strength_normal with band 0.5).
 long deplete_then_randomize(BondStore& b, double fraction, std::uint64_t seed, bool stiffness_too);
 
 // Scaling of strengths and stiffnesses (report §3.4.3: 2x / 0.5x strength, 4x / 0.25x stiffness).

@@ -23,6 +23,7 @@ struct BondVariation {
   double strength_cv = 0.0;                            // §3.4.1: normal, cut at 0.05 mean
   StrengthDraw strength_draw = StrengthDraw::kOneFactor;  //   one factor for normal and shear, or two
   StrengthCut strength_cut = StrengthCut::kClip;          //   below the cut: clipped or redrawn
+  double strength_band = 0.0;                             //   > 0: the draw within (1 +- band) mean
 };
 
 const Keywords<StrengthDraw>& strength_draw_keywords();
