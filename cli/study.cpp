@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -770,9 +771,9 @@ void clear_variants(const std::string& variants, const Study& s, bool fresh_logs
 }
 
 // The case file a finished variant's results name ("" when they name none or cannot be read).
-std::string recorded_case_file(const std::string& record) {
+std::string recorded_case_file(const Hdf5Reader& record) {
   try {
-    return Hdf5Reader(record).attribute("/", "case_file");
+    return record.attribute("/", "case_file");
   } catch (const std::exception&) {
     return "";
   }
@@ -786,9 +787,9 @@ bool same_file(const std::string& a, const std::string& b) {
 // Before the first variant starts, every variant is checked, so that a study does not compute for
 // hours and then fail on a later variant: a finished one (kept) must have been run with the case
 // it would be run with now, the same TOML but for comments and layout (the base case or an override
-// edited since is refused, not mixed
-// into the table); an interrupted one must be resumable from its checkpoint; and every folder a
-// variant will write must be a place its run may write (check_results_folder).
+// edited since is refused, not mixed into the table); an interrupted one must be resumable from its
+// checkpoint; and every folder a variant will write must be a place its run may write
+// (check_results_folder).
 void check_variants_before_running(const Study& s, const std::string& dir, const StudyOptions& o) {
   const StudyProtocol& p = *s.protocol;
   for (const Variant& v : s.variants) {
@@ -799,13 +800,15 @@ void check_variants_before_running(const Study& s, const std::string& dir, const
     const bool finished = fs::exists(folder + "/summary.json", ec);
     if (finished && !o.overwrite) {
       std::string recorded;
+      std::unique_ptr<Hdf5Reader> record;
       try {
-        recorded = Hdf5Reader(folder + "/" + p.case_record).attribute("/", "crushlab_case");
+        record = std::make_unique<Hdf5Reader>(folder + "/" + p.case_record);
+        recorded = record->attribute("/", "crushlab_case");
       } catch (const CaseError& e) {
         throw CaseError(folder + ": variant '" + v.label + "' is finished, but its case text cannot be read (" + e.what() +
                         "), so it cannot be told whether it is this variant; pass --overwrite to run the study afresh");
       }
-      if (recorded != text && same_case(recorded, text) && same_file(recorded_case_file(folder + "/" + p.case_record), s.base)) {
+      if (recorded != text && same_case(recorded, text) && same_file(recorded_case_file(*record), s.base)) {
         // the same case (the same parsed TOML, of the same case file: the files it names resolve
         // alike): a comment, the layout or the header line naming the overrides differ (e.g. a
         // series run by hand with --set key=word, which the study writes 'word')
@@ -844,17 +847,13 @@ void prepare_study_folder(const Study& s, const std::string& file, const std::st
         throw CaseError(dir + ": holds a study.toml but no " + std::string(kResultsMarker) +
                         ": not a study folder crushlab made; choose another output");
       const std::string theirs = file_text(dir + "/study.toml");
-      // the same study but for comments and layout (an edited comment must not cost a re-run)
-      if (theirs != s.text && same_case(theirs, s.text) && !o.overwrite) {
-        if (!o.resume)
-          throw CaseError(dir + ": holds the results of this study; pass --resume to continue it (finished variants are kept), "
-                                "or --overwrite to run every variant afresh");
-        restated = true;
-      }
-      if (theirs != s.text && !restated && !o.overwrite)
+      // the same study but for comments and layout is this study (an edited comment must not cost a re-run)
+      const bool ours = same_case(theirs, s.text);
+      if (!ours && !o.overwrite)
         throw CaseError(dir + ": holds the results of another study (its study.toml differs from " + file +
                         "); choose another output, or --overwrite to replace them");
-      if (theirs == s.text && !o.resume && !o.overwrite)
+      restated = ours && theirs != s.text && !o.overwrite;
+      if (ours && !o.resume && !o.overwrite)
         throw CaseError(dir + ": holds the results of this study; pass --resume to continue it (finished variants are kept), "
                               "or --overwrite to run every variant afresh");
     }

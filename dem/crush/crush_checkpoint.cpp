@@ -33,9 +33,7 @@ void fields(IO& io, CrushTestResult& r, bool current_format = true) {
                                  &s.strain_bonds, &s.released_bonds, &s.strain_contacts, &s.kinetic,
                                  &s.dissipated_local, &s.dissipated_slip, &s.work_top, &s.energy_residual})
     io(*v);
-  for (PlatenContacts* c : {&r.contacts_at_peak, &r.contacts_at_half_peak}) {
-    io(c->force_top), io(c->strain), io(c->wall), io(c->centre), io(c->point), io(c->force), io(c->radius);
-  }
+  for (PlatenContacts* c : {&r.contacts_at_peak, &r.contacts_at_half_peak}) c->visit(io);
 }
 
 }  // namespace

@@ -355,8 +355,7 @@ struct Compression {
     if (n != samples) throw std::runtime_error("a test in progress with " + std::to_string(n) + " platen contacts for " +
                                                std::to_string(samples) + " samples");
     before_peak.resize(n);
-    for (PlatenContacts& c : before_peak)
-      io(c.force_top), io(c.strain), io(c.wall), io(c.centre), io(c.point), io(c.force), io(c.radius);
+    for (PlatenContacts& c : before_peak) c.visit(io);
   }
   double seconds() const { return seconds_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(); }
 };

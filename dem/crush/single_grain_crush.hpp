@@ -47,6 +47,10 @@ struct PlatenContacts {
   std::vector<Vec3> force;            // force of the platen on the micrograin [N]
   std::vector<double> radius;         // micrograin radius [m]
   void clear() { wall.clear(), centre.clear(), point.clear(), force.clear(), radius.clear(); }
+  template <class IO>
+  void visit(IO& io) {  // every field, for the checkpoints (crush_checkpoint.cpp, a test in progress)
+    io(force_top), io(strain), io(wall), io(centre), io(point), io(force), io(radius);
+  }
 };
 
 struct CrushTestResult {
